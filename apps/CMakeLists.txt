@@ -1,0 +1,10 @@
+file(GLOB STOCKLINE_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(stockline main.cpp common.cpp kinds.cpp ${STOCKLINE_CMD_SOURCES})
+target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::OpenMP_CXX stockline::warnings
+  $<$<TARGET_EXISTS:stockline_dem>:stockline::dem>
+  $<$<TARGET_EXISTS:stockline_calibrate>:stockline::calibrate>
+  $<$<TARGET_EXISTS:stockline_fit>:stockline::fit>
+  $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>)
+target_compile_definitions(stockline PRIVATE STOCKLINE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+# The binary sits at the top of the build folder: build/release/stockline
+set_target_properties(stockline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

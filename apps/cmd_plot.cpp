@@ -1,0 +1,55 @@
+// stockline plot FILE.h5...: figures (PNG) from any stockline result file, drawn by tools/plot.py
+// (matplotlib + h5py from Debian packages). The script picks the figure from the file's `kind` attribute.
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "common.hpp"
+
+#ifndef STOCKLINE_TOOLS_DIR
+#define STOCKLINE_TOOLS_DIR ""
+#endif
+
+namespace stockline::app {
+
+namespace {
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+std::filesystem::path plot_script() {
+  if (const char* env = std::getenv("STOCKLINE_TOOLS_DIR")) return std::filesystem::path(env) / "plot.py";
+  return std::filesystem::path(STOCKLINE_TOOLS_DIR) / "plot.py";
+}
+
+int run_plot(const std::vector<std::string>& files, const std::string& out_dir) {
+  const auto script = plot_script();
+  if (!std::filesystem::exists(script)) throw core::InputError("plot script not found: " + script.string());
+  for (const auto& f : files)
+    if (!std::filesystem::exists(f)) throw core::InputError(f + ": no such file");
+  std::string cmd = "/usr/bin/python3 " + shell_quote(script.string());
+  if (!out_dir.empty()) cmd += " --out " + shell_quote(out_dir);
+  for (const auto& f : files) cmd += " " + shell_quote(f);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw core::InputError("plotting failed (exit " + std::to_string(WEXITSTATUS(rc)) + ")");
+  return 0;
+}
+
+void register_plot(CLI::App& app) {
+  struct Opts {
+    std::vector<std::string> files;
+    CommonOptions common;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* sub = app.add_subcommand("plot",
+                                 "Draw PNG figures from stockline HDF5 results (stock lines by circle, angle vs "
+                                 "height with fits, calibration convergence, accuracy-versus-time fronts).");
+  sub->add_option("files", o->files, "HDF5 result files")->required();
+  add_common(sub, o->common, "Folder for the PNGs (default: beside each input file)");
+  sub->callback([o] { run(guarded([&] { return run_plot(o->files, o->common.out); })); });
+}
+
+}  // namespace stockline::app

@@ -1,0 +1,68 @@
+#pragma once
+// Shared plumbing of the `stockline` subcommands: common options, config loading with --set, error
+// handling that maps exceptions to exit codes, JSON output.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "stockline/core/config.hpp"
+#include "stockline/core/errors.hpp"
+#include "stockline/core/store.hpp"
+
+namespace stockline::app {
+
+struct CommonOptions {
+  std::string out;                // --out PATH
+  std::vector<std::string> sets;  // --set key.path=value (repeatable)
+  int threads = 0;                // --threads N (0: OpenMP default)
+  bool json = false;              // --json: one JSON object on stdout
+  bool quiet = false;             // --quiet: no progress lines
+};
+
+// Adds --out, --set, --threads, --json, --quiet to a subcommand. `out_help` says what --out names.
+void add_common(CLI::App* sub, CommonOptions& o, const std::string& out_help);
+
+// Load a config file and apply the --set overrides in order.
+core::Config load_config(const std::string& path, const CommonOptions& o);
+
+// Provenance for an output file made by this command.
+core::Provenance provenance(const core::Config& cfg, std::uint64_t seed);
+
+// The command line as typed (for provenance).
+void set_command_line(int argc, char** argv);
+const std::string& command_line();
+
+// Run a subcommand body; maps exceptions to exit codes and prints the message on stderr:
+// InputError/ConfigError -> 2, PhysicsFailure -> 3, anything else -> 1.
+int guarded(const std::function<int()>& body);
+
+// Subcommand callbacks store their exit code here; main returns it.
+void set_exit_code(int code);
+int exit_code();
+// The usual callback body: sub->callback([&] { run(guarded([&] { ...; return 0; })); });
+inline void run(int code) { set_exit_code(code); }
+
+// Print `j` on stdout when --json is given.
+void emit_json(const CommonOptions& o, const nlohmann::json& j);
+
+// Apply --threads (OpenMP) and --quiet.
+void apply_runtime(const CommonOptions& o);
+
+// A subcommand whose module is not part of this build: says so and exits 2.
+[[noreturn]] void not_built(const std::string& what, const std::string& issue);
+
+// Registration of each subcommand (one file per subcommand in apps/).
+void register_check_config(CLI::App& app);
+void register_simulate(CLI::App& app);
+void register_calibrate(CLI::App& app);
+void register_refit(CLI::App& app);
+void register_growth(CLI::App& app);
+void register_validate(CLI::App& app);
+void register_study(CLI::App& app);
+void register_plot(CLI::App& app);
+void register_demo(CLI::App& app);
+void register_bench(CLI::App& app);
+
+}  // namespace stockline::app

@@ -1,0 +1,33 @@
+#include "kinds.hpp"
+
+#include <functional>
+#include <map>
+
+namespace stockline::app {
+
+namespace {
+using Parser = std::function<void(core::Section&)>;
+// Each module adds its kinds here: the parser reads (and thereby validates) the whole config.
+const std::map<std::string, Parser>& parsers() {
+  static const std::map<std::string, Parser> p = {
+  };
+  return p;
+}
+}  // namespace
+
+std::vector<std::string> known_kinds() {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : parsers()) out.push_back(k);
+  return out;
+}
+
+std::string validate_config(core::Config& cfg) {
+  core::Section root = cfg.root();
+  std::vector<std::string> kinds = known_kinds();
+  if (kinds.empty()) kinds.push_back("(none built yet)");
+  const std::string kind = root.choice("kind", kinds, "what this config describes");
+  parsers().at(kind)(root);
+  return kind;
+}
+
+}  // namespace stockline::app

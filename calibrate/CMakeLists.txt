@@ -1,0 +1,1 @@
+# calibrate module: see issue list; library target stockline::calibrate added when sources exist.

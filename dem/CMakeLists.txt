@@ -1,0 +1,1 @@
+# dem module: see issue list; library target stockline::dem added when sources exist.
