@@ -6,5 +6,12 @@ target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::Ope
   $<$<TARGET_EXISTS:stockline_fit>:stockline::fit>
   $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>)
 target_compile_definitions(stockline PRIVATE STOCKLINE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+# STOCKLINE_HAVE_DEM etc.: a subcommand file compiles its real body only when its module is built.
+foreach(m dem calibrate fit growth)
+  string(TOUPPER ${m} M)
+  if(TARGET stockline_${m})
+    target_compile_definitions(stockline PRIVATE STOCKLINE_HAVE_${M}=1)
+  endif()
+endforeach()
 # The binary sits at the top of the build folder: build/release/stockline
 set_target_properties(stockline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

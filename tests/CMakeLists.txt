@@ -16,7 +16,7 @@ function(stockline_test name)
 endfunction()
 
 foreach(module core cli dem calibrate fit growth)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND (module STREQUAL "cli" OR module IN_LIST STOCKLINE_MODULES))
     add_subdirectory(${module})
   endif()
 endforeach()
