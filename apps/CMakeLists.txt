@@ -1,5 +1,5 @@
 file(GLOB STOCKLINE_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(stockline main.cpp common.cpp kinds.cpp ${STOCKLINE_CMD_SOURCES})
+add_executable(stockline main.cpp common.cpp kinds.cpp subprocess.cpp study_accuracy.cpp ${STOCKLINE_CMD_SOURCES})
 target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::OpenMP_CXX stockline::warnings
   $<$<TARGET_EXISTS:stockline_dem>:stockline::dem>
   $<$<TARGET_EXISTS:stockline_calibrate>:stockline::calibrate>

@@ -3,6 +3,12 @@
 #include <functional>
 #include <map>
 
+#if STOCKLINE_HAVE_GROWTH
+#include "stockline/growth/angle_laws.hpp"
+#endif
+
+#include "study_accuracy.hpp"
+
 namespace stockline::app {
 
 namespace {
@@ -10,6 +16,10 @@ using Parser = std::function<void(core::Section&)>;
 // Each module adds its kinds here: the parser reads (and thereby validates) the whole config.
 const std::map<std::string, Parser>& parsers() {
   static const std::map<std::string, Parser> p = {
+#if STOCKLINE_HAVE_GROWTH
+      {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
+#endif
+      {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
   };
   return p;
 }

@@ -252,6 +252,8 @@ std::string Section::full(std::string_view key) const {
 
 const toml::node* Section::find(std::string_view key) const { return table_ ? table_->get(key) : nullptr; }
 
+const std::string& Section::source_name() const { return config_->source_name_; }
+
 bool Section::has(std::string_view key) const { return find(key) != nullptr; }
 
 void Section::mark(std::string_view key) {

@@ -84,6 +84,8 @@ class Section {
   [[noreturn]] void fail(std::string_view key, const std::string& message) const;
 
   const std::string& path() const { return path_; }
+  // Name of the file (or "--set") the config came from, for resolving relative paths.
+  const std::string& source_name() const;
 
  private:
   friend class Config;
