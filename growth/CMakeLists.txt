@@ -1,1 +1,6 @@
-# growth module: see issue list; library target stockline::growth added when sources exist.
+# growth module: chute + free-fall trajectories, self-adaption stock-line growth, baselines, volume-ratio
+# error (Wu et al. 2024, Sections 3-4). Depends on core only (reads DEM results through HDF5, never dem/).
+stockline_module(growth
+  SOURCES
+    src/angle_laws.cpp
+  DEPS stockline::core Eigen3::Eigen)
