@@ -15,3 +15,13 @@ foreach(m dem calibrate fit growth)
 endforeach()
 # The binary sits at the top of the build folder: build/release/stockline
 set_target_properties(stockline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The demo's embedded default configs.
+file(GLOB STOCKLINE_DEMO_CONFIGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/demo/*.toml)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/demo_configs.hpp
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/demo_configs.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_configs.cmake
+  DEPENDS ${STOCKLINE_DEMO_CONFIGS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_configs.cmake
+  COMMENT "Embedding configs/demo/*.toml")
+target_sources(stockline PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/demo_configs.hpp)
+target_include_directories(stockline PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
