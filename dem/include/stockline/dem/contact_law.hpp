@@ -1,0 +1,172 @@
+#pragma once
+// Contact laws composed from compile-time policies (physics.md):
+//   normal:      Hertz with restitution damping and the no-attraction clamp (LIGGGHTS `limitForce on`);
+//   tangential:  NoTangential | MindlinTangential (no-slip Mindlin spring with history, Coulomb limit);
+//   rolling:     NoRolling | EpsdRolling (Ai et al. 2011 type C; the seed's Eq. 4-8, factor f).
+// An effect that is off is an empty policy: its state is an empty type held with [[no_unique_address]]
+// (so ContactState<NoTangential, NoRolling> has no data and no history is allocated) and its code is
+// removed by `if constexpr`. The engine instantiates a short list of laws (ContactModel) and picks one
+// once, when the simulation is initialised; the time loop itself contains no virtual call and no branch
+// on the model.
+//
+// Twisting (torsion about n) is not resisted, as in LIGGGHTS' epsd: the n-component of the relative
+// angular velocity is removed before the rolling spring sees it (docs/physics.md).
+#include <cmath>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "stockline/dem/material.hpp"
+#include "stockline/dem/vec3.hpp"
+
+namespace stockline::dem {
+
+// ---- policies ----
+struct NoTangential {
+  struct State {};
+};
+struct MindlinTangential {
+  struct State {
+    Vec3 spring;  // accumulated tangential displacement delta_t, m
+  };
+};
+struct NoRolling {
+  struct State {};
+};
+struct EpsdRolling {
+  struct State {
+    Vec3 spring_torque;  // M_k, N m
+  };
+};
+
+// Per-contact history of a law: empty policies take no space.
+template <class Tangential, class Rolling>
+struct ContactState {
+  [[no_unique_address]] typename Tangential::State tan;
+  [[no_unique_address]] typename Rolling::State roll;
+};
+
+// Scene-wide constants of a law.
+struct LawConstants {
+  double rolling_f = 0.0;   // EPSD factor f applied to the damping once the spring torque is fully mobilised
+  bool limit_force = true;  // clamp the total normal force at zero (no attraction)
+};
+
+// Geometry and kinematics of one contact, built by the engine (pair or wall).
+struct ContactInput {
+  Vec3 n;                 // unit normal pointing from j (or the wall) to i
+  double overlap = 0.0;   // d > 0, m
+  double r_eff = 0.0;     // R*, m
+  double m_eff = 0.0;     // m*, kg
+  double inertia_r = 0.0; // I_r of the rolling damper, kg m2 (only read by EpsdRolling)
+  double arm_i = 0.0;     // distance from centre i to the contact point, m
+  double arm_j = 0.0;     // distance from centre j to the contact point, m (wall: 0)
+  Vec3 v_rel;             // v_i - v_j (wall: velocity of the wall at the contact point), m/s
+  Vec3 w_i, w_j;          // angular velocities (wall: w_j = 0, its rotation is in v_rel), rad/s
+};
+
+struct ContactOutput {
+  Vec3 force;     // on i (j gets -force), N
+  Vec3 torque_i;  // N m
+  Vec3 torque_j;  // N m
+  double normal_force = 0.0;  // |F_n| after the clamp, N
+  double elastic_energy = 0.0;  // Hertz elastic energy (8/15) Y* sqrt(R*) d^2.5, J (always computed; cheap)
+};
+
+template <class Tangential, class Rolling>
+struct ContactLaw {
+  using TangentialPolicy = Tangential;
+  using RollingPolicy = Rolling;
+  using State = ContactState<Tangential, Rolling>;
+  static constexpr bool kTangential = std::is_same_v<Tangential, MindlinTangential>;
+  static constexpr bool kRolling = std::is_same_v<Rolling, EpsdRolling>;
+  static constexpr bool kHasState = !std::is_empty_v<State>;
+
+  // Evaluate one contact with overlap > 0. `state` is the contact's history (updated in place).
+  static inline void evaluate(const PairParams& p, const LawConstants& c, const ContactInput& in, double dt,
+                              State& state, ContactOutput& out) {
+    const Vec3& n = in.n;
+    const double sqrt_rd = std::sqrt(in.r_eff * in.overlap);
+    // Normal: S_n = 2 Y* sqrt(R* d), k_n = 4/3 Y* sqrt(R* d), gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*).
+    const double s_n = 2.0 * p.y_star * sqrt_rd;
+    const double k_n = (4.0 / 3.0) * p.y_star * sqrt_rd;
+    const double gamma_n = p.damp_c * std::sqrt(s_n * in.m_eff);
+    const double v_n = dot(in.v_rel, n);
+    double fn = k_n * in.overlap - gamma_n * v_n;
+    if (c.limit_force && fn < 0.0) fn = 0.0;
+    out.normal_force = std::abs(fn);
+    out.elastic_energy = 0.4 * k_n * in.overlap * in.overlap;  // (8/15) Y* sqrt(R*) d^(5/2)
+    out.force = n * fn;
+    out.torque_i = Vec3{};
+    out.torque_j = Vec3{};
+
+    if constexpr (kTangential) {
+      // Relative velocity of the contact point, tangential part.
+      const Vec3 v_c = in.v_rel - cross(in.w_i * in.arm_i + in.w_j * in.arm_j, n);
+      const Vec3 v_t = v_c - n * dot(v_c, n);
+      const double s_t = 8.0 * p.g_star * sqrt_rd;  // k_t = S_t
+      const double gamma_t = p.damp_c * std::sqrt(s_t * in.m_eff);
+      Vec3& d = state.tan.spring;
+      // Keep the spring in the current tangent plane, with its length preserved.
+      const double d2 = norm2(d);
+      if (d2 > 0.0) {
+        Vec3 dp = d - n * dot(d, n);
+        const double dp2 = norm2(dp);
+        d = dp2 > 0.0 ? dp * std::sqrt(d2 / dp2) : Vec3{};
+      }
+      d += v_t * dt;
+      Vec3 ft = -(d * s_t) - v_t * gamma_t;
+      const double ft_mag2 = norm2(ft);
+      const double ft_max = p.mu_s * out.normal_force;
+      if (ft_mag2 > ft_max * ft_max) {
+        // Sliding: Coulomb limit, the spring is reset to carry exactly the limit force.
+        const double ft_mag = std::sqrt(ft_mag2);
+        ft *= ft_max / ft_mag;
+        d = -(ft * (1.0 / s_t));
+      }
+      out.force += ft;
+      const Vec3 cn = cross(n, ft);
+      out.torque_i = -(cn * in.arm_i);
+      out.torque_j = -(cn * in.arm_j);
+    }
+
+    if constexpr (kRolling) {
+      Vec3 w_rel = in.w_i - in.w_j;
+      w_rel -= n * dot(w_rel, n);  // twisting is not resisted
+      const double r_r = in.r_eff;
+      const double k_r = 2.25 * k_n * p.mu_r * p.mu_r * r_r * r_r;
+      Vec3& m_k = state.roll.spring_torque;
+      const double m2 = norm2(m_k);
+      if (m2 > 0.0) {
+        Vec3 mp = m_k - n * dot(m_k, n);
+        const double mp2 = norm2(mp);
+        m_k = mp2 > 0.0 ? mp * std::sqrt(m2 / mp2) : Vec3{};
+      }
+      m_k -= w_rel * (k_r * dt);
+      const double m_max = p.mu_r * r_r * out.normal_force;
+      const double mk2 = norm2(m_k);
+      double damp_factor = 1.0;
+      if (mk2 >= m_max * m_max) {
+        if (mk2 > 0.0) m_k *= m_max / std::sqrt(mk2);
+        damp_factor = c.rolling_f;
+      }
+      const double c_r = p.eta_r * 2.0 * std::sqrt(in.inertia_r * k_r);
+      const Vec3 m = m_k - w_rel * (damp_factor * c_r);
+      out.torque_i += m;
+      out.torque_j -= m;
+    }
+  }
+};
+
+// The instantiated laws. Adding one: a line here, a case in make_model() and in docs/dem-engine.md.
+using HertzLaw = ContactLaw<NoTangential, NoRolling>;
+using HertzMindlinLaw = ContactLaw<MindlinTangential, NoRolling>;
+using HertzMindlinEpsdLaw = ContactLaw<MindlinTangential, EpsdRolling>;
+
+enum class ContactModel { kHertz, kHertzMindlin, kHertzMindlinEpsd };
+const char* to_string(ContactModel m);
+// "hertz", "hertz_mindlin", "hertz_mindlin_epsd"; throws core::InputError listing the supported names.
+ContactModel contact_model_from_string(const std::string& name);
+std::vector<std::string> contact_model_names();
+
+}  // namespace stockline::dem

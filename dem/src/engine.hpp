@@ -1,0 +1,149 @@
+#pragma once
+// Internal: the state behind Simulation (shared by simulation.cpp and checkpoint.cpp).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <variant>
+#include <vector>
+
+#include "stockline/dem/simulation.hpp"
+#include "wall_geometry.hpp"
+
+namespace stockline::dem::detail {
+
+inline constexpr int kWallSlots = 4;  // wall contacts with history per particle
+
+// Key of a particle pair by stable ids, oriented: the stored state is that of `a` relative to `b`.
+struct PairKey {
+  std::uint64_t a = 0, b = 0;
+  friend bool operator<(const PairKey& x, const PairKey& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); }
+  friend bool operator==(const PairKey& x, const PairKey& y) = default;
+};
+
+// Contact history and per-law storage. An empty State (Hertz only) allocates nothing.
+template <class Law>
+struct LawData {
+  using State = typename Law::State;
+  std::vector<State> pair_state;              // parallel to the pair list
+  std::vector<std::uint64_t> wall_key;        // particle index * kWallSlots + k; 0 = empty
+  std::vector<State> wall_state;              // same layout
+  std::vector<std::pair<PairKey, State>> carried;  // pair history keyed by ids across rebuilds, sorted
+};
+
+template <class Law>
+inline void negate(typename Law::State& s) {
+  if constexpr (Law::kTangential) s.tan.spring = -s.tan.spring;
+  if constexpr (Law::kRolling) s.roll.spring_torque = -s.roll.spring_torque;
+}
+
+template <class Law>
+inline constexpr int state_doubles() {
+  return (Law::kTangential ? 3 : 0) + (Law::kRolling ? 3 : 0);
+}
+
+template <class Law>
+inline void state_to(const typename Law::State& s, double* out) {
+  int k = 0;
+  if constexpr (Law::kTangential) { out[k++] = s.tan.spring.x; out[k++] = s.tan.spring.y; out[k++] = s.tan.spring.z; }
+  if constexpr (Law::kRolling) {
+    out[k++] = s.roll.spring_torque.x; out[k++] = s.roll.spring_torque.y; out[k++] = s.roll.spring_torque.z;
+  }
+  (void)out; (void)k; (void)s;
+}
+template <class Law>
+inline void state_from(typename Law::State& s, const double* in) {
+  int k = 0;
+  if constexpr (Law::kTangential) { s.tan.spring = {in[k], in[k + 1], in[k + 2]}; k += 3; }
+  if constexpr (Law::kRolling) { s.roll.spring_torque = {in[k], in[k + 1], in[k + 2]}; k += 3; }
+  (void)in; (void)k; (void)s;
+}
+
+using LawVariant = std::variant<LawData<HertzLaw>, LawData<HertzMindlinLaw>, LawData<HertzMindlinEpsdLaw>>;
+
+struct WallRuntime {
+  WallSpec spec;
+  enum class Kind { kPlane, kDisk, kFrustum, kMesh } kind = Kind::kPlane;
+  Pose base;            // pose when the motion was set
+  double t_set = 0.0;   // time the motion was set, s
+  bool enabled = true;
+  // Derived at every force evaluation:
+  Pose pose;
+  Mat3 rot_t;           // pose.rot transposed
+  bool identity = true; // pose is the identity (skip transforms)
+  bool moving = false;  // wall moves now (energy input)
+  Vec3 omega;           // angular velocity vector, rad/s
+  Vec3 axis_point;      // current point on the rotation axis, m
+  Vec3 velocity;        // translation velocity, m/s
+  std::shared_ptr<MeshAccel> accel;
+};
+
+struct SourceRuntime {
+  SourceSpec spec;
+  SourceState state;
+};
+
+}  // namespace stockline::dem::detail
+
+namespace stockline::dem {
+
+struct Simulation::Impl {
+  SimulationSettings settings;
+  std::vector<Material> materials;
+  std::vector<Interaction> interactions;  // n x n
+  PairTable table;
+  bool initialised = false;
+  TimeStepInfo ts;
+  double dt = 0.0;
+  double skin = 0.0;
+
+  ParticleStore p;
+  std::vector<Vec3> x_ref;  // positions at the last neighbour-list build
+  double time = 0.0;
+  std::int64_t steps = 0;
+
+  std::vector<detail::WallRuntime> walls;
+  std::vector<detail::SourceRuntime> sources;
+  detail::LawVariant law;
+
+  // neighbour list (half list, CSR by the smaller index) and its transpose
+  std::vector<std::uint32_t> row_start, nbr, col_start, col_pair;
+  std::vector<std::uint8_t> pair_active;
+  std::vector<Vec3> pair_f, pair_ti, pair_tj;
+  bool list_valid = false;
+  bool needs_rebuild = true;
+  std::int64_t rebuild_count = 0;
+  // cell grid of the last build
+  std::vector<std::uint32_t> cell_of, cell_start, cell_items;
+  int nx = 1, ny = 1, nz = 1;
+
+  bool forces_valid = false;
+  RunSummary summary;
+  std::int64_t inserted = 0, removed = 0;
+  // health
+  bool input_since_check = true;
+  double last_energy = 0.0;
+  bool have_last_energy = false;
+  // last force evaluation
+  std::size_t contacts = 0, wall_contacts = 0;
+  double max_overlap = 0.0;    // ratio, 1
+  double elastic_energy = 0.0; // J
+
+  void ensure_interactions();
+  void init();
+  void reorder(const std::vector<std::uint32_t>& order);
+  void snapshot_history();
+  void build_grid(const std::vector<Vec3>& pos);
+  void rebuild(bool from_ref);
+  void update_walls(double t);
+  void evaluate_forces(double dt_hist, bool kick);
+  bool do_step();
+  bool health_check();
+  void insert_from_sources();
+  std::size_t place(const Region& region, const SizeDistribution& sizes, MaterialId mat, std::size_t count,
+                    std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit, double* mass_placed,
+                    bool* pending, double* pending_radius, int attempts);
+  void fail(RunStatus s, const std::string& msg);
+  double potential_energy() const;
+};
+
+}  // namespace stockline::dem

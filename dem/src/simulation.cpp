@@ -1,0 +1,1100 @@
+#include "stockline/dem/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <unordered_map>
+
+#include "engine.hpp"
+#include "stockline/core/errors.hpp"
+
+namespace stockline::dem {
+
+using detail::kWallSlots;
+using detail::LawData;
+using detail::PairKey;
+using detail::WallHit;
+using detail::WallRuntime;
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+// Spatial hash of spheres for overlap-free placement.
+class PlacementGrid {
+ public:
+  explicit PlacementGrid(double h) : h_(h) {}
+  void add(const Vec3& x, double r) {
+    const auto k = static_cast<int>(pos_.size());
+    pos_.push_back(x);
+    rad_.push_back(r);
+    cells_[key(cell(x.x), cell(x.y), cell(x.z))].push_back(k);
+  }
+  bool overlaps(const Vec3& x, double r) const {
+    const long cx = cell(x.x), cy = cell(x.y), cz = cell(x.z);
+    for (long dz = -1; dz <= 1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx) {
+          auto it = cells_.find(key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (int k : it->second) {
+            const double rr = r + rad_[k];
+            if (norm2(pos_[k] - x) < rr * rr) return true;
+          }
+        }
+    return false;
+  }
+
+ private:
+  long cell(double v) const { return static_cast<long>(std::floor(v / h_)); }
+  static std::int64_t key(long x, long y, long z) {
+    return ((static_cast<std::int64_t>(x) & 0x1FFFFF) << 42) | ((static_cast<std::int64_t>(y) & 0x1FFFFF) << 21) |
+           (static_cast<std::int64_t>(z) & 0x1FFFFF);
+  }
+  double h_;
+  std::vector<Vec3> pos_;
+  std::vector<double> rad_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+void region_bounds(const Region& region, Vec3& lo, Vec3& hi) {
+  if (const auto* b = std::get_if<BoxRegion>(&region)) {
+    lo = b->lo;
+    hi = b->hi;
+  } else {
+    const auto& c = std::get<CylinderRegion>(region);
+    lo = c.base - Vec3{c.radius, c.radius, 0.0};
+    hi = c.base + Vec3{c.radius, c.radius, c.height};
+  }
+}
+
+Vec3 sample_in_region(const Region& region, double r, std::mt19937_64& rng) {
+  auto lerp = [&](double a, double b) {
+    if (b - a <= 2.0 * r) return 0.5 * (a + b);
+    return a + r + (b - a - 2.0 * r) * uniform01(rng);
+  };
+  if (const auto* b = std::get_if<BoxRegion>(&region)) {
+    const double x = lerp(b->lo.x, b->hi.x);
+    const double y = lerp(b->lo.y, b->hi.y);
+    const double z = lerp(b->lo.z, b->hi.z);
+    return {x, y, z};
+  }
+  const auto& c = std::get<CylinderRegion>(region);
+  const double rr = std::max(0.0, c.radius - r);
+  double u, v;
+  do {
+    u = 2.0 * uniform01(rng) - 1.0;
+    v = 2.0 * uniform01(rng) - 1.0;
+  } while (u * u + v * v > 1.0);
+  const double z = c.height <= 2.0 * r ? c.base.z + 0.5 * c.height : c.base.z + r + (c.height - 2.0 * r) * uniform01(rng);
+  return {c.base.x + rr * u, c.base.y + rr * v, z};
+}
+
+double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
+  const auto nf = d.number_fractions();
+  const double u = uniform01(rng);
+  double acc = 0.0;
+  for (std::size_t k = 0; k < nf.size(); ++k) {
+    acc += nf[k];
+    if (u < acc) return d.radii_m[k];
+  }
+  return d.radii_m.back();
+}
+
+inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
+  return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
+}
+
+}  // namespace
+
+// ============================================================================================ Impl
+void Simulation::Impl::ensure_interactions() {
+  const std::size_t n = materials.size();
+  if (interactions.size() == n * n) return;
+  std::vector<Interaction> next(n * n);
+  const std::size_t old = n - 1;
+  for (std::size_t a = 0; a < old; ++a)
+    for (std::size_t b = 0; b < old; ++b) next[a * n + b] = interactions[a * old + b];
+  interactions.swap(next);
+}
+
+void Simulation::Impl::fail(RunStatus s, const std::string& msg) {
+  if (summary.status != RunStatus::kOk) return;
+  summary.status = s;
+  summary.message = msg + " (t = " + fmt(time) + " s, step " + std::to_string(steps) + ")";
+}
+
+double Simulation::Impl::potential_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * dot(settings.gravity, p.x[i]);
+  return e;
+}
+
+void Simulation::Impl::init() {
+  if (initialised) return;
+  if (materials.empty()) throw core::InputError("simulation: no material defined");
+  table = PairTable(materials, interactions);
+  // Particle materials and radii present or to come.
+  std::vector<MaterialId> pm;
+  double r_min = settings.r_min_m;
+  auto note = [&](MaterialId m, double r) {
+    if (std::find(pm.begin(), pm.end(), m) == pm.end()) pm.push_back(m);
+    if (settings.r_min_m <= 0.0) r_min = r_min > 0.0 ? std::min(r_min, r) : r;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) note(p.material[i], p.radius[i]);
+  for (const auto& s : sources) note(s.spec.material, s.spec.sizes.min_radius());
+  if (pm.empty()) pm.push_back(0);
+  if (!(r_min > 0.0))
+    throw core::InputError("simulation: no particles or sources to choose the time step from; set r_min_m");
+  ts = compute_time_step(materials, pm, r_min, settings.v_max_m_per_s, settings.dt_fraction, settings.dt_s,
+                         settings.force_dt);
+  dt = ts.dt_s;
+  skin = settings.skin_m > 0.0 ? settings.skin_m : 0.5 * r_min;
+  switch (settings.model) {
+    case ContactModel::kHertz: law.emplace<LawData<HertzLaw>>(); break;
+    case ContactModel::kHertzMindlin: law.emplace<LawData<HertzMindlinLaw>>(); break;
+    case ContactModel::kHertzMindlinEpsd: law.emplace<LawData<HertzMindlinEpsdLaw>>(); break;
+  }
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        if constexpr (!std::is_empty_v<typename LD::State>) {
+          L.wall_key.assign(p.size() * kWallSlots, 0);
+          L.wall_state.assign(p.size() * kWallSlots, {});
+        }
+      },
+      law);
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    auto& s = sources[k];
+    s.state.rng.seed(splitmix64(settings.seed ^ splitmix64(k + 1)));
+    s.state.next_attempt_s = s.spec.start_s;
+  }
+  initialised = true;
+  needs_rebuild = true;
+}
+
+void Simulation::Impl::snapshot_history() {
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        using State = typename LD::State;
+        if constexpr (!std::is_empty_v<State>) {
+          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
+                                         HertzMindlinEpsdLaw>;
+          if (!list_valid) return;
+          const std::size_t n = row_start.empty() ? 0 : row_start.size() - 1;
+          for (std::size_t i = 0; i < n; ++i)
+            for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+              if (!pair_active[q]) continue;
+              const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
+              State s = L.pair_state[q];
+              if (a < b) {
+                L.carried.push_back({{a, b}, s});
+              } else {
+                detail::negate<Law>(s);
+                L.carried.push_back({{b, a}, s});
+              }
+            }
+          std::sort(L.carried.begin(), L.carried.end(),
+                    [](const auto& u, const auto& v) { return u.first < v.first; });
+        }
+      },
+      law);
+  list_valid = false;
+}
+
+void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
+  if (list_valid) snapshot_history();
+  const std::size_t n_old = p.size();
+  p.permute(order);
+  if (x_ref.size() == n_old) {
+    std::vector<Vec3> b(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) b[k] = x_ref[order[k]];
+    x_ref.swap(b);
+  }
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        if constexpr (!std::is_empty_v<typename LD::State>) {
+          if (L.wall_key.size() != n_old * kWallSlots) return;
+          std::vector<std::uint64_t> k2(order.size() * kWallSlots);
+          std::vector<typename LD::State> s2(order.size() * kWallSlots);
+          for (std::size_t k = 0; k < order.size(); ++k)
+            for (int s = 0; s < kWallSlots; ++s) {
+              k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
+              s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
+            }
+          L.wall_key.swap(k2);
+          L.wall_state.swap(s2);
+        }
+      },
+      law);
+  needs_rebuild = true;
+}
+
+void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
+  const std::size_t n = p.size();
+  Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+  double rmax = 0.0;
+  if (n) {
+    lo = hi = pos[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = pos[i];
+      lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+      hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+      rmax = std::max(rmax, p.radius[i]);
+    }
+  }
+  double h = 2.0 * rmax + skin;
+  if (!(h > 0.0)) h = 1.0;
+  const Vec3 ext = hi - lo;
+  const double max_cells = std::max<double>(8.0 * static_cast<double>(n), 64.0);
+  auto count = [&](double hh) { return (ext.x / hh + 1.0) * (ext.y / hh + 1.0) * (ext.z / hh + 1.0); };
+  while (count(h) > max_cells) h *= 1.25;
+  nx = static_cast<int>(ext.x / h) + 1;
+  ny = static_cast<int>(ext.y / h) + 1;
+  nz = static_cast<int>(ext.z / h) + 1;
+  const std::size_t nc = static_cast<std::size_t>(nx) * ny * nz;
+  cell_of.resize(n);
+  cell_start.assign(nc + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::min(nx - 1, static_cast<int>((pos[i].x - lo.x) / h));
+    const int cy = std::min(ny - 1, static_cast<int>((pos[i].y - lo.y) / h));
+    const int cz = std::min(nz - 1, static_cast<int>((pos[i].z - lo.z) / h));
+    cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * ny + cy) * nx + cx);
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) cell_start[c + 1] += cell_start[c];
+  cell_items.resize(n);
+  std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void Simulation::Impl::rebuild(bool from_ref) {
+  if (list_valid) snapshot_history();
+  // Removals (kill plane, escaped, user) are compacted here.
+  bool any_removed = false;
+  for (auto fl : p.flags) any_removed |= (fl & ParticleStore::kRemove) != 0;
+  if (any_removed) {
+    std::vector<std::uint32_t> keep;
+    keep.reserve(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!(p.flags[i] & ParticleStore::kRemove)) keep.push_back(static_cast<std::uint32_t>(i));
+    removed += static_cast<std::int64_t>(p.size() - keep.size());
+    reorder(keep);
+  }
+  const std::size_t n = p.size();
+  // Wall slots follow the particle count (new particles start without wall history).
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        if constexpr (!std::is_empty_v<typename LD::State>) {
+          L.wall_key.resize(n * kWallSlots, 0);
+          L.wall_state.resize(n * kWallSlots);
+        }
+      },
+      law);
+  if (!from_ref) {
+    build_grid(p.x);
+    if (settings.resort_every > 0 && rebuild_count % settings.resort_every == 0 && n > 1) {
+      std::vector<std::uint32_t> order(cell_items.begin(), cell_items.end());
+      bool identity = true;
+      for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
+      if (!identity) {
+        reorder(order);
+        build_grid(p.x);
+      }
+    }
+    x_ref = p.x;
+    ++rebuild_count;
+  } else {
+    build_grid(x_ref);
+  }
+  const std::vector<Vec3>& pos = from_ref ? x_ref : p.x;
+  // Half list: j > i within r_i + r_j + skin, rows sorted by j.
+  row_start.assign(n + 1, 0);
+  const auto ni = static_cast<std::int64_t>(n);
+  auto visit_row = [&](std::size_t i, auto&& emit) {
+    const std::uint32_t c = cell_of[i];
+    const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny), cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
+    const Vec3 xi = pos[i];
+    const double ri = p.radius[i] + skin;
+    for (int z = std::max(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
+      for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+          const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            if (j <= i) continue;
+            const double rr = ri + p.radius[j];
+            if (norm2(pos[j] - xi) < rr * rr) emit(j);
+          }
+        }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    std::uint32_t cnt = 0;
+    visit_row(static_cast<std::size_t>(i), [&](std::uint32_t) { ++cnt; });
+    row_start[i + 1] = cnt;
+  }
+  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
+  const std::size_t np = row_start[n];
+  nbr.resize(np);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    std::uint32_t q = row_start[i];
+    visit_row(static_cast<std::size_t>(i), [&](std::uint32_t j) { nbr[q++] = j; });
+    std::sort(nbr.begin() + row_start[i], nbr.begin() + row_start[i + 1]);
+  }
+  // Transpose: for each j, the pairs where it is the second particle, in pair order.
+  col_start.assign(n + 1, 0);
+  for (std::size_t q = 0; q < np; ++q) ++col_start[nbr[q] + 1];
+  for (std::size_t i = 0; i < n; ++i) col_start[i + 1] += col_start[i];
+  col_pair.resize(np);
+  {
+    std::vector<std::uint32_t> fill(col_start.begin(), col_start.end() - 1);
+    for (std::size_t q = 0; q < np; ++q) col_pair[fill[nbr[q]]++] = static_cast<std::uint32_t>(q);
+  }
+  pair_active.assign(np, 0);
+  pair_f.resize(np);
+  pair_ti.resize(np);
+  pair_tj.resize(np);
+  // Carry contact history over by stable ids.
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        using State = typename LD::State;
+        if constexpr (!std::is_empty_v<State>) {
+          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
+                                         HertzMindlinEpsdLaw>;
+          L.pair_state.assign(np, State{});
+          if (!L.carried.empty()) {
+#pragma omp parallel for schedule(static)
+            for (std::int64_t i = 0; i < ni; ++i)
+              for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+                const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
+                const PairKey key = a < b ? PairKey{a, b} : PairKey{b, a};
+                auto it = std::lower_bound(L.carried.begin(), L.carried.end(), key,
+                                           [](const auto& u, const PairKey& k) { return u.first < k; });
+                if (it == L.carried.end() || !(it->first == key)) continue;
+                State s = it->second;
+                if (a > b) detail::negate<Law>(s);
+                L.pair_state[q] = s;
+                pair_active[q] = 1;
+              }
+            L.carried.clear();
+          }
+        }
+      },
+      law);
+  list_valid = true;
+  needs_rebuild = false;
+}
+
+void Simulation::Impl::update_walls(double t) {
+  for (auto& w : walls) {
+    const Motion& m = w.spec.motion;
+    const double tau = std::max(0.0, t - std::max(w.t_set, m.start_s));
+    w.moving = false;
+    w.omega = {};
+    w.velocity = {};
+    w.axis_point = m.point;
+    switch (m.kind) {
+      case Motion::Kind::kFixed: w.pose = w.base; break;
+      case Motion::Kind::kRotation: {
+        const Mat3 r = Mat3::rotation(m.axis, m.omega_rad_per_s * tau);
+        w.pose.rot = r * w.base.rot;
+        w.pose.shift = r * (w.base.shift - m.point) + m.point;
+        if (t >= m.start_s) {
+          w.omega = m.axis * m.omega_rad_per_s;
+          w.moving = m.omega_rad_per_s != 0.0;
+        }
+        break;
+      }
+      case Motion::Kind::kTranslation:
+        w.pose.rot = w.base.rot;
+        w.pose.shift = w.base.shift + m.velocity * tau;
+        if (t >= m.start_s) {
+          w.velocity = m.velocity;
+          w.moving = norm2(m.velocity) > 0.0;
+        }
+        break;
+    }
+    w.rot_t = w.pose.rot.transposed();
+    w.identity = w.pose.rot.m[0][0] == 1.0 && w.pose.rot.m[1][1] == 1.0 && w.pose.rot.m[2][2] == 1.0 &&
+                 w.pose.rot.m[0][1] == 0.0 && w.pose.rot.m[0][2] == 0.0 && w.pose.rot.m[1][0] == 0.0 &&
+                 w.pose.rot.m[1][2] == 0.0 && w.pose.rot.m[2][0] == 0.0 && w.pose.rot.m[2][1] == 0.0 &&
+                 w.pose.shift == Vec3{};
+    if (w.enabled && w.moving) input_since_check = true;
+  }
+}
+
+namespace {
+
+template <class Law>
+void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
+  using State = typename Law::State;
+  constexpr bool kState = Law::kHasState;
+  ParticleStore& p = s.p;
+  const auto n = static_cast<std::int64_t>(p.size());
+  const LawConstants lc = s.settings.law;
+  const PairTable& table = s.table;
+  std::size_t contacts = 0, wall_contacts = 0;
+  double max_ratio = 0.0, e_el = 0.0;
+  const Vec3* __restrict x = p.x.data();
+  const Vec3* __restrict v = p.v.data();
+  const Vec3* __restrict w = p.w.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const MaterialId* __restrict mat = p.material.data();
+  const std::uint32_t* __restrict rs = s.row_start.data();
+  const std::uint32_t* __restrict nb = s.nbr.data();
+  std::uint8_t* __restrict act = s.pair_active.data();
+  Vec3* __restrict pf = s.pair_f.data();
+  Vec3* __restrict pti = s.pair_ti.data();
+  Vec3* __restrict ptj = s.pair_tj.data();
+  State* __restrict pst = nullptr;
+  if constexpr (kState) pst = L.pair_state.data();
+
+#pragma omp parallel for schedule(static) reduction(+ : contacts, e_el) reduction(max : max_ratio)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = rad[i], mi = mass[i];
+    const MaterialId ma = mat[i];
+    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
+      const std::uint32_t j = nb[q];
+      const Vec3 d = xi - x[j];
+      const double rsum = ri + rad[j];
+      const double dist2 = norm2(d);
+      if (dist2 >= rsum * rsum) {
+        if constexpr (kState) {
+          if (act[q]) pst[q] = State{};
+        }
+        act[q] = 0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      ContactInput in;
+      in.n = dist > 0.0 ? d * (1.0 / dist) : Vec3{0.0, 0.0, 1.0};  // coincident centres: a fixed direction
+      in.overlap = rsum - dist;
+      const double rj = rad[j], mj = mass[j];
+      in.r_eff = ri * rj / rsum;
+      in.m_eff = mi * mj / (mi + mj);
+      in.arm_i = ri - 0.5 * in.overlap;
+      in.arm_j = rj - 0.5 * in.overlap;
+      in.v_rel = vi - v[j];
+      in.w_i = wi;
+      in.w_j = w[j];
+      if constexpr (Law::kRolling) {
+        const double a = 1.4 * mi * ri * ri, b = 1.4 * mj * rj * rj;
+        in.inertia_r = a * b / (a + b);
+      }
+      ContactOutput out;
+      State dummy{};
+      State& st = [&]() -> State& {
+        if constexpr (kState) return pst[q];
+        else return dummy;
+      }();
+      Law::evaluate(table(ma, mat[j]), lc, in, dt_hist, st, out);
+      pf[q] = out.force;
+      pti[q] = out.torque_i;
+      ptj[q] = out.torque_j;
+      act[q] = 1;
+      ++contacts;
+      e_el += out.elastic_energy;
+      max_ratio = std::max(max_ratio, in.overlap / std::min(ri, rj));
+    }
+  }
+
+  // Per particle: gather pair forces in a fixed order, add walls and gravity, second half kick.
+  const Vec3 g = s.settings.gravity;
+  const double h = 0.5 * s.dt;
+  const std::uint32_t* __restrict cs = s.col_start.data();
+  const std::uint32_t* __restrict cp = s.col_pair.data();
+  const auto nwalls = s.walls.size();
+  const WallRuntime* walls = s.walls.data();
+  std::uint64_t* wkey = nullptr;
+  State* wst = nullptr;
+  if constexpr (kState) {
+    wkey = L.wall_key.data();
+    wst = L.wall_state.data();
+  }
+  Vec3* __restrict fo = p.f.data();
+  Vec3* __restrict to = p.t.data();
+  Vec3* __restrict vo = p.v.data();
+  Vec3* __restrict wo = p.w.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+
+#pragma omp parallel for schedule(static) reduction(+ : wall_contacts, e_el) reduction(max : max_ratio)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 F = g * mass[i], T{};
+    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+      if (act[q]) {
+        F += pf[q];
+        T += pti[q];
+      }
+    for (std::uint32_t k = cs[i]; k < cs[i + 1]; ++k) {
+      const std::uint32_t q = cp[k];
+      if (act[q]) {
+        F -= pf[q];
+        T += ptj[q];
+      }
+    }
+    if (nwalls) {
+      const double ri = rad[i], mi = mass[i];
+      std::uint64_t new_key[kWallSlots];
+      State new_state[kWallSlots];
+      int nslots = 0;
+      WallHit hits[detail::kMaxHitsPerWall];
+      for (std::size_t wi = 0; wi < nwalls; ++wi) {
+        const WallRuntime& wr = walls[wi];
+        if (!wr.enabled) continue;
+        const Vec3 xb = wr.identity ? x[i] : wr.rot_t * (x[i] - wr.pose.shift);
+        int nh = 0;
+        switch (wr.kind) {
+          case WallRuntime::Kind::kPlane: nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits); break;
+          case WallRuntime::Kind::kDisk: nh = detail::disk_hits(std::get<DiskWall>(wr.spec.shape), xb, ri, hits); break;
+          case WallRuntime::Kind::kFrustum: nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits); break;
+          case WallRuntime::Kind::kMesh: nh = wr.accel->hits(xb, ri, hits); break;
+        }
+        for (int k = 0; k < nh; ++k) {
+          const WallHit& hit = hits[k];
+          ContactInput in;
+          Vec3 qw = hit.q;
+          if (wr.identity) {
+            in.n = hit.n;
+          } else {
+            in.n = wr.pose.rot * hit.n;
+            qw = wr.pose.to_world(hit.q);
+          }
+          in.overlap = hit.overlap;
+          in.r_eff = ri;
+          in.m_eff = mi;
+          in.arm_i = ri - hit.overlap;
+          in.arm_j = 0.0;
+          Vec3 vw = wr.velocity;
+          if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
+          in.v_rel = v[i] - vw;
+          in.w_i = w[i];
+          in.w_j = wr.omega;
+          if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
+          ContactOutput out;
+          State st{};
+          std::uint64_t key = 0;
+          if constexpr (kState) {
+            key = wall_key(static_cast<std::uint32_t>(wi), hit.feature);
+            for (int sl = 0; sl < kWallSlots; ++sl)
+              if (wkey[i * kWallSlots + sl] == key) {
+                st = wst[i * kWallSlots + sl];
+                break;
+              }
+          }
+          Law::evaluate(table(mat[i], wr.spec.material), lc, in, dt_hist, st, out);
+          F += out.force;
+          T += out.torque_i;
+          ++wall_contacts;
+          e_el += out.elastic_energy;
+          max_ratio = std::max(max_ratio, hit.overlap / ri);
+          if constexpr (kState) {
+            if (nslots < kWallSlots) {
+              new_key[nslots] = key;
+              new_state[nslots] = st;
+              ++nslots;
+            }
+          }
+        }
+      }
+      if constexpr (kState) {
+        for (int sl = 0; sl < kWallSlots; ++sl) {
+          wkey[i * kWallSlots + sl] = sl < nslots ? new_key[sl] : 0;
+          wst[i * kWallSlots + sl] = sl < nslots ? new_state[sl] : State{};
+        }
+      }
+    }
+    fo[i] = F;
+    to[i] = T;
+    if (kick) {
+      vo[i] += F * (h * im[i]);
+      wo[i] += T * (h * ii[i]);
+    }
+  }
+  s.contacts = contacts;
+  s.wall_contacts = wall_contacts;
+  s.max_overlap = max_ratio;
+  s.elastic_energy = e_el;
+}
+
+}  // namespace
+
+void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
+  std::visit([&](auto& L) { force_kernel(*this, L, dt_hist, kick); }, law);
+}
+
+std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution& sizes, MaterialId mat,
+                                    std::size_t count, std::mt19937_64& rng, const Vec3& vel, double jitter,
+                                    double mass_limit, double* mass_placed, bool* pending, double* pending_radius,
+                                    int attempts) {
+  Vec3 lo, hi;
+  region_bounds(region, lo, hi);
+  double rmax = sizes.max_radius();
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  PlacementGrid grid(2.0 * rmax);
+  const Vec3 pad{2 * rmax, 2 * rmax, 2 * rmax};
+  const Box near{lo - pad, hi + pad};
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (near.contains(p.x[i]) && !(p.flags[i] & ParticleStore::kRemove)) grid.add(p.x[i], p.radius[i]);
+  const double rho = materials.at(mat).density_kg_per_m3;
+  std::size_t placed = 0;
+  double mass = 0.0;
+  while (placed < count && (mass_limit <= 0.0 || *mass_placed + mass < mass_limit)) {
+    const double r = (pending && *pending) ? *pending_radius : draw_radius(sizes, rng);
+    bool ok = false;
+    Vec3 xpos;
+    for (int a = 0; a < attempts && !ok; ++a) {
+      xpos = sample_in_region(region, r, rng);
+      ok = !grid.overlaps(xpos, r);
+    }
+    if (!ok) {
+      if (pending) {
+        *pending = true;
+        *pending_radius = r;
+      }
+      break;
+    }
+    if (pending) *pending = false;
+    ParticleInit pi;
+    pi.x = xpos;
+    pi.radius = r;
+    pi.material = mat;
+    pi.v = vel;
+    if (jitter > 0.0) {
+      pi.v.x += jitter * (2.0 * uniform01(rng) - 1.0);
+      pi.v.y += jitter * (2.0 * uniform01(rng) - 1.0);
+      pi.v.z += jitter * (2.0 * uniform01(rng) - 1.0);
+    }
+    p.add(pi, rho);
+    grid.add(xpos, r);
+    mass += p.mass.back();
+    ++placed;
+  }
+  if (mass_placed) *mass_placed += mass;
+  if (placed) {
+    needs_rebuild = true;
+    input_since_check = true;
+  }
+  return placed;
+}
+
+void Simulation::Impl::insert_from_sources() {
+  for (auto& src : sources) {
+    SourceState& st = src.state;
+    if (st.done || time + 1e-12 < st.next_attempt_s) continue;
+    const SourceSpec& sp = src.spec;
+    const double due = sp.mass_rate_kg_per_s > 0.0
+                           ? std::min(sp.total_mass_kg, sp.mass_rate_kg_per_s * (time - sp.start_s + sp.interval_s))
+                           : sp.total_mass_kg;
+    if (st.inserted_mass_kg < due) {
+      const bool was_pending = st.pending;
+      const std::size_t got = place(sp.region, sp.sizes, sp.material, std::numeric_limits<std::size_t>::max(), st.rng,
+                                    sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending,
+                                    &st.pending_radius, sp.attempts_per_particle);
+      st.inserted_count += static_cast<std::int64_t>(got);
+      inserted += static_cast<std::int64_t>(got);
+      if (st.pending && !was_pending) ++st.deferred;
+    }
+    st.next_attempt_s += sp.interval_s;
+    if (st.inserted_mass_kg >= sp.total_mass_kg) st.done = true;
+  }
+}
+
+bool Simulation::Impl::health_check() {
+  const HealthSettings& hs = settings.health;
+  const std::size_t n = p.size();
+  double vmax2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 &x = p.x[i], &v = p.v[i];
+    if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z)) {
+      fail(RunStatus::kDiverged, "non-finite position or velocity of particle id " + std::to_string(p.id[i]));
+      return false;
+    }
+    vmax2 = std::max(vmax2, norm2(v));
+  }
+  if (std::sqrt(vmax2) > hs.max_speed_m_per_s) {
+    fail(RunStatus::kDiverged, "particle speed " + fmt(std::sqrt(vmax2)) + " m/s above the limit " +
+                                   fmt(hs.max_speed_m_per_s) + " m/s");
+    return false;
+  }
+  summary.max_overlap_ratio = std::max(summary.max_overlap_ratio, max_overlap);
+  if (max_overlap > hs.max_overlap_ratio) {
+    fail(RunStatus::kDiverged, "overlap " + fmt(max_overlap) + " of the radius above the limit " +
+                                   fmt(hs.max_overlap_ratio) + " (time step too large or impact too fast)");
+    return false;
+  }
+  if (hs.check_energy) {
+    const double ke = p.kinetic_energy();
+    const double e = ke + potential_energy() + elastic_energy;
+    if (have_last_energy && !input_since_check) {
+      const double allowed = hs.energy_growth_rel * (ke + elastic_energy) + hs.energy_floor_j_per_kg * p.total_mass();
+      if (e - last_energy > allowed) {
+        fail(RunStatus::kDiverged, "energy grew by " + fmt(e - last_energy) + " J without input (allowed " +
+                                       fmt(allowed) + " J)");
+        return false;
+      }
+    }
+    last_energy = e;
+    have_last_energy = true;
+  }
+  input_since_check = false;
+  return true;
+}
+
+bool Simulation::Impl::do_step() {
+  if (summary.status != RunStatus::kOk) return false;
+  if (!initialised) init();
+  if (!forces_valid) {
+    if (needs_rebuild || !list_valid) rebuild(false);
+    update_walls(time);
+    evaluate_forces(0.0, false);
+    forces_valid = true;
+  }
+  const auto n = static_cast<std::int64_t>(p.size());
+  const double h = 0.5 * dt;
+  double disp2 = 0.0;
+  {
+    Vec3* __restrict x = p.x.data();
+    Vec3* __restrict v = p.v.data();
+    Vec3* __restrict w = p.w.data();
+    const Vec3* __restrict f = p.f.data();
+    const Vec3* __restrict t = p.t.data();
+    const double* __restrict im = p.inv_mass.data();
+    const double* __restrict ii = p.inv_inertia.data();
+    const Vec3* __restrict xr = x_ref.size() == p.size() ? x_ref.data() : nullptr;
+    const double step = dt;
+#pragma omp parallel for schedule(static) reduction(max : disp2)
+    for (std::int64_t i = 0; i < n; ++i) {
+      v[i] += f[i] * (h * im[i]);
+      w[i] += t[i] * (h * ii[i]);
+      x[i] += v[i] * step;
+      if (xr) disp2 = std::max(disp2, norm2(x[i] - xr[i]));
+    }
+  }
+  time += dt;
+  ++steps;
+  if (!sources.empty()) insert_from_sources();
+  // Kill plane and escape domain.
+  if (settings.kill_below_z || settings.domain) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.flags[i] & ParticleStore::kRemove) continue;
+      if (settings.kill_below_z && p.x[i].z < *settings.kill_below_z) {
+        p.flags[i] |= ParticleStore::kRemove;
+        needs_rebuild = true;
+      } else if (settings.domain && !settings.domain->contains(p.x[i])) {
+        if (settings.remove_escaped) {
+          p.flags[i] |= ParticleStore::kRemove;
+          needs_rebuild = true;
+        } else {
+          fail(RunStatus::kEscaped, "particle id " + std::to_string(p.id[i]) + " left the domain at (" +
+                                        fmt(p.x[i].x) + ", " + fmt(p.x[i].y) + ", " + fmt(p.x[i].z) + ") m");
+          return false;
+        }
+      }
+    }
+  }
+  if (needs_rebuild || !list_valid || disp2 > 0.25 * skin * skin) rebuild(false);
+  update_walls(time);
+  evaluate_forces(dt, true);
+  if (settings.health.every_steps > 0 && steps % settings.health.every_steps == 0) return health_check();
+  return true;
+}
+
+// ============================================================================================ facade
+Simulation::Simulation(SimulationSettings settings) : impl_(std::make_unique<Impl>()) {
+  impl_->settings = std::move(settings);
+  impl_->law.emplace<LawData<HertzLaw>>();
+}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+MaterialId Simulation::add_material(const Material& m) {
+  if (impl_->initialised) throw core::InputError("add_material: the simulation is already initialised");
+  if (impl_->materials.size() >= 65535) throw core::InputError("too many materials");
+  impl_->materials.push_back(m);
+  impl_->ensure_interactions();
+  return static_cast<MaterialId>(impl_->materials.size() - 1);
+}
+
+void Simulation::set_interaction(MaterialId a, MaterialId b, const Interaction& i) {
+  if (impl_->initialised) throw core::InputError("set_interaction: the simulation is already initialised");
+  const std::size_t n = impl_->materials.size();
+  if (a >= n || b >= n) throw core::InputError("set_interaction: unknown material");
+  impl_->interactions[a * n + b] = i;
+  impl_->interactions[b * n + a] = i;
+}
+
+WallId Simulation::add_wall(const WallSpec& spec) {
+  WallRuntime w;
+  w.spec = spec;
+  if (spec.material >= impl_->materials.size()) throw core::InputError("add_wall '" + spec.name + "': unknown material");
+  if (auto* pl = std::get_if<PlaneWall>(&w.spec.shape)) {
+    w.kind = WallRuntime::Kind::kPlane;
+    pl->normal = normalized(pl->normal);
+  } else if (auto* d = std::get_if<DiskWall>(&w.spec.shape)) {
+    w.kind = WallRuntime::Kind::kDisk;
+    d->normal = normalized(d->normal);
+  } else if (auto* f = std::get_if<FrustumWall>(&w.spec.shape)) {
+    w.kind = WallRuntime::Kind::kFrustum;
+    f->axis = normalized(f->axis);
+    if (!(f->length > 0.0)) throw core::InputError("add_wall '" + spec.name + "': frustum length must be > 0");
+  } else {
+    w.kind = WallRuntime::Kind::kMesh;
+    const auto& mesh = std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape);
+    if (!mesh || mesh->triangles.empty()) throw core::InputError("add_wall '" + spec.name + "': empty mesh");
+    double rmax = 0.0;
+    for (double r : impl_->p.radius) rmax = std::max(rmax, r);
+    for (const auto& s : impl_->sources) rmax = std::max(rmax, s.spec.sizes.max_radius());
+    if (rmax <= 0.0) rmax = 0.01;
+    w.accel = std::make_shared<detail::MeshAccel>(mesh, rmax * 1.05);
+  }
+  w.t_set = impl_->time;
+  impl_->walls.push_back(std::move(w));
+  impl_->update_walls(impl_->time);
+  impl_->forces_valid = false;
+  return static_cast<WallId>(impl_->walls.size() - 1);
+}
+
+void Simulation::set_wall_motion(WallId id, const Motion& m) {
+  auto& w = impl_->walls.at(id);
+  impl_->update_walls(impl_->time);
+  w.base = w.pose;
+  w.t_set = impl_->time;
+  w.spec.motion = m;
+  if (m.kind == Motion::Kind::kRotation) w.spec.motion.axis = normalized(m.axis);
+  impl_->update_walls(impl_->time);
+  impl_->input_since_check = true;
+}
+
+void Simulation::set_wall_enabled(WallId id, bool enabled) {
+  impl_->walls.at(id).enabled = enabled;
+  impl_->forces_valid = false;
+  impl_->input_since_check = true;
+}
+
+std::size_t Simulation::wall_count() const { return impl_->walls.size(); }
+Pose Simulation::wall_pose(WallId id) const { return impl_->walls.at(id).pose; }
+
+std::size_t Simulation::add_source(const SourceSpec& s) {
+  s.sizes.validate();
+  if (s.material >= impl_->materials.size()) throw core::InputError("add_source: unknown material");
+  if (!(s.total_mass_kg > 0.0)) throw core::InputError("add_source: total_mass_kg must be > 0");
+  if (!(s.interval_s > 0.0)) throw core::InputError("add_source: interval_s must be > 0");
+  detail::SourceRuntime r;
+  r.spec = s;
+  r.state.next_attempt_s = s.start_s;
+  const std::size_t k = impl_->sources.size();
+  r.state.rng.seed(splitmix64(impl_->settings.seed ^ splitmix64(k + 1)));
+  impl_->sources.push_back(std::move(r));
+  // A mesh accelerator must cover the largest radius a source can insert.
+  for (auto& w : impl_->walls)
+    if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < s.sizes.max_radius())
+      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
+                                                    s.sizes.max_radius() * 1.05);
+  return k;
+}
+
+const SourceState& Simulation::source_state(std::size_t index) const { return impl_->sources.at(index).state; }
+
+bool Simulation::sources_done() const {
+  for (const auto& s : impl_->sources)
+    if (!s.state.done) return false;
+  return true;
+}
+
+ParticleId Simulation::add_particle(const ParticleInit& pi) {
+  if (pi.material >= impl_->materials.size()) throw core::InputError("add_particle: unknown material");
+  for (auto& w : impl_->walls)
+    if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < pi.radius)
+      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
+                                                    pi.radius * 1.05);
+  const ParticleId id = impl_->p.add(pi, impl_->materials[pi.material].density_kg_per_m3);
+  impl_->needs_rebuild = true;
+  impl_->forces_valid = false;
+  impl_->input_since_check = true;
+  return id;
+}
+
+std::size_t Simulation::fill_region(const Region& region, const SizeDistribution& sizes, MaterialId material,
+                                    std::size_t count, std::uint64_t seed, const Vec3& velocity) {
+  sizes.validate();
+  if (material >= impl_->materials.size()) throw core::InputError("fill_region: unknown material");
+  for (auto& w : impl_->walls)
+    if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < sizes.max_radius())
+      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
+                                                    sizes.max_radius() * 1.05);
+  std::mt19937_64 rng(splitmix64(seed));
+  double m = 0.0;
+  const std::size_t got = impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, nullptr, 200);
+  impl_->forces_valid = false;
+  return got;
+}
+
+std::size_t Simulation::remove_if(const std::function<bool(const ParticleStore&, std::size_t)>& pred) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < impl_->p.size(); ++i)
+    if (!(impl_->p.flags[i] & ParticleStore::kRemove) && pred(impl_->p, i)) {
+      impl_->p.flags[i] |= ParticleStore::kRemove;
+      ++k;
+    }
+  if (k) {
+    if (impl_->initialised) {
+      impl_->rebuild(false);
+    } else {
+      impl_->p.compact();
+      impl_->removed += static_cast<std::int64_t>(k);
+    }
+    impl_->forces_valid = false;
+  }
+  return k;
+}
+
+void Simulation::initialise() { impl_->init(); }
+
+bool Simulation::step() {
+  const bool ok = impl_->do_step();
+  return ok;
+}
+
+RunSummary Simulation::run(double until, double interval, const std::function<bool(const Simulation&)>& cb,
+                           double max_wall_s) {
+  impl_->init();
+  const auto t0 = std::chrono::steady_clock::now();
+  double psteps = 0.0;
+  double next_cb = interval > 0.0 ? impl_->time + interval : std::numeric_limits<double>::infinity();
+  bool stopped = false;
+  double last_cb_time = -1.0;
+  while (impl_->time < until - 0.5 * impl_->dt) {
+    const double n = static_cast<double>(impl_->p.size());
+    if (!impl_->do_step()) break;
+    psteps += n;
+    if (impl_->time >= next_cb - 0.5 * impl_->dt) {
+      next_cb += interval;
+      last_cb_time = impl_->time;
+      if (cb && !cb(*this)) {
+        stopped = true;
+        break;
+      }
+    }
+    if (max_wall_s > 0.0 && impl_->steps % 64 == 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > max_wall_s) {
+      impl_->fail(RunStatus::kTimeout, "wall-clock limit " + fmt(max_wall_s) + " s reached");
+      break;
+    }
+  }
+  if (!stopped && cb && interval > 0.0 && last_cb_time != impl_->time && impl_->summary.ok()) cb(*this);
+  RunSummary& s = impl_->summary;
+  s.stopped_by_callback = stopped;
+  s.steps = impl_->steps;
+  s.time_s = impl_->time;
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.particles = static_cast<std::int64_t>(impl_->p.size());
+  s.inserted = impl_->inserted;
+  s.removed = impl_->removed;
+  s.rebuilds = impl_->rebuild_count;
+  s.max_overlap_ratio = std::max(s.max_overlap_ratio, impl_->max_overlap);
+  s.kinetic_energy_j = impl_->p.kinetic_energy();
+  s.particle_steps_per_s = s.wall_s > 0.0 ? psteps / s.wall_s : 0.0;
+  return s;
+}
+
+const RunSummary& Simulation::summary() const { return impl_->summary; }
+const ParticleStore& Simulation::particles() const { return impl_->p; }
+ParticleStore& Simulation::particles_mutable() {
+  impl_->input_since_check = true;
+  return impl_->p;
+}
+double Simulation::time() const { return impl_->time; }
+std::int64_t Simulation::step_count() const { return impl_->steps; }
+double Simulation::dt() const { return impl_->dt; }
+const TimeStepInfo& Simulation::time_step() const { return impl_->ts; }
+const SimulationSettings& Simulation::settings() const { return impl_->settings; }
+const std::vector<Material>& Simulation::materials() const { return impl_->materials; }
+double Simulation::kinetic_energy() const { return impl_->p.kinetic_energy(); }
+double Simulation::potential_energy() const { return impl_->potential_energy(); }
+std::size_t Simulation::contact_count() const { return impl_->contacts; }
+std::size_t Simulation::wall_contact_count() const { return impl_->wall_contacts; }
+double Simulation::max_overlap_ratio() const { return impl_->max_overlap; }
+
+std::size_t Simulation::memory_bytes() const {
+  const Impl& s = *impl_;
+  auto b = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  std::size_t m = b(s.p.x) + b(s.p.v) + b(s.p.w) + b(s.p.f) + b(s.p.t) + b(s.p.radius) + b(s.p.mass) +
+                  b(s.p.inv_mass) + b(s.p.inv_inertia) + b(s.p.material) + b(s.p.flags) + b(s.p.id) + b(s.x_ref);
+  m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) + b(s.pair_ti) +
+       b(s.pair_tj) + b(s.cell_of) + b(s.cell_start) + b(s.cell_items);
+  std::visit([&](const auto& L) { m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state); }, s.law);
+  return m;
+}
+
+// ============================================================================================ time step
+TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std::vector<MaterialId>& pm, double r,
+                               double v_max, double dt_fraction, double dt_req, bool force) {
+  TimeStepInfo ts;
+  ts.rayleigh_s = std::numeric_limits<double>::infinity();
+  ts.hertz_s = std::numeric_limits<double>::infinity();
+  const double vol = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  for (MaterialId a : pm) {
+    const Material& ma = materials.at(a);
+    ts.rayleigh_s = std::min(ts.rayleigh_s, std::numbers::pi * r * std::sqrt(ma.density_kg_per_m3 / ma.shear_modulus_pa) /
+                                                (0.1631 * ma.poisson + 0.8766));
+    for (std::size_t b = 0; b < materials.size(); ++b) {
+      const bool particle_b = std::find(pm.begin(), pm.end(), b) != pm.end();
+      const double y = PairTable::combine(ma, materials[b], Interaction{}).y_star;
+      const double m_a = ma.density_kg_per_m3 * vol;
+      double m_eff, r_eff;
+      if (particle_b) {
+        const double m_b = materials[b].density_kg_per_m3 * vol;
+        m_eff = m_a * m_b / (m_a + m_b);
+        r_eff = 0.5 * r;
+      } else {
+        m_eff = m_a;
+        r_eff = r;
+      }
+      ts.hertz_s = std::min(ts.hertz_s, 2.87 * std::pow(m_eff * m_eff / (r_eff * y * y * v_max), 0.2));
+    }
+  }
+  ts.reference_s = std::min(ts.rayleigh_s, ts.hertz_s);
+  ts.bound_s = std::min(kRayleighBound * ts.rayleigh_s, kHertzBound * ts.hertz_s);
+  const double dt = dt_req > 0.0 ? dt_req : dt_fraction * ts.reference_s;
+  if (dt > ts.bound_s && !force) {
+    std::ostringstream m;
+    m.precision(4);
+    m << (dt_req > 0.0 ? "requested time step " : "time step dt_fraction * min(T_R, t_c) = ") << dt
+      << " s is above the stable bound " << ts.bound_s << " s = min(" << kRayleighBound << " T_R, " << kHertzBound
+      << " t_c) with Rayleigh time T_R = " << ts.rayleigh_s << " s (r = " << r << " m) and Hertz time t_c = "
+      << ts.hertz_s << " s (v = " << v_max << " m/s); use a smaller step or force it (force_dt)";
+    throw core::InputError(m.str());
+  }
+  ts.dt_s = dt;
+  ts.forced = dt > ts.bound_s;
+  return ts;
+}
+
+}  // namespace stockline::dem
