@@ -1,12 +1,166 @@
-// stockline refit: Fit the quadratic angle-height law (Eq. 9) per case and the coefficient surfaces (Eq. 10-13) with Ceres.
+// stockline refit INPUTS... --out coeffs.toml: fit the quadratic angle-height law (Eq. 9) per case and flank,
+// the coefficient surfaces (Eq. 10-13) and the joint fit with Ceres; write the angle-law file and an HDF5
+// report (kind "refit"). docs/fit.md.
 #include "common.hpp"
+
+#if STOCKLINE_HAVE_FIT
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+
+#include <unistd.h>
+
+#include "stockline/fit/inputs.hpp"
+#include "stockline/fit/refit.hpp"
+#endif
 
 namespace stockline::app {
 
+#if STOCKLINE_HAVE_FIT
+namespace {
+
+struct RefitOpts {
+  std::vector<std::string> inputs;
+  std::string report;
+  std::vector<std::string> terms;
+  std::string loss = "none";
+  double loss_scale_deg = 1.0;
+  double level = 0.95;
+  double length_scale = std::numeric_limits<double>::quiet_NaN();
+  bool no_surfaces = false, no_joint = false;
+  std::string write_surfaces = "two-stage";
+  CommonOptions common;
+};
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+// --terms a_in=phi0^2,phi0,theta_ch,1
+void apply_terms(fit::RefitOptions& ro, const std::vector<std::string>& specs) {
+  for (const auto& spec : specs) {
+    const auto eq = spec.find('=');
+    const std::string name = trim(spec.substr(0, eq));
+    std::size_t s = 0;
+    while (s < 4 && name != fit::kSurfaceNames[s]) ++s;
+    if (eq == std::string::npos || s == 4)
+      throw core::InputError("--terms '" + spec + "': expected SURFACE=TERM,TERM,... with SURFACE one of a_in, b_in, "
+                             "a_out, b_out (e.g. --terms b_out=phi0^2,phi0,depth,1)");
+    std::vector<std::string> list;
+    std::string rest = spec.substr(eq + 1), item;
+    std::size_t pos = 0;
+    while (pos <= rest.size()) {
+      const auto c = rest.find(',', pos);
+      list.push_back(trim(rest.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
+      if (c == std::string::npos) break;
+      pos = c + 1;
+    }
+    try {
+      ro.terms[s] = fit::parse_terms(list);
+    } catch (const std::invalid_argument& e) {
+      throw core::InputError("--terms " + name + ": " + e.what());
+    }
+  }
+}
+
+int run_refit(const RefitOpts& o) {
+  apply_runtime(o.common);
+  if (!o.common.sets.empty())
+    throw core::InputError("refit takes no config file, so --set has nothing to override; use --terms, --loss, ...");
+  const auto t0 = std::chrono::steady_clock::now();
+  fit::RefitOptions ro;
+  apply_terms(ro, o.terms);
+  ro.loss = {o.loss, o.loss_scale_deg};
+  ro.level = o.level;
+  ro.surfaces = !o.no_surfaces;
+  ro.joint = !o.no_joint;
+  ro.write_surfaces = o.write_surfaces;
+  ro.length_scale = o.length_scale;
+
+  std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs);
+  fit::RefitResult r = fit::refit(std::move(cases), ro);
+
+  const std::filesystem::path out = o.common.out.empty() ? std::filesystem::path("coeffs.toml") : std::filesystem::path(o.common.out);
+  std::filesystem::path report = o.report.empty() ? std::filesystem::path(out).replace_extension(".h5") : std::filesystem::path(o.report);
+  if (report == out) throw core::InputError("--report " + report.string() + " is the same file as --out");
+  std::string source = "stockline refit of " + std::to_string(r.cases.size()) + " cases from";
+  for (const auto& f : o.inputs) source += " " + std::filesystem::path(f).filename().string();
+  const fit::AngleLaw law = fit::to_angle_law(r, source);
+  for (const auto& p : {out, report})
+    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  {
+    // Same discipline as the HDF5 store: write beside, rename when complete.
+    const std::filesystem::path tmp = out.string() + ".tmp-" + std::to_string(::getpid());
+    std::ofstream f(tmp);
+    if (!f) throw core::InputError(out.string() + ": cannot write");
+    f << fit::angle_law_toml(law);
+    f.close();
+    if (!f) throw core::InputError(out.string() + ": write failed");
+    std::filesystem::rename(tmp, out);
+  }
+  core::Provenance prov{command_line(), "<command line>", "refit takes no config; the command line is: " + command_line(), 0};
+  fit::write_report(report, r, prov, out.string());
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const std::string text = fit::format_report(r);
+  if (o.common.json) {
+    if (!o.common.quiet) std::cerr << text;
+    nlohmann::json j = fit::summary_json(r);
+    j["coefficients_file"] = out.string();
+    j["report_file"] = report.string();
+    j["total_seconds"] = total_s;
+    emit_json(o.common, j);
+  } else {
+    std::cout << text;
+  }
+  std::cerr << "wrote " << out.string() << " (angle-law, " << r.cases.size() << " cases"
+            << (r.have_surfaces ? ", " + r.options.write_surfaces + " surfaces" : std::string()) << ") and "
+            << report.string() << " (refit report) in " << total_s << " s\n";
+  return 0;
+}
+
+}  // namespace
+#endif
+
 void register_refit(CLI::App& app) {
+#if STOCKLINE_HAVE_FIT
+  auto o = std::make_shared<RefitOpts>();
+  auto* sub = app.add_subcommand(
+      "refit",
+      "Fit the quadratic angle-height law phi = a h^2 + b h (Eq. 9) per case and flank, the coefficient surfaces "
+      "(Eq. 10-13) and a joint fit with Ceres; write an angle-law file (read by `stockline growth`) and an HDF5 "
+      "report with residuals. Inputs: charging HDF5 files and/or CSV tables (docs/fit.md).");
+  sub->add_option("inputs", o->inputs, "charging HDF5 files (.h5) and/or CSV tables (.csv)")->required();
+  add_common(sub, o->common, "Angle-law file to write (default coeffs.toml)");
+  sub->add_option("--report", o->report, "HDF5 report (kind refit) to write (default: --out with extension .h5)");
+  sub->add_option("--terms", o->terms,
+                  "Terms of a surface: SURFACE=T1,T2,... (SURFACE: a_in, b_in, a_out, b_out; terms: 1, phi0, phi0^2, "
+                  "theta_ch, theta_ch^2, phi0*theta_ch, depth, depth^2). Repeatable. Default: Eq. 10-13")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_option("--loss", o->loss, "Robust loss of the per-case and joint fits")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--loss-scale-deg", o->loss_scale_deg, "Residual (deg) where the robust loss leaves the quadratic")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--level", o->level, "Confidence level of the printed intervals")->check(CLI::Range(0.5, 0.9999));
+  sub->add_option("--length-scale", o->length_scale,
+                  "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' attribute, else 1. "
+                  "CSV heights are taken as law-scale heights");
+  sub->add_flag("--no-surfaces", o->no_surfaces, "Per-case fits only (no surfaces, no joint fit)");
+  sub->add_flag("--no-joint", o->no_joint, "Skip the joint fit");
+  sub->add_option("--write-surfaces", o->write_surfaces, "Which surfaces go into the angle-law file")
+      ->check(CLI::IsMember({"two-stage", "joint"}));
+  sub->callback([o] { run(guarded([&] { return run_refit(*o); })); });
+#else
   auto* sub = app.add_subcommand("refit", "Fit the quadratic angle-height law (Eq. 9) per case and the coefficient surfaces (Eq. 10-13) with Ceres. [not built yet]");
   sub->allow_extras();
   sub->callback([] { run(guarded([]() -> int { not_built("stockline refit", "fit/, issue 6"); })); });
+#endif
 }
 
 }  // namespace stockline::app
