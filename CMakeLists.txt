@@ -73,13 +73,10 @@ endfunction()
 
 # Modules can be switched off (e.g. to work on one module while another does not build); the CLI then
 # says plainly that the subcommand is not part of this build.
-option(STOCKLINE_WITH_DEM "Build dem/ (needed by calibrate/)" ON)
-option(STOCKLINE_WITH_CALIBRATE "Build calibrate/" ON)
+option(STOCKLINE_WITH_DEM "Build dem/ (calibrate/ uses it for the repose-test objective)" ON)
+option(STOCKLINE_WITH_CALIBRATE "Build calibrate/ (without dem/ it offers only the analytic objective)" ON)
 option(STOCKLINE_WITH_FIT "Build fit/" ON)
 option(STOCKLINE_WITH_GROWTH "Build growth/" ON)
-if(NOT STOCKLINE_WITH_DEM)
-  set(STOCKLINE_WITH_CALIBRATE OFF)
-endif()
 set(STOCKLINE_MODULES core)
 add_subdirectory(core)
 foreach(m dem calibrate fit growth)

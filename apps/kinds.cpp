@@ -6,6 +6,9 @@
 #if STOCKLINE_HAVE_GROWTH
 #include "stockline/growth/angle_laws.hpp"
 #endif
+#if STOCKLINE_HAVE_CALIBRATE
+#include "stockline/calibrate/config.hpp"
+#endif
 
 #include "study_accuracy.hpp"
 
@@ -16,6 +19,9 @@ using Parser = std::function<void(core::Section&)>;
 // Each module adds its kinds here: the parser reads (and thereby validates) the whole config.
 const std::map<std::string, Parser>& parsers() {
   static const std::map<std::string, Parser> p = {
+#if STOCKLINE_HAVE_CALIBRATE
+      {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
+#endif
 #if STOCKLINE_HAVE_GROWTH
       {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
 #endif

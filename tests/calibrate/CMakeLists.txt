@@ -1,0 +1,9 @@
+# Driver tests on the analytic objective (no DEM): convergence within the noise, resume after a kill,
+# identifiability, failures as penalties, bad input. The real repose calibration needs dem/.
+stockline_test(test_calibrate_driver SOURCES test_driver.cpp LIBS stockline::calibrate LABELS unit)
+stockline_test(test_calibrate_cli SOURCES test_cli_calibrate.cpp LIBS stockline::core LABELS unit)
+target_include_directories(test_calibrate_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+if(TARGET stockline_dem AND EXISTS ${PROJECT_SOURCE_DIR}/dem/include/stockline/dem/scenes/repose.hpp)
+  stockline_test(test_calibrate_repose SOURCES test_repose_calibration.cpp LIBS stockline::calibrate LABELS physics TIMEOUT 900)
+  target_include_directories(test_calibrate_repose PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+endif()
