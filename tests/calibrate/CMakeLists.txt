@@ -3,7 +3,8 @@
 stockline_test(test_calibrate_driver SOURCES test_driver.cpp LIBS stockline::calibrate LABELS unit)
 stockline_test(test_calibrate_cli SOURCES test_cli_calibrate.cpp LIBS stockline::core LABELS unit)
 target_include_directories(test_calibrate_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
-if(TARGET stockline_dem AND EXISTS ${PROJECT_SOURCE_DIR}/dem/include/stockline/dem/scenes/repose.hpp)
+if(TARGET stockline_dem AND EXISTS ${PROJECT_SOURCE_DIR}/dem/include/stockline/dem/scenes/repose.hpp
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_repose_calibration.cpp)
   stockline_test(test_calibrate_repose SOURCES test_repose_calibration.cpp LIBS stockline::calibrate LABELS physics TIMEOUT 900)
   target_include_directories(test_calibrate_repose PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
 endif()
