@@ -24,6 +24,7 @@ namespace stockline::dem::scenes {
 struct ReposeConfig {
   MaterialConfig material;
   std::string name = "repose";
+  std::uint64_t seed = 1;               // seed: random seed of the insertion (top-level key)
 
   // Base: a horizontal disk at z = 0 with a free edge.
   double base_diameter_m = 0.20;       // base.diameter_mm, default 200 mm
@@ -78,6 +79,7 @@ struct ReposeResult {
   double simulated_time_s = 0.0;
   double wall_time_s = 0.0;
   double dt_s = 0.0;
+  ContactPair particle_particle, particle_wall;  // the coefficients used (config + overrides)
   bool ok() const { return status == RunStatus::kOk; }
 };
 

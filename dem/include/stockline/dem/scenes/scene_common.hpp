@@ -1,6 +1,7 @@
 #pragma once
 // Pieces shared by the DEM scenes: run status, the `[run]` table (time step, settling, limits, snapshots).
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "stockline/core/config.hpp"
@@ -28,5 +29,10 @@ struct RunControl {
 };
 
 RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls finish()
+
+// Where the scenes write particle snapshots (run.snapshots > 0): <base>_NNN.h5 and <base>.xdmf. Set by the
+// CLI next to the result file; empty (the default): no snapshots. Not thread-safe; one scene at a time.
+void set_snapshot_base(const std::filesystem::path& base);
+const std::filesystem::path& snapshot_base();
 
 }  // namespace stockline::dem::scenes

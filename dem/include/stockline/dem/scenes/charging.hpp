@@ -1,0 +1,71 @@
+#pragma once
+// Charging the 1/15 scaled furnace (Wu et al. 2024, Section 2.2, Table 1, Fig. 3, 5, 6): the chute sweeps the
+// bed circle after circle; after each circle (and settling until the kinetic energy per mass is below the
+// threshold instead of simulating idle rotation) the cuboid monitors (64 radial x 15 circumferential,
+// monitors/columns.hpp) give the stock line and the radial mass fraction of the circle's material, and the
+// flank fits give phi_in, phi_out and the packing height. Config: `kind = "charging"`; output: the
+// `charging` layout of docs/hdf5-layout.md.
+//
+// Geometry: furnace axis = z axis; the initial bed surface is a flat floor at z = 0 (particle-wall contact);
+// the throat wall is a vertical cylinder of radius throat_radius; the chute pivot sits on the axis at
+// height D_st / length_scale (the seed states D_st at full scale). The bed is a sector
+// 0 <= theta < sector_deg: "periodic" side boundaries (thin sector, the quick default) or "particle_walls"
+// (the seed's quarter model: side walls with the particles' own contact properties).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stockline/core/config.hpp"
+#include "stockline/core/store.hpp"
+#include "stockline/dem/monitors/columns.hpp"
+#include "stockline/dem/scenes/trajectory.hpp"
+
+namespace stockline::dem::scenes {
+
+struct ChargingConfig {
+  MaterialConfig material;
+  std::string case_name = "charging";    // case_name
+  std::uint64_t seed = 1;               // seed: random seed of the insertion (top-level key)
+  std::string fidelity = "quick";        // fidelity: "quick" | "paper" (a label; the keys say what it means)
+  double throat_radius_m = 0.2765;       // furnace.throat_diameter_mm / 2
+  double length_scale = 15.0;            // furnace.length_scale: model-to-law length factor (seed: 1/15 model)
+  double stock_line_depth_m = 1.8;       // furnace.stock_line_depth_m: D_st as the seed states it (full scale)
+  double sector_deg = 6.0;               // furnace.sector_deg: angular extent of the simulated bed
+  std::string side = "particle_walls";   // furnace.side: side walls with the particles' properties
+  double inner_radius_m = 0.0;           // furnace.inner_radius_mm: inner cylinder wall (0: none)
+  ChuteGeometry chute;                   // [chute] (pivot_z from D_st / length_scale)
+  FeedConfig feed;                       // [feed]
+  int circles = 15;                      // charge.circles
+  double mass_per_circle_kg = 0.5;       // charge.mass_per_circle_kg (full furnace, 360 deg)
+  monitors::ColumnGrid columns;          // [monitors] radial, circumferential, r_min_mm
+  monitors::FlankOptions flanks;         // [monitors] flank_from, flank_to
+  RunControl run;
+  double sector_mass_kg() const { return mass_per_circle_kg * sector_deg / 360.0; }
+};
+
+struct CircleResult {
+  monitors::ColumnSample columns;        // stock line (r, height) and mass fractions of this circle
+  monitors::FlankFit flanks;             // phi_in, phi_out, packing height
+  monitors::LandingStats landing;        // landing radii of this circle's stream on the surface
+  double mass_charged_kg = 0.0;          // mass charged into the simulated sector
+  double wall_time_s = 0.0;
+  double simulated_time_s = 0.0;
+  std::int64_t particles = 0;            // particles in the bed after the circle
+};
+
+struct ChargingResult {
+  RunStatus status = RunStatus::kOk;
+  std::string status_message;
+  std::vector<double> initial_r, initial_z;
+  std::vector<CircleResult> circles;
+  ChuteExit exit;
+  double bulk_density_kg_per_m3 = 0.0;   // measured: mass in the monitored region / volume under the stock line
+  double wall_time_s = 0.0, dt_s = 0.0;
+  bool ok() const { return status == RunStatus::kOk; }
+};
+
+ChargingConfig parse_charging_config(core::Section& root);
+ChargingResult run_charging(const ChargingConfig& config, std::uint64_t seed);
+void write_charging_result(core::H5Writer& w, const ChargingConfig& config, const ChargingResult& result);
+
+}  // namespace stockline::dem::scenes

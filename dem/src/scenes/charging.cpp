@@ -1,0 +1,183 @@
+// Charging the scaled furnace on the engine (see charging.hpp).
+#include "stockline/dem/scenes/charging.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "scene_engine.hpp"
+#include "stockline/core/progress.hpp"
+
+namespace stockline::dem::scenes {
+
+ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
+  using namespace detail;
+  const auto wall_t0 = std::chrono::steady_clock::now();
+  ChargingResult res;
+  res.exit = chute_exit(cfg.chute);
+  const double R = cfg.throat_radius_m, s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  const double rmax = cfg.material.max_radius();
+
+  SimulationSettings st = make_settings(cfg.material, cfg.run, seed);
+  st.kill_below_z = -0.02;
+  st.domain = Box{{-R - 0.05, -R - 0.05, -0.05}, {R + 0.05, R + 0.05, cfg.chute.pivot_z_m + 0.3}};
+  st.remove_escaped = true;
+  Simulation sim(st);
+  const SceneMaterials mat = add_materials(sim, cfg.material);
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), mat.wall, "bed floor"});
+  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(), mat.wall,
+                "throat wall"});
+  if (cfg.sector_deg < 360.0) {
+    // Side walls with the particles' own contact properties (seed's quarter model).
+    sim.add_wall({PlaneWall{{0, 0, 0}, {0, 1, 0}}, Motion::fixed(), mat.particle, "side wall 0"});
+    sim.add_wall({PlaneWall{{0, 0, 0}, {std::sin(s_rad), -std::cos(s_rad), 0}}, Motion::fixed(), mat.particle,
+                  "side wall 1"});
+  }
+  if (cfg.inner_radius_m > 0)
+    sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m, cfg.inner_radius_m, cfg.inner_radius_m, false},
+                  Motion::fixed(), mat.wall, "inner wall"});
+  sim.initialise();
+  res.dt_s = sim.dt();
+
+  // Initial stock line: the flat floor.
+  monitors::ColumnGrid grid = cfg.columns;
+  grid.base_z = 0.0;
+  res.initial_r = grid.centres();
+  res.initial_z.assign(res.initial_r.size(), 0.0);
+
+  // Sources per circle: the sector is cut into sub-arcs as wide as the release region, released one after
+  // the other as the chute passes (mass rate W = mass per circle x rotations per second). In a sector
+  // narrower than 45 deg the tip's circumferential velocity is dropped: it would carry the stream several
+  // degrees sideways into the side wall (its effect on the landing radius is below 0.2 % here).
+  const double W = cfg.feed.mass_rate_kg_per_s;
+  const double sweep_s = s_rad / cfg.chute.omega_rad_per_s;
+  const bool tangential = cfg.sector_deg >= 45.0;
+  const double src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * res.exit.v_c) /
+                                                                             cfg.feed.stream_width_m));
+  const int K = std::max(1, static_cast<int>(std::ceil(s_rad * res.exit.rho_t / (2.0 * src_r + 2.0 * rmax))));
+  const double margin = (src_r + rmax) / std::max(res.exit.rho_t, 1e-9);  // keep release regions off the side walls
+  SnapshotSeries snaps;
+  if (cfg.run.snapshots > 0 && !snapshot_base().empty()) snaps = SnapshotSeries(snapshot_base());
+  core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
+  monitors::LandingOptions lo;
+  lo.r_min = grid.r_min;
+  lo.r_max = grid.r_max;
+  lo.bins = grid.radial;
+  lo.edge_fraction = 0.03;
+  RunSummary s;
+  for (int k = 0; k < cfg.circles; ++k) {
+    const auto circle_t0 = std::chrono::steady_clock::now();
+    const double t0 = sim.time();
+    const ParticleId first_id = sim.particles().next_id;
+    for (int j = 0; j < K; ++j) {
+      double az = (j + 0.5) / K * s_rad;
+      if (cfg.sector_deg < 360.0) az = std::clamp(az, std::min(margin, 0.5 * s_rad), std::max(s_rad - margin, 0.5 * s_rad));
+      sim.add_source(tip_source(res.exit, cfg.feed, cfg.material, mat.particle, az, tangential, W,
+                                cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false));
+    }
+    s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0);
+    if (s.ok()) s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);
+    if (!s.ok()) break;
+    const ParticleId end_id = sim.particles().next_id;
+    Snapshot p = snapshot(sim);
+    std::vector<std::uint8_t> mask(p.id.size());
+    for (std::size_t q = 0; q < p.id.size(); ++q) mask[q] = p.id[q] >= first_id && p.id[q] < end_id;
+    CircleResult c;
+    c.columns = monitors::sample_columns(p.view(), grid, mask);
+    c.flanks = monitors::fit_flanks(c.columns.r, c.columns.height, grid.base_z, cfg.flanks);
+    // The three landing radii from this circle's radial mass fraction (the seed's reading: maximum and 3 %).
+    c.landing = monitors::landing_statistics(c.columns.r, c.columns.mass_fraction, lo);
+    for (std::size_t q = 0; q < p.id.size(); ++q)
+      if (mask[q]) c.mass_charged_kg += p.m[q];
+    c.particles = static_cast<std::int64_t>(p.id.size());
+    c.simulated_time_s = sim.time() - t0;
+    c.wall_time_s = seconds_since(circle_t0);
+    res.circles.push_back(std::move(c));
+    const auto& b = res.circles.back();
+    char line[200];
+    std::snprintf(line, sizeof line, "h %.1f mm, phi_in %.1f, phi_out %.1f deg, %lld particles", 1e3 * b.flanks.packing_height_m,
+                  b.flanks.phi_in_deg, b.flanks.phi_out_deg, static_cast<long long>(b.particles));
+    progress.update(k + 1, line);
+    char label[32];
+    std::snprintf(label, sizeof label, "circle_%03d", k + 1);
+    snaps.write(sim, label);
+  }
+  progress.finish();
+  res.status = status_of(s);
+  res.status_message = s.message;
+  if (!res.circles.empty()) {
+    // Bulk density: mass in the monitored region / volume under the stock line there.
+    const auto& last = res.circles.back().columns;
+    const double dr = (grid.r_max - grid.r_min) / grid.radial;
+    double vol = 0, mass = 0;
+    for (int i = 0; i < grid.radial; ++i) {
+      const double ri = grid.r_min + i * dr, ro = ri + dr;
+      vol += (last.height[static_cast<std::size_t>(i)] - grid.base_z) * 0.5 * grid.span_rad * (ro * ro - ri * ri);
+    }
+    Snapshot p = snapshot(sim);
+    for (std::size_t q = 0; q < p.id.size(); ++q) {
+      const double r = std::hypot(p.x[q], p.y[q]);
+      double a = std::atan2(p.y[q], p.x[q]);
+      if (a < 0) a += 2 * std::numbers::pi;
+      if (r >= grid.r_min && r < grid.r_max && a < grid.span_rad) mass += p.m[q];
+    }
+    res.bulk_density_kg_per_m3 = vol > 0 ? mass / vol : 0.0;
+  }
+  res.wall_time_s = seconds_since(wall_t0);
+  return res;
+}
+
+void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const ChargingResult& r) {
+  const double deg = 180.0 / std::numbers::pi;
+  w.attr("/", "kind", std::string("charging"));
+  w.attr("/", "case_name", c.case_name);
+  w.attr("/", "fidelity", c.fidelity);
+  w.attr("/", "phi0_deg", c.material.phi0_deg);
+  w.attr("/", "theta_ch_deg", c.chute.inclination_rad * deg);
+  w.attr("/", "stock_line_depth_m", c.stock_line_depth_m);
+  w.attr("/", "throat_radius_m", c.throat_radius_m);
+  w.attr("/", "bulk_density_kg_per_m3", r.bulk_density_kg_per_m3);
+  w.attr("/", "length_scale", c.length_scale);
+  w.attr("/", "sector_deg", c.sector_deg);
+  w.attr("/", "side", c.side);
+  w.attr("/", "feed_mode", c.feed.mode);
+  w.attr("/", "contact_from", c.material.contact_from);
+  w.attr("/", "status", std::string(to_string(r.status)));
+  w.attr("/", "status_message", r.status_message);
+  w.attr("/", "circles_done", static_cast<std::int64_t>(r.circles.size()));
+  const auto& pp = c.material.particle_particle;
+  const auto& pw = c.material.particle_wall;
+  w.write("/contact/particle_particle", std::vector<double>{pp.restitution, pp.mu_s, pp.mu_r, pp.eta_r}, "1",
+          "coke-coke e, mu_s, mu_r, eta_r used");
+  w.write("/contact/particle_wall", std::vector<double>{pw.restitution, pw.mu_s, pw.mu_r, pw.eta_r}, "1",
+          "coke-wall e, mu_s, mu_r, eta_r used");
+  w.write("/initial/stock_line_r", r.initial_r, "m", "stock line before the first circle: radius");
+  w.write("/initial/stock_line_z", r.initial_z, "m", "stock line before the first circle: height");
+  w.write("/radial_bins_r", c.columns.centres(), "m", "centres of the radial monitor columns");
+  w.write_scalar("/chute/v_c", r.exit.v_c, "m/s", "closed-form chute exit speed");
+  w.write_scalar("/chute/rho_t", r.exit.rho_t, "m", "release radius");
+  w.write_scalar("/chute/z_t", r.exit.z_t, "m", "release height above the initial bed");
+  w.write_scalar("/wall_time", r.wall_time_s, "s", "wall time of the whole run");
+  w.write_scalar("/dt", r.dt_s, "s", "time step");
+  for (std::size_t k = 0; k < r.circles.size(); ++k) {
+    const auto& ci = r.circles[k];
+    char g[32];
+    std::snprintf(g, sizeof g, "/circles/%03zu/", k + 1);
+    const std::string p(g);
+    w.write(p + "stock_line_r", ci.columns.r, "m", "stock line after this circle: radius");
+    w.write(p + "stock_line_z", ci.columns.height, "m", "stock line after this circle: height above the initial bed");
+    w.write(p + "mass_fraction", ci.columns.mass_fraction, "1", "radial mass fraction of this circle's material");
+    w.write_scalar(p + "phi_in", ci.flanks.phi_in_deg, "deg", "inner repose angle (least-squares flank fit)");
+    w.write_scalar(p + "phi_out", ci.flanks.phi_out_deg, "deg", "outer repose angle (least-squares flank fit)");
+    w.write_scalar(p + "packing_height", ci.flanks.packing_height_m, "m", "packing height (apex above the initial bed)");
+    w.write_scalar(p + "r_apex", ci.flanks.r_apex_m, "m", "radius of the apex");
+    w.write_scalar(p + "mass_charged", ci.mass_charged_kg, "kg", "mass charged in this circle (simulated sector)");
+    w.write_scalar(p + "landing_r_lower", ci.landing.r_lower, "m", "lower edge: mass fraction 3 % (inner side)");
+    w.write_scalar(p + "landing_r_centroid", ci.landing.r_centroid, "m", "radius of the maximum mass fraction");
+    w.write_scalar(p + "landing_r_upper", ci.landing.r_upper, "m", "upper edge: mass fraction 3 % (outer side)");
+    w.write_scalar(p + "wall_time", ci.wall_time_s, "s", "wall time of this circle");
+    w.write_scalar(p + "simulated_time", ci.simulated_time_s, "s", "simulated time of this circle (charge + settle)");
+    w.write_scalar(p + "particles", static_cast<double>(ci.particles), "1", "particles in the bed after this circle");
+  }
+}
+
+}  // namespace stockline::dem::scenes

@@ -1,0 +1,171 @@
+#include "scene_engine.hpp"
+
+#include <algorithm>
+#include <fstream>
+
+#include "stockline/core/store.hpp"
+
+namespace stockline::dem::scenes::detail {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, std::uint64_t seed) {
+  SimulationSettings s;
+  s.model = ContactModel::kHertzMindlinEpsd;
+  s.law.rolling_f = m.rolling_f;
+  s.dt_s = r.dt_s;
+  s.dt_fraction = r.dt_fraction;
+  s.force_dt = r.force_dt;
+  s.v_max_m_per_s = r.v_max_m_per_s;
+  s.r_min_m = m.min_radius();
+  s.seed = seed;
+  return s;
+}
+
+SceneMaterials add_materials(Simulation& sim, const MaterialConfig& m) {
+  SceneMaterials ids;
+  Material p{m.name, m.shear_modulus_pa, m.poisson, m.density_kg_per_m3};
+  // Walls get the particles' elastic properties (the seed gives no wall modulus; a stiffer wall would only
+  // shorten the stable step) and the particle-wall contact coefficients.
+  Material w{"wall", m.shear_modulus_pa, m.poisson, m.density_kg_per_m3};
+  ids.particle = sim.add_material(p);
+  ids.wall = sim.add_material(w);
+  auto inter = [](const ContactPair& c) { return Interaction{c.restitution, c.mu_s, c.mu_r, c.eta_r}; };
+  sim.set_interaction(ids.particle, ids.particle, inter(m.particle_particle));
+  sim.set_interaction(ids.particle, ids.wall, inter(m.particle_wall));
+  sim.set_interaction(ids.wall, ids.wall, inter(m.particle_wall));
+  return ids;
+}
+
+SizeDistribution sizes_of(const MaterialConfig& m) {
+  SizeDistribution d;
+  d.radii_m = m.radii_m;
+  d.mass_fractions = m.mass_fractions;
+  return d;
+}
+
+RunStatus status_of(const RunSummary& s) {
+  switch (s.status) {
+    case dem::RunStatus::kOk: return RunStatus::kOk;
+    case dem::RunStatus::kDiverged: return RunStatus::kDiverged;
+    case dem::RunStatus::kEscaped: return RunStatus::kEscaped;
+    case dem::RunStatus::kTimeout: return RunStatus::kTimeout;
+  }
+  return RunStatus::kDiverged;
+}
+
+Snapshot snapshot(const Simulation& sim) {
+  const ParticleStore& p = sim.particles();
+  Snapshot s;
+  const std::size_t n = p.size();
+  s.x.resize(n), s.y.resize(n), s.z.resize(n), s.vx.resize(n), s.vy.resize(n), s.vz.resize(n);
+  s.r = p.radius;
+  s.m = p.mass;
+  s.id = p.id;
+  for (std::size_t k = 0; k < n; ++k) {
+    s.x[k] = p.x[k].x, s.y[k] = p.x[k].y, s.z[k] = p.x[k].z;
+    s.vx[k] = p.v[k].x, s.vy[k] = p.v[k].y, s.vz[k] = p.v[k].z;
+  }
+  return s;
+}
+
+namespace {
+double remaining_wall(const RunControl& rc, std::chrono::steady_clock::time_point t0) {
+  if (rc.max_wall_s <= 0) return 0.0;
+  return std::max(1e-3, rc.max_wall_s - seconds_since(t0));
+}
+}  // namespace
+
+RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, double until_s,
+                  std::chrono::steady_clock::time_point wall_start) {
+  auto cb = [&](const Simulation& s) {
+    if (s.time() < not_before_s) return true;
+    const double mass = s.particles().total_mass();
+    return !(mass > 0) || s.kinetic_energy() / mass >= rc.settle_ke_per_mass;
+  };
+  RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
+  if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
+    r.status = dem::RunStatus::kTimeout;
+    r.message = "not settled (kinetic energy per mass above " + std::to_string(rc.settle_ke_per_mass) +
+                " J/kg) by the time limit " + std::to_string(until_s) + " s";
+  }
+  return r;
+}
+
+RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
+                       std::chrono::steady_clock::time_point wall_start) {
+  auto cb = [](const Simulation& s) { return !s.sources_done(); };
+  RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
+  if (r.ok() && !sim.sources_done()) {
+    r.status = dem::RunStatus::kTimeout;
+    r.message = "insertion not finished by the time limit " + std::to_string(until_s) + " s";
+  }
+  return r;
+}
+
+void SnapshotSeries::write(const Simulation& sim, const std::string& label) {
+  if (!enabled()) return;
+  const ParticleStore& p = sim.particles();
+  const std::size_t n = p.size();
+  char num[16];
+  std::snprintf(num, sizeof num, "_%03zu.h5", entries_.size());
+  const std::filesystem::path file = base_.string() + num;
+  std::vector<double> pos(3 * n), vel(3 * n);
+  std::vector<std::int64_t> ids(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    pos[3 * k] = p.x[k].x, pos[3 * k + 1] = p.x[k].y, pos[3 * k + 2] = p.x[k].z;
+    vel[3 * k] = p.v[k].x, vel[3 * k + 1] = p.v[k].y, vel[3 * k + 2] = p.v[k].z;
+    ids[k] = static_cast<std::int64_t>(p.id[k]);
+  }
+  core::H5Writer w(file);
+  w.attr("/", "kind", std::string("snapshot"));
+  w.attr("/", "time_s", sim.time());
+  w.attr("/", "label", label);
+  w.write("/position", pos, "m", "particle centres (N x 3)", {n, 3});
+  w.write("/velocity", vel, "m/s", "particle velocities (N x 3)", {n, 3});
+  w.write("/radius", p.radius, "m", "particle radii");
+  w.write("/id", ids, "1", "stable particle ids");
+  w.commit();
+  entries_.push_back({file.filename().string(), sim.time(), n, label});
+  files_.push_back(file);
+  write_xdmf();
+}
+
+void SnapshotSeries::write_xdmf() const {
+  const std::filesystem::path xf = base_.string() + ".xdmf";
+  const std::filesystem::path tmp = xf.string() + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+      << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& e : entries_) {
+      o << "   <Grid Name=\"" << e.label << "\" GridType=\"Uniform\">\n"
+        << "    <Time Value=\"" << e.time << "\"/>\n"
+        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\"/>\n"
+        << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << e.n
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/position</DataItem></Geometry>\n"
+        << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"" << e.n
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/radius</DataItem></Attribute>\n"
+        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"" << e.n
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/velocity</DataItem></Attribute>\n"
+        << "   </Grid>\n";
+    }
+    o << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  }
+  std::filesystem::rename(tmp, xf);
+}
+
+}  // namespace stockline::dem::scenes::detail
+
+namespace stockline::dem::scenes {
+namespace {
+std::filesystem::path& base_ref() {
+  static std::filesystem::path p;
+  return p;
+}
+}  // namespace
+void set_snapshot_base(const std::filesystem::path& base) { base_ref() = base; }
+const std::filesystem::path& snapshot_base() { return base_ref(); }
+}  // namespace stockline::dem::scenes

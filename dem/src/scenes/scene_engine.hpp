@@ -1,0 +1,75 @@
+#pragma once
+// Private helpers of the scenes: building a Simulation from a MaterialConfig and RunControl, settling,
+// copying particle state into monitor arrays, particle snapshots for ParaView.
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "stockline/dem/monitors/particle_view.hpp"
+#include "stockline/dem/scenes/material.hpp"
+#include "stockline/dem/scenes/scene_common.hpp"
+#include "stockline/dem/scenes/trajectory.hpp"
+#include "stockline/dem/simulation.hpp"
+
+namespace stockline::dem::scenes::detail {
+
+struct SceneMaterials {
+  MaterialId particle = 0;  // the burden
+  MaterialId wall = 1;      // walls with the particle-wall coefficients
+};
+
+SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, std::uint64_t seed);
+SceneMaterials add_materials(Simulation& sim, const MaterialConfig& m);
+SizeDistribution sizes_of(const MaterialConfig& m);
+RunStatus status_of(const RunSummary& s);
+
+// Particle state copied into parallel arrays (monitors take spans).
+struct Snapshot {
+  std::vector<double> x, y, z, r, m, vx, vy, vz;
+  std::vector<std::uint64_t> id;
+  monitors::ParticleView view() const { return {x, y, z, r, m}; }
+};
+Snapshot snapshot(const Simulation& sim);
+
+// Run until `until_s` or until the kinetic energy per unit mass is below the threshold (checked every
+// settle_check_s, not before `not_before_s`). Returns the engine's summary of the last run() call.
+RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, double until_s,
+                  std::chrono::steady_clock::time_point wall_start);
+// Run until every source is done (or until_s).
+RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
+                       std::chrono::steady_clock::time_point wall_start);
+
+// Particle snapshots: <base>_NNN.h5 files and one <base>.xdmf collection (ParaView: open the .xdmf).
+class SnapshotSeries {
+ public:
+  SnapshotSeries() = default;
+  explicit SnapshotSeries(std::filesystem::path base) : base_(std::move(base)) {}
+  bool enabled() const { return !base_.empty(); }
+  void write(const Simulation& sim, const std::string& label);
+  const std::vector<std::filesystem::path>& files() const { return files_; }
+
+ private:
+  void write_xdmf() const;
+  std::filesystem::path base_;
+  struct Entry {
+    std::string file;
+    double time;
+    std::size_t n;
+    std::string label;
+  };
+  std::vector<Entry> entries_;
+  std::vector<std::filesystem::path> files_;
+};
+
+
+double seconds_since(std::chrono::steady_clock::time_point t0);
+
+// A particle source at the chute tip releasing the stream with the closed-form exit velocity (feed.mode =
+// source) towards `azimuth` (rad). box: an axis-aligned box (azimuth 0 only) of stream width (tangential) x
+// thickness (radial, A = W / (rho_bulk v_c) / width, at least one largest particle); else a short vertical
+// cylinder around the tip. tangential = false drops the tip's circumferential velocity omega rho_t.
+SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialConfig& m, MaterialId mat,
+                      double azimuth, bool tangential, double mass_rate, double total_mass, double start_s, bool box);
+
+}  // namespace stockline::dem::scenes::detail
