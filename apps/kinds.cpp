@@ -5,9 +5,19 @@
 
 #if STOCKLINE_HAVE_GROWTH
 #include "stockline/growth/angle_laws.hpp"
+#include "stockline/growth/growth_config.hpp"
+#elif STOCKLINE_HAVE_FIT
+#include "stockline/fit/angle_law.hpp"
 #endif
 #if STOCKLINE_HAVE_CALIBRATE
 #include "stockline/calibrate/config.hpp"
+#endif
+
+#if STOCKLINE_HAVE_DEM
+#include "stockline/dem/scenes/charging.hpp"
+#include "stockline/dem/scenes/repose.hpp"
+#include "stockline/dem/scenes/sweep.hpp"
+#include "stockline/dem/scenes/trajectory.hpp"
 #endif
 
 #include "study_accuracy.hpp"
@@ -19,11 +29,20 @@ using Parser = std::function<void(core::Section&)>;
 // Each module adds its kinds here: the parser reads (and thereby validates) the whole config.
 const std::map<std::string, Parser>& parsers() {
   static const std::map<std::string, Parser> p = {
+#if STOCKLINE_HAVE_DEM
+      {"repose", [](core::Section& r) { dem::scenes::parse_repose_config(r); }},
+      {"trajectory", [](core::Section& r) { dem::scenes::parse_trajectory_config(r); }},
+      {"charging", [](core::Section& r) { dem::scenes::parse_charging_config(r); }},
+      {"sweep", [](core::Section& r) { dem::scenes::parse_sweep_config(r); }},
+#endif
 #if STOCKLINE_HAVE_CALIBRATE
       {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
 #endif
 #if STOCKLINE_HAVE_GROWTH
       {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
+      {"growth", [](core::Section& r) { growth::parse_growth_config(r); }},
+#elif STOCKLINE_HAVE_FIT
+      {"angle-law", [](core::Section& r) { fit::read_angle_law(r); }},  // fit's reader when growth/ is off
 #endif
       {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
   };

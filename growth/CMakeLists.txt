@@ -3,4 +3,10 @@
 stockline_module(growth
   SOURCES
     src/angle_laws.cpp
+    src/stock_line.cpp
+    src/trajectory.cpp
+    src/growth_model.cpp
+    src/volume_error.cpp
+    src/growth_config.cpp
+    src/results_io.cpp
   DEPS stockline::core Eigen3::Eigen)

@@ -1,0 +1,296 @@
+#include "stockline/growth/growth_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "stockline/core/errors.hpp"
+#include "stockline/core/store.hpp"
+
+namespace stockline::growth {
+
+namespace fs = std::filesystem;
+using core::Range;
+
+namespace {
+
+fs::path resolve(const core::Section& s, const std::string& p) {
+  fs::path f(p);
+  if (f.is_absolute()) return f;
+  const fs::path base = fs::path(s.source_name()).parent_path();
+  return base / f;
+}
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+GrowthConfig parse_growth_config(core::Section& root) {
+  GrowthConfig cfg;
+  GrowthSetup& g = cfg.setup;
+  cfg.name = root.string_or("name", "growth", "name of this run (free text)");
+
+  // ---- furnace ----
+  core::Section fu = root.table("furnace", "furnace geometry (model scale)");
+  g.throat_radius_m = fu.number("throat_radius_mm", Range::positive(), "throat radius R: the bed ends at this wall [mm]") / 1000.0;
+  g.pivot_height_m = fu.number_or("pivot_height_mm", 259.3, Range::non_negative(),
+                                  "chute pivot height above the zero stock line [mm]") / 1000.0;
+  g.stock_line_depth_m = fu.number("stock_line_depth_mm", Range::non_negative(),
+                                   "initial stock surface (z = 0) below the zero stock line [mm]") / 1000.0;
+  fu.finish();
+
+  // ---- material ----
+  core::Section ma = root.table("material", "burden material");
+  g.bulk_density = ma.number("bulk_density_kg_per_m3", Range::positive(), "bulk density of the bed: V_k = m_k / rho [kg/m^3]");
+  g.phi0_deg = ma.number("phi0_deg", Range{0.0, 90.0, true, true},
+                         "natural repose angle phi0 (coefficient surfaces and both baselines) [deg]");
+  ma.finish();
+
+  // ---- chute ----
+  core::Section ch = root.table("chute", "rotating chute");
+  g.chute.length_m = ch.number("length_mm", Range::positive(), "chute length L from the pivot to the tip [mm]") / 1000.0;
+  g.chute.floor_offset_m = ch.number_or("floor_offset_mm", 0.0, Range::any(),
+                                        "floor offset e below the line through the pivot [mm]") / 1000.0;
+  g.chute.speed_rpm = ch.number("speed_rpm", Range::positive(), "rotation speed n [rpm]; one circle takes 60/n s");
+  g.chute.friction = ch.number("friction", Range::non_negative(), "friction coefficient mu between burden and chute");
+  const bool has_v0 = ch.has("entry_speed_m_per_s"), has_drop = ch.has("feed_drop_mm");
+  if (has_v0 && has_drop) ch.fail("feed_drop_mm", "give either entry_speed_m_per_s or feed_drop_mm, not both");
+  g.chute.entry_speed_m_per_s = ch.number_or("entry_speed_m_per_s", 0.0, Range::non_negative(),
+                                             "burden speed along the chute at the pivot, v0 [m/s]");
+  if (has_drop)
+    g.feed_drop_m = ch.number("feed_drop_mm", Range::non_negative(),
+                              "free fall from the feeding pipe onto the chute: v0 = cos(alpha) sqrt(2 g h) [mm]") / 1000.0;
+  const std::string nl = ch.choice_or("normal_load", "magnitude", {"floor", "floor-plus-coriolis", "magnitude"},
+                                      "normal load in the friction term: N_b (closed form), N_b + N_s, or "
+                                      "sqrt(N_b^2 + N_s^2) (ODE)");
+  g.chute.normal_load = nl == "floor" ? NormalLoad::kFloor
+                        : nl == "floor-plus-coriolis" ? NormalLoad::kFloorPlusCoriolis
+                                                      : NormalLoad::kMagnitude;
+  g.chute.ode_steps = static_cast<int>(ch.integer_or("ode_steps", 400, 1, 1000000, "RK4 steps along the chute (ODE forms)"));
+  ch.finish();
+
+  // ---- trajectory ----
+  core::Section tr = root.table_or_empty("trajectory", "free fall and the edges of the stream");
+  std::string dem_file = tr.string_or("dem_file", "", "DEM `charging` HDF5 result (landing radii per circle, "
+                                                      "optional initial stock line)");
+  const std::string edges = tr.choice_or("edges", dem_file.empty() ? "stream" : "dem", {"stream", "dem"},
+                                         "edges of the stream: stream-thickness model, or 3 % points of the DEM "
+                                         "radial mass fraction (default: dem when dem_file is given)");
+  g.edges = edges == "dem" ? EdgeSource::kDem : EdgeSource::kStream;
+  g.stream.width_m = tr.number_or("stream_width_mm", 42.0, Range::positive(),
+                                  "channel width in the stream-thickness model d = W / (rho v_c width) [mm]") / 1000.0;
+  g.stream.speed_spread = tr.number_or("speed_spread", 0.0, Range{0.0, 1.0, false, true},
+                                       "relative speed spread of the edge lines (lower 1-f, upper 1+f)");
+  cfg.dem_threshold = tr.number_or("dem_threshold", 0.03, Range{0.0, 1.0, true, true},
+                                   "mass fraction per radial bin that marks the stream edges (the seed: 3 %)");
+  g.dem_centroid = tr.boolean_or("dem_centroid", true, "edges = dem: the centroid at the DEM maximum (else the chute model)");
+  const std::string drag = tr.choice_or("drag", "none", {"none", "quadratic"}, "gas drag in free fall (off: the seed's choice)");
+  g.drag.on = drag == "quadratic";
+  g.drag.coefficient_per_m = tr.number_or("drag_coefficient_per_m", 0.0, Range::non_negative(),
+                                          "k in a = g - k |v| v (drag = quadratic) [1/m]");
+  if (g.drag.on && !(g.drag.coefficient_per_m > 0.0))
+    tr.fail("drag_coefficient_per_m", "drag = \"quadratic\" needs drag_coefficient_per_m > 0");
+  tr.finish();
+  if (g.edges == EdgeSource::kDem && dem_file.empty())
+    tr.fail("edges", "edges = \"dem\" needs trajectory.dem_file (a DEM `charging` HDF5 result)");
+
+  // ---- stock line ----
+  core::Section sl = root.table_or_empty("stock_line", "stock-line grid and boundaries");
+  g.nodes = static_cast<std::size_t>(sl.integer_or("nodes", 500, 3, 1000000, "nodes from the axis to the wall"));
+  const std::string init = sl.choice_or("initial", "flat", {"flat", "dem"},
+                                        "initial stock line: flat at z = 0, or /initial of trajectory.dem_file");
+  cfg.initial_from_dem = init == "dem";
+  if (cfg.initial_from_dem && dem_file.empty()) sl.fail("initial", "initial = \"dem\" needs trajectory.dem_file");
+  const std::string lo = sl.choice_or("landing_outside", "error", {"error", "clip"},
+                                      "a flow line reaching the throat wall above the bed: error, or clip at the wall");
+  g.landing_outside = lo == "clip" ? LandingOutside::kClip : LandingOutside::kError;
+  sl.finish();
+
+  if (!dem_file.empty()) {
+    cfg.dem_file = resolve(tr, dem_file);
+    if (!fs::exists(cfg.dem_file)) tr.fail("dem_file", "no such file: " + cfg.dem_file.string());
+  }
+
+  // ---- angles ----
+  core::Section an = root.table("angles", "repose-angle laws (Eq. 9-13)");
+  const bool has_file = an.has("law_file"), has_inline = an.has("law");
+  if (has_file == has_inline)
+    an.fail(has_file ? "law" : "law_file",
+            "give the angle laws either as law_file (an angle-law file) or as an inline [angles.law] table, "
+            "exactly one of them");
+  if (has_file) {
+    const fs::path p = resolve(an, an.string("law_file", "angle-law file (kind = \"angle-law\")"));
+    if (!fs::exists(p)) an.fail("law_file", "no such file: " + p.string());
+    cfg.law = read_angle_law_file(p);
+    cfg.law_origin = p.string();
+  } else {
+    core::Section law = an.table("law", "inline angle law in the angle-law format (without `kind`)");
+    cfg.law = parse_angle_law(law);
+    cfg.law_origin = "<inline [angles.law]>";
+  }
+  const std::vector<std::string> modes = {"surfaces", "case", "match"};
+  cfg.coefficients = an.choice_or("coefficients", cfg.law.surfaces ? "surfaces" : "match", modes,
+                                  "a, b from the coefficient surfaces, from the named case, or from the case "
+                                  "matching phi0 and each ring's chute angle");
+  std::string case_name = an.string_or("case", "", "coefficients = \"case\": the case name (e.g. NA-3)");
+  g.length_scale = an.number_or("length_scale", cfg.law.length_scale, Range::positive(),
+                                "h_law = length_scale * h_model (default: the law file's; 15 for the seed's laws)");
+  g.ceiling_deg = an.number_or("ceiling_deg", cfg.law.angle_ceiling_deg.value_or(90.0), Range::open_closed(0.0, 90.0),
+                               "no predicted repose angle above this (default: the law file's, else 90) [deg]");
+  const std::string ph = an.choice_or("packing_height", "above-initial-line", {"above-initial-line", "above-base-level"},
+                                      "packing height h of the moved centroid point: above the initial stock line, "
+                                      "or above z = 0");
+  g.packing_height = ph == "above-base-level" ? PackingHeight::kAboveBaseLevel : PackingHeight::kAboveInitialLine;
+  if (cfg.coefficients == "surfaces" && !cfg.law.surfaces)
+    an.fail("coefficients", "coefficients = \"surfaces\" but " + cfg.law_origin + " has no [surfaces]");
+  if (cfg.coefficients == "case" && case_name.empty()) an.fail("case", "coefficients = \"case\" needs a case name");
+  if (cfg.coefficients == "case" && !cfg.law.find_case(case_name)) {
+    std::string known;
+    for (const auto& c : cfg.law.cases) known += (known.empty() ? "" : ", ") + c.name;
+    an.fail("case", "no case \"" + case_name + "\" in " + cfg.law_origin + " (cases: " + (known.empty() ? "none" : known) + ")");
+  }
+  an.finish();
+
+  // ---- solver ----
+  core::Section so = root.table_or_empty("solver", "mass balance per circle");
+  g.volume_tolerance = so.number_or("volume_tolerance", 1e-3, Range{0.0, 0.5, true, false},
+                                    "|V - V_k| / V_k accepted (the seed: 1e-3)");
+  g.max_iterations = static_cast<int>(so.integer_or("max_iterations", 200, 5, 100000, "root-finder iterations per circle"));
+  so.finish();
+
+  g.models = root.strings_or("models", model_names(), "models to run: self-adaption, one-line, two-line");
+  if (g.models.empty()) root.fail("models", "no model to run; known: self-adaption, one-line, two-line");
+  for (const auto& m : g.models)
+    if (std::find(model_names().begin(), model_names().end(), m) == model_names().end())
+      root.fail("models", "unknown model \"" + m + "\"; known: self-adaption, one-line, two-line");
+
+  // ---- charging program ----
+  core::Section cp = root.table("charging", "the charging program: rings of circles");
+  std::optional<double> batch, rate;
+  if (cp.has("batch_mass_kg")) batch = cp.number("batch_mass_kg", Range::positive(), "batch mass [kg]");
+  if (cp.has("discharge_rate_kg_per_s"))
+    rate = cp.number("discharge_rate_kg_per_s", Range::positive(), "discharge rate [kg/s]; mass per circle = rate * 60/n");
+  auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
+  if (rings.empty())
+    cp.fail("rings", "the charging program is empty: give at least one [[charging.rings]] with chute_angle_deg and "
+                     "circles");
+  int total_circles = 0;
+  struct RingIn {
+    double angle;
+    int circles;
+    std::optional<double> mass;
+  };
+  std::vector<RingIn> rin;
+  for (auto& r : rings) {
+    RingIn x;
+    x.angle = r.number("chute_angle_deg", Range{0.0, 90.0, false, true}, "chute inclination from the vertical [deg]");
+    x.circles = static_cast<int>(r.integer("circles", 1, 100000, "number of circles at this angle"));
+    if (r.has("mass_per_circle_kg"))
+      x.mass = r.number("mass_per_circle_kg", Range::positive(), "mass charged per circle [kg]");
+    else if (!batch && !rate)
+      r.fail("mass_per_circle_kg", "no mass for this ring: give mass_per_circle_kg here, or charging.batch_mass_kg "
+                                   "or charging.discharge_rate_kg_per_s");
+    r.finish();
+    const double tip = g.chute.length_m * std::sin(x.angle * std::numbers::pi / 180.0) -
+                       g.chute.floor_offset_m * std::cos(x.angle * std::numbers::pi / 180.0);
+    if (tip >= g.throat_radius_m)
+      r.fail("chute_angle_deg", "at " + fmt(x.angle) + " deg the chute tip (r = " + fmt(tip * 1000.0) +
+                                    " mm) is outside the throat (R = " + fmt(g.throat_radius_m * 1000.0) + " mm)");
+    total_circles += x.circles;
+    rin.push_back(x);
+  }
+  const double period = 60.0 / g.chute.speed_rpm;
+  // Mass per circle: the ring's own, else rate * period, else batch / total circles. With both batch and
+  // rate, circles are charged at rate * period until the batch is used up (the last one may be partial).
+  double remaining = batch.value_or(0.0);
+  const bool consume = batch && rate;
+  for (std::size_t k = 0; k < rin.size(); ++k) {
+    for (int c = 0; c < rin[k].circles; ++c) {
+      double m = rin[k].mass ? *rin[k].mass : rate ? *rate * period : *batch / total_circles;
+      if (consume) {
+        if (remaining <= 1e-12 * *batch) break;
+        m = std::min(m, remaining);
+        remaining -= m;
+      }
+      g.program.push_back({static_cast<int>(k), rin[k].angle, m});
+    }
+  }
+  if (consume && remaining > 1e-9 * *batch)
+    cp.fail("batch_mass_kg", "the program's " + std::to_string(total_circles) + " circles at " + fmt(*rate * period) +
+                                 " kg each hold less than the batch of " + fmt(*batch) + " kg: add circles");
+  cp.finish();
+  root.finish();
+
+  // ---- angle laws per ring ----
+  for (const auto& x : rin) {
+    CaseParameters p{g.phi0_deg, x.angle, g.length_scale * g.stock_line_depth_m};
+    if (cfg.coefficients == "surfaces") {
+      g.ring_laws.push_back(cfg.law.surfaces->evaluate(p));
+    } else if (cfg.coefficients == "case") {
+      g.ring_laws.push_back(cfg.law.find_case(case_name)->laws);
+    } else {
+      const AngleLawCase* c = cfg.law.match_case(p);
+      if (!c) {
+        // depth-free match as a second try: cases without a depth, or files giving it for information.
+        for (const auto& k : cfg.law.cases)
+          if (std::abs(k.phi0_deg - p.phi0_deg) < 1e-9 && std::abs(k.theta_ch_deg - p.theta_ch_deg) < 1e-9) c = &k;
+      }
+      if (!c)
+        an.fail("coefficients", "coefficients = \"match\": no case in " + cfg.law_origin + " has phi0 = " +
+                                    fmt(p.phi0_deg) + " deg and theta_ch = " + fmt(p.theta_ch_deg) + " deg");
+      g.ring_laws.push_back(c->laws);
+    }
+  }
+  return cfg;
+}
+
+void load_dem_inputs(GrowthConfig& cfg) {
+  if (cfg.dem_file.empty()) return;
+  core::H5Reader h(cfg.dem_file);
+  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
+  if (kind != "charging")
+    throw core::InputError(cfg.dem_file.string() + ": expected a DEM `charging` result (root attribute kind = "
+                           "\"charging\"), found kind = \"" + kind + "\"");
+  GrowthSetup& g = cfg.setup;
+  if (cfg.initial_from_dem) {
+    if (!h.exists("/initial/stock_line_r"))
+      throw core::InputError(cfg.dem_file.string() + ": no /initial/stock_line_r (stock_line.initial = \"dem\")");
+    const auto r = h.doubles("/initial/stock_line_r"), z = h.doubles("/initial/stock_line_z");
+    if (r.size() != z.size() || r.size() < 2)
+      throw core::InputError(cfg.dem_file.string() + ": /initial/stock_line_r and _z differ in length or are too short");
+    g.initial = StockLine::resampled(r, z, g.throat_radius_m, g.nodes);
+  }
+  if (g.edges != EdgeSource::kDem) return;
+  if (!h.exists("/circles")) throw core::InputError(cfg.dem_file.string() + ": no /circles group");
+  const auto names = h.list("/circles");
+  if (names.empty()) throw core::InputError(cfg.dem_file.string() + ": /circles is empty");
+  std::vector<double> bins;
+  if (h.exists("/radial_bins_r")) bins = h.doubles("/radial_bins_r");
+  g.dem_landing.clear();
+  for (const auto& n : names) {
+    const std::string base = "/circles/" + n + "/";
+    if (!bins.empty() && h.exists(base + "mass_fraction")) {
+      const auto f = h.doubles(base + "mass_fraction");
+      if (f.size() != bins.size())
+        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction has " + std::to_string(f.size()) +
+                               " values, /radial_bins_r has " + std::to_string(bins.size()));
+      try {
+        g.dem_landing.push_back(landing_from_mass_fraction(bins, f, cfg.dem_threshold));
+      } catch (const core::InputError& e) {
+        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction: " + e.what());
+      }
+    } else if (h.exists(base + "landing_r_centroid")) {
+      g.dem_landing.push_back({h.scalar(base + "landing_r_lower"), h.scalar(base + "landing_r_centroid"),
+                               h.scalar(base + "landing_r_upper")});
+    } else {
+      throw core::InputError(cfg.dem_file.string() + ": " + base + " has neither mass_fraction nor landing_r_*");
+    }
+  }
+}
+
+}  // namespace stockline::growth

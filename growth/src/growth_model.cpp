@@ -1,0 +1,454 @@
+#include "stockline/growth/growth_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "stockline/core/errors.hpp"
+
+namespace stockline::growth {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+const char* const kLineNames[3] = {"lower", "centroid", "upper"};
+
+// Brent's method on [a, b] with f(a) f(b) <= 0; stops when |f| <= ftol. Returns x; `iters` counts evaluations.
+template <class F>
+double brent(F&& f, double a, double b, double fa, double fb, double ftol, int max_iter, int& iters, bool& ok) {
+  ok = false;
+  if (std::abs(fa) <= ftol) return ok = true, a;
+  if (std::abs(fb) <= ftol) return ok = true, b;
+  if (std::abs(fa) < std::abs(fb)) std::swap(a, b), std::swap(fa, fb);
+  double c = a, fc = fa, d = b - a;
+  bool mflag = true;
+  for (iters = 0; iters < max_iter; ++iters) {
+    double s;
+    if (fa != fc && fb != fc) {
+      s = a * fb * fc / ((fa - fb) * (fa - fc)) + b * fa * fc / ((fb - fa) * (fb - fc)) +
+          c * fa * fb / ((fc - fa) * (fc - fb));
+    } else {
+      s = b - fb * (b - a) / (fb - fa);
+    }
+    const double lo = std::min((3.0 * a + b) / 4.0, b), hi = std::max((3.0 * a + b) / 4.0, b);
+    const bool bisect = !(s > lo && s < hi) || (mflag && std::abs(s - b) >= std::abs(b - c) / 2.0) ||
+                        (!mflag && std::abs(s - b) >= std::abs(c - d) / 2.0) ||
+                        (mflag && std::abs(b - c) < 1e-15) || (!mflag && std::abs(c - d) < 1e-15);
+    if (bisect) s = 0.5 * (a + b);
+    mflag = bisect;
+    const double fs = f(s);
+    d = c;
+    c = b, fc = fb;
+    if (fa * fs < 0.0) {
+      b = s, fb = fs;
+    } else {
+      a = s, fa = fs;
+    }
+    if (std::abs(fa) < std::abs(fb)) std::swap(a, b), std::swap(fa, fb);
+    if (std::abs(fb) <= ftol) {
+      ok = true;
+      ++iters;
+      return b;
+    }
+    if (std::abs(b - a) < 1e-15) break;
+  }
+  return b;
+}
+
+class SelfAdaption final : public StackingModel {
+ public:
+  std::string name() const override { return "self-adaption"; }
+  HeapShape heap(double s, const CircleState& c) const override {
+    HeapShape h;
+    for (int j = 0; j < 3; ++j) h.top.push_back(c.moved(j, s));
+    std::sort(h.top.begin(), h.top.end(), [](const Point& a, const Point& b) { return a.r < b.r; });
+    h.packing_height = c.height_of(c.moved(1, s));
+    const double hl = c.length_scale * h.packing_height;
+    h.phi_in_deg = std::max(0.0, c.laws->inner.angle_deg(hl, c.ceiling_deg));
+    h.phi_out_deg = std::max(0.0, c.laws->outer.angle_deg(hl, c.ceiling_deg));
+    h.tan_in = std::tan(h.phi_in_deg * kDeg);
+    h.tan_out = std::tan(h.phi_out_deg * kDeg);
+    return h;
+  }
+  void check(double s, const CircleState& c) const override {
+    const double hl = c.length_scale * c.height_of(c.moved(1, s));
+    if (!(hl > 0.0)) return;
+    const struct {
+      const char* side;
+      const QuadraticLaw* law;
+    } laws[2] = {{"inner", &c.laws->inner}, {"outer", &c.laws->outer}};
+    for (const auto& l : laws) {
+      const double raw = l.law->raw_deg(std::min(hl, l.law->vertex_height()));
+      if (!(raw > 0.0)) {
+        std::ostringstream m;
+        m << "the " << l.side << " angle law phi = " << l.law->a << " h^2 + " << l.law->b
+          << " h gives a non-positive repose angle (" << raw << " deg) at the packing height reached, h = " << hl
+          << " m (law scale): check the coefficients (a, b) and the length scale";
+        throw core::InputError(m.str());
+      }
+    }
+  }
+};
+
+class OneLine final : public StackingModel {
+ public:
+  std::string name() const override { return "one-line"; }
+  HeapShape heap(double s, const CircleState& c) const override {
+    HeapShape h;
+    const Point apex = c.moved(1, s);
+    h.top = {apex};
+    h.packing_height = c.height_of(apex);
+    h.phi_in_deg = h.phi_out_deg = c.phi0_deg;
+    h.tan_in = h.tan_out = std::tan(c.phi0_deg * kDeg);
+    return h;
+  }
+};
+
+class TwoLine final : public StackingModel {
+ public:
+  std::string name() const override { return "two-line"; }
+  // The apex: on the centroid line, where the outer flank at phi0 rising inwards from the outer toe P_U
+  // (the upper line's landing point) meets it; P_C itself when the previous line is already that steep.
+  static Point apex(const CircleState& c) {
+    const double t0 = std::tan(c.phi0_deg * kDeg);
+    const Point pu = c.landing[2], pc = c.landing[1];
+    auto f = [&](double z) { return z - pu.z - (pu.r - c.lines[1]->radius_at_height(z)) * t0; };
+    if (f(pc.z) >= 0.0) return pc;
+    double lo = pc.z, hi = c.lines[1]->release_z();
+    if (f(hi) < 0.0) return {c.lines[1]->radius_at_height(hi), hi};
+    for (int k = 0; k < 60; ++k) {
+      const double m = 0.5 * (lo + hi);
+      (f(m) < 0.0 ? lo : hi) = m;
+    }
+    return {c.lines[1]->radius_at_height(hi), hi};
+  }
+  // The solved parameter s sets the inner angle: tan(phi_in) = tan(phi0) exp(-s / 1 cm), so that the heap
+  // volume grows with s like the other models' rise.
+  HeapShape heap(double s, const CircleState& c) const override {
+    HeapShape h;
+    const Point a = apex(c);
+    h.top = {a};
+    h.packing_height = c.height_of(a);
+    h.phi_out_deg = c.phi0_deg;
+    h.tan_out = std::tan(c.phi0_deg * kDeg);
+    h.tan_in = std::min(std::tan(c.phi0_deg * kDeg) * std::exp(-s / 0.01), 1e6);
+    h.phi_in_deg = std::atan(h.tan_in) / kDeg;
+    return h;
+  }
+  const StackingModel* fallback() const override { return &one_line_; }
+
+ private:
+  OneLine one_line_;
+};
+
+}  // namespace
+
+Point CircleState::moved(int j, double s) const {
+  const double z = landing[j].z + s;
+  return {lines[j]->radius_at_height(z), z};
+}
+
+double CircleState::height_of(const Point& p) const {
+  return packing_height == PackingHeight::kAboveBaseLevel ? p.z : p.z - initial->height_at(p.r);
+}
+
+double HeapShape::height_at(double r) const {
+  const Point& f = top.front();
+  const Point& b = top.back();
+  if (r <= f.r) return f.z - (f.r - r) * tan_in;
+  if (r >= b.r) return b.z - (r - b.r) * tan_out;
+  for (std::size_t i = 0; i + 1 < top.size(); ++i) {
+    if (r <= top[i + 1].r) {
+      const double w = (top[i + 1].r - top[i].r) > 0.0 ? (r - top[i].r) / (top[i + 1].r - top[i].r) : 1.0;
+      return top[i].z + w * (top[i + 1].z - top[i].z);
+    }
+  }
+  return b.z;
+}
+
+std::unique_ptr<StackingModel> make_self_adaption() { return std::make_unique<SelfAdaption>(); }
+std::unique_ptr<StackingModel> make_one_line() { return std::make_unique<OneLine>(); }
+std::unique_ptr<StackingModel> make_two_line() { return std::make_unique<TwoLine>(); }
+
+const std::vector<std::string>& model_names() {
+  static const std::vector<std::string> n = {"self-adaption", "one-line", "two-line"};
+  return n;
+}
+
+std::unique_ptr<StackingModel> make_model(const std::string& name) {
+  if (name == "self-adaption") return make_self_adaption();
+  if (name == "one-line") return make_one_line();
+  if (name == "two-line") return make_two_line();
+  throw core::InputError("unknown growth model \"" + name + "\" (known: self-adaption, one-line, two-line)");
+}
+
+LandingRadii landing_from_mass_fraction(const std::vector<double>& r, const std::vector<double>& f, double threshold) {
+  if (r.size() != f.size() || r.size() < 3)
+    throw core::InputError("radial mass fraction: need at least 3 bins and as many radii as fractions");
+  const std::size_t n = r.size();
+  const std::size_t k = static_cast<std::size_t>(std::max_element(f.begin(), f.end()) - f.begin());
+  if (!(f[k] > threshold))
+    throw core::InputError("radial mass fraction: the maximum (" + std::to_string(f[k]) +
+                           ") is not above the edge threshold (" + std::to_string(threshold) + ")");
+  LandingRadii out;
+  out.centroid = r[k];
+  if (k > 0 && k + 1 < n) {
+    const double den = f[k - 1] - 2.0 * f[k] + f[k + 1];
+    if (den < 0.0) {
+      const double off = 0.5 * (f[k - 1] - f[k + 1]) / den;
+      const double hl = 0.5 * (r[k + 1] - r[k - 1]);
+      out.centroid = r[k] + std::clamp(off, -0.5, 0.5) * hl;
+    }
+  }
+  out.lower = r.front();
+  for (std::size_t i = k; i > 0; --i) {
+    if (f[i - 1] <= threshold) {
+      const double w = (f[i] - threshold) / (f[i] - f[i - 1]);
+      out.lower = r[i] + w * (r[i - 1] - r[i]);
+      break;
+    }
+  }
+  out.upper = r.back();
+  for (std::size_t i = k; i + 1 < n; ++i) {
+    if (f[i + 1] <= threshold) {
+      const double w = (f[i] - threshold) / (f[i] - f[i + 1]);
+      out.upper = r[i] + w * (r[i + 1] - r[i]);
+      break;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+Chute circle_chute(const GrowthSetup& g, const ProgramCircle& pc) {
+  Chute c = g.chute;
+  c.inclination_rad = pc.chute_angle_deg * kDeg;
+  c.pivot_z_m = g.stock_line_depth_m + g.pivot_height_m;
+  if (g.feed_drop_m) c.entry_speed_m_per_s = std::cos(c.inclination_rad) * std::sqrt(2.0 * c.gravity * *g.feed_drop_m);
+  return c;
+}
+
+// Landing radius on `s` of the line released with speed factor f (past the wall: R + height above the stock
+// there, so the function stays monotone for the bracketing).
+double landing_radius(const Chute& c, double v_c, double offset, double f, const GrowthSetup& g, const StockLine& s,
+                      double z_low) {
+  FlowLine l(release_at_tip(c, v_c, offset, f), g.drag, c.gravity, z_low);
+  const auto h = l.intersect(s, g.throat_radius_m);
+  return h.outside ? g.throat_radius_m + (h.z - s.height_at(g.throat_radius_m)) : h.r;
+}
+
+double speed_factor_for(const Chute& c, double v_c, double offset, double target, const GrowthSetup& g,
+                        const StockLine& s, double z_low, std::size_t circle, const char* which) {
+  double lo = 1e-3, hi = 1.0;
+  const double rlo = landing_radius(c, v_c, offset, lo, g, s, z_low);
+  if (rlo > target) {
+    std::ostringstream m;
+    m << "circle " << circle + 1 << ": the DEM " << which << " landing radius " << target
+      << " m is inside the innermost radius the chute can reach (" << rlo << " m at the tip radius "
+      << c.tip_radius() << " m)";
+    throw core::InputError(m.str());
+  }
+  int k = 0;
+  while (landing_radius(c, v_c, offset, hi, g, s, z_low) < target) {
+    hi *= 2.0;
+    if (++k > 12) {
+      std::ostringstream m;
+      m << "circle " << circle + 1 << ": the DEM " << which << " landing radius " << target
+        << " m is out of reach of the chute model";
+      throw core::InputError(m.str());
+    }
+  }
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (landing_radius(c, v_c, offset, mid, g, s, z_low) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const StockLine& previous) {
+  const ProgramCircle& pc = g.program.at(circle);
+  const Chute c = circle_chute(g, pc);
+  const double v_c = chute_exit_speed(c);
+  const double period = 60.0 / c.speed_rpm;
+  const double flow = pc.mass_kg / period;
+  const double d = flow / (g.bulk_density * v_c * g.stream.width_m);
+  const double z_low = *std::min_element(previous.z.begin(), previous.z.end()) - 0.5;
+  double offsets[3], factors[3];
+  if (g.edges == EdgeSource::kStream) {
+    offsets[0] = 0.0, offsets[1] = 0.5 * d, offsets[2] = d;
+    factors[0] = 1.0 - g.stream.speed_spread, factors[1] = 1.0, factors[2] = 1.0 + g.stream.speed_spread;
+  } else {
+    if (g.dem_landing.empty()) throw core::InputError("edges from the DEM: no DEM landing radii given");
+    const LandingRadii& t = g.dem_landing[std::min(circle, g.dem_landing.size() - 1)];
+    offsets[0] = offsets[1] = offsets[2] = 0.5 * d;
+    factors[0] = speed_factor_for(c, v_c, offsets[0], t.lower, g, previous, z_low, circle, "lower (3 %)");
+    factors[1] = g.dem_centroid ? speed_factor_for(c, v_c, offsets[1], t.centroid, g, previous, z_low, circle,
+                                                   "centroid (maximum)")
+                                : 1.0;
+    factors[2] = speed_factor_for(c, v_c, offsets[2], t.upper, g, previous, z_low, circle, "upper (3 %)");
+  }
+  return CircleLines{{FlowLine(release_at_tip(c, v_c, offsets[0], factors[0]), g.drag, c.gravity, z_low),
+                      FlowLine(release_at_tip(c, v_c, offsets[1], factors[1]), g.drag, c.gravity, z_low),
+                      FlowLine(release_at_tip(c, v_c, offsets[2], factors[2]), g.drag, c.gravity, z_low)},
+                     v_c};
+}
+
+namespace {
+CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model, std::size_t circle,
+                               const StockLine& previous, const StockLine& initial) {
+  const ProgramCircle& pc = g.program.at(circle);
+  CircleLines cl = make_circle_lines(g, circle, previous);
+  CircleResult res;
+  res.ring = pc.ring;
+  res.chute_angle_deg = pc.chute_angle_deg;
+  res.mass_kg = pc.mass_kg;
+  res.set_volume = pc.mass_kg / g.bulk_density;
+  res.exit_speed = cl.exit_speed;
+
+  CircleState st;
+  st.previous = &previous;
+  st.initial = &initial;
+  st.laws = &g.ring_laws.at(static_cast<std::size_t>(pc.ring));
+  st.length_scale = g.length_scale;
+  st.ceiling_deg = g.ceiling_deg;
+  st.phi0_deg = g.phi0_deg;
+  st.packing_height = g.packing_height;
+  const double R = g.throat_radius_m;
+  for (int j = 0; j < 3; ++j) {
+    st.lines[j] = &cl.lines[j];
+    const auto hit = cl.lines[j].intersect(previous, R);
+    if (hit.outside) {
+      if (g.landing_outside == LandingOutside::kError) {
+        std::ostringstream m;
+        m << "circle " << circle + 1 << " (chute " << pc.chute_angle_deg << " deg): the " << kLineNames[j]
+          << " flow line reaches the throat wall (r = " << R << " m) at z = " << hit.z
+          << " m, above the stock line there (z = " << previous.height_at(R)
+          << " m); lower the chute angle or set stock_line.landing_outside = \"clip\"";
+        throw core::PhysicsFailure(m.str());
+      }
+      cl.lines[j].set_clip_radius(R);
+      st.landing[j] = {R, previous.height_at(R)};
+      res.clipped[j] = true;
+    } else {
+      st.landing[j] = {hit.r, hit.z};
+    }
+    res.landing[j] = st.landing[j];
+  }
+
+  StockLine work = previous;
+  auto volume_at = [&](double s) {
+    const HeapShape h = model.heap(s, st);
+    for (std::size_t i = 0; i < work.size(); ++i) work.z[i] = std::max(previous.z[i], h.height_at(work.r[i]));
+    return revolved_volume(work, previous);
+  };
+  const double target = res.set_volume;
+  auto gfun = [&](double s) { return volume_at(s) - target; };
+  const double ftol = g.volume_tolerance * target;
+
+  // Bracket: s_hi by doubling upwards (the heap may not climb past the chute tip), s_lo by doubling down.
+  const double top_room = [&] {
+    double room = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 3; ++j) room = std::min(room, cl.lines[j].release_z() - st.landing[j].z);
+    return room;
+  }();
+  double s_lo = 0.0, g_lo = gfun(0.0);
+  double s_hi = 0.0, g_hi = g_lo;
+  double step = 1e-3 * R;
+  int evals = 1;
+  if (g_lo < 0.0) {
+    s_hi = std::min(step, 0.999 * top_room);
+    while ((g_hi = gfun(s_hi)) < 0.0) {
+      ++evals;
+      if (s_hi >= 0.999 * top_room) {
+        std::ostringstream m;
+        m << "circle " << circle + 1 << " (" << model.name() << "): the set volume " << target
+          << " m^3 does not fit below the chute tip (heap top reaches z = " << st.landing[1].z + s_hi
+          << " m): the bed has reached the chute";
+        throw core::PhysicsFailure(m.str());
+      }
+      s_lo = s_hi, g_lo = g_hi;
+      s_hi = std::min(2.0 * s_hi, 0.999 * top_room);
+    }
+  } else {
+    s_lo = -step;
+    while ((g_lo = gfun(s_lo)) > 0.0) {
+      ++evals;
+      s_hi = s_lo, g_hi = g_lo;
+      s_lo *= 2.0;
+      if (s_lo < -10.0 * R)
+        throw core::PhysicsFailure("circle " + std::to_string(circle + 1) + " (" + model.name() +
+                                   "): no rise gives a heap as small as the set volume");
+    }
+  }
+  int iters = 0;
+  bool ok = false;
+  const double s = brent(gfun, s_lo, s_hi, g_lo, g_hi, ftol, g.max_iterations, iters, ok);
+  if (!ok) {
+    std::ostringstream m;
+    m << "circle " << circle + 1 << " (" << model.name() << "): the mass balance did not converge to "
+      << g.volume_tolerance << " in " << g.max_iterations << " iterations (|V - V_k| / V_k = "
+      << std::abs(gfun(s)) / target << ")";
+    throw core::PhysicsFailure(m.str());
+  }
+  model.check(s, st);
+  res.volume = volume_at(s);
+  res.line = work;
+  res.iterations = evals + iters;
+  res.rise = s;
+  const HeapShape h = model.heap(s, st);
+  res.phi_in_deg = h.phi_in_deg;
+  res.phi_out_deg = h.phi_out_deg;
+  res.packing_height = h.packing_height;
+  res.packing_height_law = g.length_scale * h.packing_height;
+  for (int j = 0; j < 3; ++j) {
+    res.moved[j] = st.moved(j, s);
+    cl.lines[j].sample(48, std::min(res.moved[j].z, res.landing[j].z), res.flow_r[j], res.flow_z[j]);
+  }
+  return res;
+}
+}  // namespace
+
+CircleResult solve_circle(const GrowthSetup& g, const StackingModel& model, std::size_t circle,
+                          const StockLine& previous, const StockLine& initial) {
+  try {
+    return solve_circle_with(g, model, circle, previous, initial);
+  } catch (const core::PhysicsFailure&) {
+    const StackingModel* fb = model.fallback();
+    if (!fb) throw;
+    CircleResult r = solve_circle_with(g, *fb, circle, previous, initial);
+    r.fallback = true;
+    return r;
+  }
+}
+
+ModelRun run_model(const GrowthSetup& g, const StackingModel& model, const std::function<void(std::size_t)>& progress) {
+  ModelRun run;
+  run.model = model.name();
+  const StockLine initial = g.initial.size() ? g.initial : StockLine::flat(g.throat_radius_m, g.nodes);
+  const StockLine* prev = &initial;
+  run.circles.reserve(g.program.size());
+  for (std::size_t k = 0; k < g.program.size(); ++k) {
+    run.circles.push_back(solve_circle(g, model, k, *prev, initial));
+    prev = &run.circles.back().line;
+    if (progress) progress(k + 1);
+  }
+  return run;
+}
+
+GrowthResult run_growth(const GrowthSetup& g, const std::function<void(const std::string&, std::size_t)>& progress) {
+  GrowthResult out;
+  out.initial = g.initial.size() ? g.initial : StockLine::flat(g.throat_radius_m, g.nodes);
+  for (const auto& name : g.models) {
+    auto m = make_model(name);
+    out.runs.push_back(run_model(g, *m, [&](std::size_t k) {
+      if (progress) progress(name, k);
+    }));
+  }
+  return out;
+}
+
+}  // namespace stockline::growth

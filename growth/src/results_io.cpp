@@ -1,0 +1,249 @@
+#include "stockline/growth/results_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "stockline/core/errors.hpp"
+
+namespace stockline::growth {
+
+namespace {
+
+std::string circle_name(std::size_t k) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%03zu", k + 1);
+  return b;
+}
+
+const char* const kLine[3] = {"lower", "centroid", "upper"};
+
+}  // namespace
+
+void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult& r) {
+  const GrowthSetup& g = cfg.setup;
+  w.attr("/", "kind", std::string("growth"));
+  w.attr("/", "name", cfg.name);
+  w.attr("/", "throat_radius_m", g.throat_radius_m);
+  w.attr("/", "stock_line_depth_m", g.stock_line_depth_m);
+  w.attr("/", "bulk_density_kg_per_m3", g.bulk_density);
+  w.attr("/", "phi0_deg", g.phi0_deg);
+  w.attr("/", "length_scale", g.length_scale);
+  w.attr("/", "angle_ceiling_deg", g.ceiling_deg);
+  w.attr("/", "law_source", cfg.law_origin + (cfg.law.source.empty() ? "" : " (" + cfg.law.source + ")"));
+  w.attr("/", "coefficients", cfg.coefficients);
+  w.attr("/", "edges", std::string(g.edges == EdgeSource::kDem ? "dem" : "stream"));
+  w.attr("/", "normal_load", std::string(normal_load_name(g.chute.normal_load)));
+  w.attr("/", "n_circles", static_cast<std::int64_t>(g.program.size()));
+  std::vector<std::string> names;
+  for (const auto& run : r.runs) names.push_back(run.model);
+  w.write_strings("/models_run", names, "models in this file, in run order");
+
+  w.write("/initial/stock_line_r", r.initial.r, "m", "initial stock line: radius");
+  w.write("/initial/stock_line_z", r.initial.z, "m", "initial stock line: height (0 = base level)");
+
+  const std::size_t n = g.program.size();
+  std::vector<std::int64_t> ring(n);
+  std::vector<double> angle(n), mass(n), vset(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ring[k] = g.program[k].ring + 1;
+    angle[k] = g.program[k].chute_angle_deg;
+    mass[k] = g.program[k].mass_kg;
+    vset[k] = g.program[k].mass_kg / g.bulk_density;
+  }
+  w.write("/program/ring", ring, "1", "ring of each circle (1-based)");
+  w.write("/program/chute_angle", angle, "deg", "chute inclination from the vertical, per circle");
+  w.write("/program/mass_charged", mass, "kg", "mass charged per circle");
+  w.write("/program/set_volume", vset, "m^3", "set volume per circle, m / rho_bulk");
+  std::vector<double> a_in, b_in, a_out, b_out;
+  for (const auto& l : g.ring_laws) {
+    a_in.push_back(l.inner.a), b_in.push_back(l.inner.b), a_out.push_back(l.outer.a), b_out.push_back(l.outer.b);
+  }
+  w.write("/program/law_a_in", a_in, "deg/m^2", "inner law a per ring (Eq. 9, law scale)");
+  w.write("/program/law_b_in", b_in, "deg/m", "inner law b per ring");
+  w.write("/program/law_a_out", a_out, "deg/m^2", "outer law a per ring");
+  w.write("/program/law_b_out", b_out, "deg/m", "outer law b per ring");
+
+  for (const auto& run : r.runs) {
+    const std::string mb = "/models/" + run.model;
+    std::vector<double> phi_in, phi_out, h, hl, vol, vs, err, rise, rc;
+    for (std::size_t k = 0; k < run.circles.size(); ++k) {
+      const CircleResult& c = run.circles[k];
+      const std::string b = mb + "/circles/" + circle_name(k) + "/";
+      w.write(b + "stock_line_r", c.line.r, "m", "stock line after this circle: radius");
+      w.write(b + "stock_line_z", c.line.z, "m", "stock line after this circle: height");
+      w.write_scalar(b + "rise", c.rise, "m", "common rise s of the landing points along their flow lines");
+      w.write_scalar(b + "packing_height", c.packing_height, "m", "packing height h (model scale)");
+      w.write_scalar(b + "packing_height_law", c.packing_height_law, "m", "packing height at the law's scale");
+      w.write_scalar(b + "phi_in", c.phi_in_deg, "deg", "inner repose angle");
+      w.write_scalar(b + "phi_out", c.phi_out_deg, "deg", "outer repose angle");
+      w.write_scalar(b + "volume", c.volume, "m^3", "achieved volume between this and the previous stock line");
+      w.write_scalar(b + "set_volume", c.set_volume, "m^3", "set volume m / rho_bulk");
+      w.write_scalar(b + "mass_charged", c.mass_kg, "kg", "mass charged in this circle");
+      w.write_scalar(b + "exit_speed", c.exit_speed, "m/s", "chute exit speed v_c");
+      w.write_scalar(b + "chute_angle", c.chute_angle_deg, "deg", "chute inclination from the vertical");
+      std::vector<std::int64_t> clipped;
+      for (int j = 0; j < 3; ++j) {
+        const std::string l = kLine[j];
+        w.write_scalar(b + "landing_r_" + l, c.landing[j].r, "m", "landing point of the flow line on the previous line");
+        w.write_scalar(b + "landing_z_" + l, c.landing[j].z, "m", "");
+        w.write_scalar(b + "moved_r_" + l, c.moved[j].r, "m", "landing point after the rise");
+        w.write_scalar(b + "moved_z_" + l, c.moved[j].z, "m", "");
+        w.write(b + "flow_" + l + "_r", c.flow_r[j], "m", "flow line from the chute tip: radius");
+        w.write(b + "flow_" + l + "_z", c.flow_z[j], "m", "flow line from the chute tip: height");
+        clipped.push_back(c.clipped[j] ? 1 : 0);
+      }
+      w.write_scalar(b + "fallback", c.fallback ? 1.0 : 0.0, "1", "1 when the model's fallback (one-line heap) solved this circle");
+      w.write(b + "clipped", clipped, "1", "1 where the lower/centroid/upper line was clipped at the wall");
+      phi_in.push_back(c.phi_in_deg), phi_out.push_back(c.phi_out_deg), h.push_back(c.packing_height);
+      hl.push_back(c.packing_height_law), vol.push_back(c.volume), vs.push_back(c.set_volume);
+      err.push_back((c.volume - c.set_volume) / c.set_volume), rise.push_back(c.rise), rc.push_back(c.landing[1].r);
+    }
+    w.write(mb + "/phi_in", phi_in, "deg", "inner repose angle per circle");
+    w.write(mb + "/phi_out", phi_out, "deg", "outer repose angle per circle");
+    w.write(mb + "/packing_height", h, "m", "packing height per circle (model scale)");
+    w.write(mb + "/packing_height_law", hl, "m", "packing height per circle (law scale)");
+    w.write(mb + "/volume", vol, "m^3", "achieved volume per circle");
+    w.write(mb + "/set_volume", vs, "m^3", "set volume per circle");
+    w.write(mb + "/volume_error", err, "1", "(V - V_k) / V_k per circle");
+    w.write(mb + "/rise", rise, "m", "rise s per circle");
+    w.write(mb + "/landing_r_centroid", rc, "m", "centroid landing radius per circle");
+  }
+}
+
+std::map<std::string, StockLineSet> read_growth_models(const std::filesystem::path& file,
+                                                       std::vector<std::string>* order) {
+  core::H5Reader h(file);
+  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
+  if (kind != "growth")
+    throw core::InputError(file.string() + ": expected a `growth` result (stockline growth), found kind = \"" + kind + "\"");
+  std::map<std::string, StockLineSet> out;
+  std::vector<std::string> names = h.exists("/models_run") ? h.strings("/models_run") : h.list("/models");
+  const double rho = h.has_attr("/", "bulk_density_kg_per_m3") ? h.attr_double("/", "bulk_density_kg_per_m3") : 0.0;
+  for (const auto& m : names) {
+    StockLineSet s;
+    s.kind = "growth";
+    s.file = file;
+    s.bulk_density = rho;
+    s.initial_r = h.doubles("/initial/stock_line_r");
+    s.initial_z = h.doubles("/initial/stock_line_z");
+    const std::string base = "/models/" + m + "/circles";
+    for (const auto& c : h.list(base)) {
+      CircleLine l;
+      l.r = h.doubles(base + "/" + c + "/stock_line_r");
+      l.z = h.doubles(base + "/" + c + "/stock_line_z");
+      l.mass_kg = h.scalar(base + "/" + c + "/mass_charged");
+      s.circles.push_back(std::move(l));
+    }
+    out[m] = std::move(s);
+  }
+  if (order) *order = names;
+  return out;
+}
+
+StockLineSet read_charging_lines(const std::filesystem::path& file) {
+  core::H5Reader h(file);
+  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
+  if (kind != "charging")
+    throw core::InputError(file.string() + ": expected a DEM `charging` result, found kind = \"" + kind + "\"");
+  StockLineSet s;
+  s.kind = "charging";
+  s.file = file;
+  if (h.has_attr("/", "bulk_density_kg_per_m3")) s.bulk_density = h.attr_double("/", "bulk_density_kg_per_m3");
+  if (h.exists("/initial/stock_line_r")) {
+    s.initial_r = h.doubles("/initial/stock_line_r");
+    s.initial_z = h.doubles("/initial/stock_line_z");
+  }
+  if (!h.exists("/circles")) throw core::InputError(file.string() + ": no /circles group");
+  for (const auto& c : h.list("/circles")) {
+    const std::string b = "/circles/" + c + "/";
+    if (!h.exists(b + "stock_line_r") || !h.exists(b + "stock_line_z"))
+      throw core::InputError(file.string() + ": " + b + " lacks stock_line_r or stock_line_z");
+    CircleLine l;
+    l.r = h.doubles(b + "stock_line_r");
+    l.z = h.doubles(b + "stock_line_z");
+    if (l.r.size() != l.z.size() || l.r.size() < 2)
+      throw core::InputError(file.string() + ": " + b + "stock_line_r and _z differ in length or are too short");
+    for (std::size_t i = 1; i < l.r.size(); ++i)
+      if (!(l.r[i] > l.r[i - 1]))
+        throw core::InputError(file.string() + ": " + b + "stock_line_r is not strictly increasing");
+    if (h.exists(b + "mass_charged")) l.mass_kg = h.scalar(b + "mass_charged");
+    s.circles.push_back(std::move(l));
+  }
+  if (s.circles.empty()) throw core::InputError(file.string() + ": /circles is empty");
+  return s;
+}
+
+ValidationResult validate_models(const std::map<std::string, StockLineSet>& models,
+                                 const std::vector<std::string>& order, const StockLineSet& dem, std::size_t nodes) {
+  ValidationResult v;
+  v.models = order;
+  if (order.empty()) throw core::InputError("validate: the model file holds no model");
+  std::size_t n = dem.circles.size();
+  for (const auto& m : order) n = std::min(n, models.at(m).circles.size());
+  v.circles = n;
+  const StockLineSet& first = models.at(order.front());
+  if (first.circles.size() != dem.circles.size()) {
+    std::ostringstream w;
+    w << "the model has " << first.circles.size() << " circles and the DEM " << dem.circles.size()
+      << "; comparing the first " << n;
+    v.warnings.push_back(w.str());
+  }
+  const bool dem_volume = dem.bulk_density > 0.0 && n > 0 &&
+                          std::all_of(dem.circles.begin(), dem.circles.begin() + static_cast<std::ptrdiff_t>(n),
+                                      [](const CircleLine& c) { return c.mass_kg > 0.0; });
+  v.volume_source = dem_volume ? "dem" : "model";
+  for (std::size_t k = 0; k < n; ++k) {
+    const double vm = first.circles[k].mass_kg / first.bulk_density;
+    double vol = vm;
+    if (dem_volume) {
+      vol = dem.circles[k].mass_kg / dem.bulk_density;
+      if (std::abs(vol - vm) > 0.01 * vol) {
+        std::ostringstream w;
+        w << "circle " << k + 1 << ": the model charged " << vm << " m^3 and the DEM " << vol
+          << " m^3 (more than 1 % apart): the comparison mixes different masses";
+        v.warnings.push_back(w.str());
+      }
+    }
+    v.charged_volume.push_back(vol);
+  }
+  for (const auto& m : order) {
+    auto& list = v.per_model[m];
+    const StockLineSet& s = models.at(m);
+    for (std::size_t k = 0; k < n; ++k)
+      list.push_back(volume_ratio_error(dem.circles[k].r, dem.circles[k].z, s.circles[k].r, s.circles[k].z,
+                                        v.charged_volume[k], nodes));
+  }
+  return v;
+}
+
+void write_validation(core::H5Writer& w, const ValidationResult& v, const std::filesystem::path& model_file,
+                      const std::filesystem::path& dem_file, const StockLineSet& dem) {
+  w.attr("/", "kind", std::string("validation"));
+  w.attr("/", "model_file", model_file.string());
+  w.attr("/", "dem_file", dem_file.string());
+  w.attr("/", "n_circles", static_cast<std::int64_t>(v.circles));
+  w.attr("/", "volume_source", v.volume_source);
+  w.write_strings("/models", v.models, "models compared, in order");
+  w.write("/charged_volume", v.charged_volume, "m^3", "V per circle (Eq. 18 denominator)");
+  if (!dem.initial_r.empty()) {
+    w.write("/dem_initial/stock_line_r", dem.initial_r, "m", "DEM initial stock line");
+    w.write("/dem_initial/stock_line_z", dem.initial_z, "m", "");
+  }
+  for (const auto& m : v.models) {
+    std::vector<double> er, vn;
+    for (const auto& x : v.per_model.at(m)) er.push_back(x.er), vn.push_back(x.enclosed_volume);
+    w.write("/er/" + m, er, "1", "volume-ratio error Er = V_n / V per circle (Eq. 18)");
+    w.write("/enclosed_volume/" + m, vn, "m^3", "V_n per circle (Eq. 17)");
+  }
+  for (std::size_t k = 0; k < v.circles; ++k) {
+    const std::string b = "/circles/" + circle_name(k) + "/";
+    const auto& first = v.per_model.at(v.models.front())[k];
+    w.write(b + "nodes", first.nodes, "m", "common radial nodes");
+    w.write(b + "dem_z", first.y_dem, "m", "DEM stock line on the nodes");
+    for (const auto& m : v.models) w.write(b + "model_z/" + m, v.per_model.at(m)[k].y_model, "m", "model stock line");
+  }
+  if (!v.warnings.empty()) w.write_strings("/warnings", v.warnings, "warnings raised while comparing");
+}
+
+}  // namespace stockline::growth
