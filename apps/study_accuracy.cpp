@@ -13,8 +13,9 @@
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
 #include "subprocess.hpp"
-#if STOCKLINE_HAVE_GROWTH && __has_include("stockline/growth/validation.hpp")
-#include "stockline/growth/validation.hpp"
+#if STOCKLINE_HAVE_GROWTH
+#include "stockline/growth/results_io.hpp"
+#include "stockline/growth/volume_error.hpp"
 #define STOCKLINE_STUDY_STOCK_LINES 1
 #else
 #define STOCKLINE_STUDY_STOCK_LINES 0
@@ -109,20 +110,34 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
 }
 
 #if STOCKLINE_STUDY_STOCK_LINES
-// Mean volume-ratio error over the circles both files have.
-double stock_line_error(const fs::path& a, const fs::path& b) {
-  core::H5Reader ra(a), rb(b);
-  auto circles = ra.list("/circles");
-  double sum = 0;
-  int n = 0;
-  for (const auto& c : circles) {
-    const std::string p = "/circles/" + c;
-    if (!rb.exists(p + "/stock_line_r")) continue;
-    sum += growth::volume_ratio_error_between_files(ra, rb, c);
-    ++n;
+// Stock lines of a `charging` (DEM) or `growth` (model; its first model, the self-adaption one) file.
+growth::StockLineSet load_lines(const fs::path& file) {
+  const std::string kind = core::H5Reader(file).attr_string("/", "kind");
+  if (kind == "charging") return growth::read_charging_lines(file);
+  if (kind == "growth") {
+    std::vector<std::string> order;
+    auto models = growth::read_growth_models(file, &order);
+    if (order.empty()) throw core::InputError(file.string() + ": no model stock lines");
+    return models.at(order.front());
   }
-  if (n == 0) throw core::InputError(a.string() + " and " + b.string() + " share no circles");
-  return sum / n;
+  throw core::InputError(file.string() + ": kind '" + kind + "' has no stock lines (expected charging or growth)");
+}
+
+// Mean volume-ratio error (Eq. 14-18) over the circles both files have; V per circle from the reference.
+double stock_line_error(const fs::path& a, const fs::path& ref) {
+  const growth::StockLineSet la = load_lines(a), lr = load_lines(ref);
+  const std::size_t n = std::min(la.circles.size(), lr.circles.size());
+  if (n == 0) throw core::InputError(a.string() + " and " + ref.string() + " share no circles");
+  if (!(lr.bulk_density > 0)) throw core::InputError(ref.string() + ": no bulk density to turn mass into volume");
+  double sum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& cr = lr.circles[i];
+    const auto& ca = la.circles[i];
+    const double v = cr.mass_kg / lr.bulk_density;
+    if (!(v > 0)) throw core::InputError(ref.string() + ": circle " + std::to_string(i + 1) + " has no charged mass");
+    sum += growth::volume_ratio_error(cr.r, cr.z, ca.r, ca.z, v).er;
+  }
+  return sum / static_cast<double>(n);
 }
 #endif
 
