@@ -118,7 +118,8 @@ int run_refit(const RefitOpts& o) {
   } else {
     std::cout << text;
   }
-  std::cerr << "wrote " << out.string() << " (angle-law, " << r.cases.size() << " cases"
+  if (!o.common.quiet)
+    std::cerr << "wrote " << out.string() << " (angle-law, " << r.cases.size() << " cases"
             << (r.have_surfaces ? ", " + r.options.write_surfaces + " surfaces" : std::string()) << ") and "
             << report.string() << " (refit report) in " << total_s << " s\n";
   return 0;

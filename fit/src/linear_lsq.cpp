@@ -112,6 +112,11 @@ LsqResult solve_linear(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const
   }
   ceres::Solver::Options sopt;
   sopt.linear_solver_type = ceres::DENSE_QR;
+  // The model is linear: with negligible Levenberg-Marquardt damping the first step is the exact
+  // Gauss-Newton (least-squares) solution; later iterations only confirm it (or, with a robust loss,
+  // iterate the reweighting).
+  sopt.initial_trust_region_radius = 1e14;
+  sopt.max_trust_region_radius = 1e16;
   sopt.max_num_iterations = 200;
   sopt.function_tolerance = 1e-15;
   sopt.gradient_tolerance = 1e-16;
