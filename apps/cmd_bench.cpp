@@ -1,12 +1,79 @@
-// stockline bench: Built-in benchmarks (DEM throughput, growth model).
+// stockline bench: built-in benchmarks. `dem-heap` is the DEM heap scene of the LIGGGHTS comparison
+// (docs/benchmarks-dem.md); the growth-model benchmark belongs to issue 7.
+#include <cstdio>
+#include <iostream>
+
 #include "common.hpp"
+#if STOCKLINE_HAVE_DEM
+#include <omp.h>
+
+#include "stockline/dem/heap_benchmark.hpp"
+#endif
 
 namespace stockline::app {
 
 void register_bench(CLI::App& app) {
-  auto* sub = app.add_subcommand("bench", "Built-in benchmarks (DEM throughput, growth model). [not built yet]");
-  sub->allow_extras();
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline bench", "issues 3 and 7"); })); });
+  auto* sub = app.add_subcommand("bench", "Built-in benchmarks (DEM heap throughput; growth model: issue 7).");
+  sub->require_subcommand(1);
+#if STOCKLINE_HAVE_DEM
+  struct Opts {
+    std::size_t particles = 20000;
+    long long steps = 2000;
+    double dt = 0.0;
+    std::string model = "hertz_mindlin_epsd";
+    std::string damping = "formula";
+    std::uint64_t seed = 2024;
+    std::string data, dump;
+    CommonOptions common;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* heap = sub->add_subcommand("dem-heap",
+                                   "DEM heap scene (coke, Table 2 sizes, column raining onto a floor): particle-steps/s");
+  heap->add_option("--particles", o->particles, "number of particles")->capture_default_str();
+  heap->add_option("--steps", o->steps, "steps to time")->capture_default_str();
+  heap->add_option("--dt", o->dt, "time step in s (0: automatic)")->capture_default_str();
+  heap->add_option("--model", o->model, "hertz | hertz_mindlin | hertz_mindlin_epsd")->capture_default_str();
+  heap->add_option("--damping", o->damping, "formula (LIGGGHTS/EDEM) | exact")->capture_default_str();
+  heap->add_option("--seed", o->seed, "seed of the initial column")->capture_default_str();
+  heap->add_option("--write-data", o->data, "write the initial particles as a LIGGGHTS data file");
+  heap->add_option("--dump", o->dump, "write the final particles (id radius x y z)");
+  add_common(heap, o->common, "unused");
+  heap->callback([o] {
+    run(guarded([&] {
+      apply_runtime(o->common);
+      dem::HeapBenchConfig cfg;
+      cfg.particles = o->particles;
+      cfg.steps = o->steps;
+      cfg.dt_s = o->dt;
+      cfg.model = dem::contact_model_from_string(o->model);
+      if (o->damping != "formula" && o->damping != "exact")
+        throw core::InputError("--damping: expected formula or exact, got '" + o->damping + "'");
+      cfg.damping = o->damping == "exact" ? dem::DampingMode::kExactRestitution : dem::DampingMode::kFormula;
+      cfg.seed = o->seed;
+      dem::Simulation sim = dem::make_heap_simulation(cfg);
+      dem::fill_heap_column(sim, cfg);
+      sim.initialise();
+      if (!o->data.empty()) dem::write_liggghts_data(o->data, sim);
+      const dem::HeapBenchResult r = dem::run_heap_benchmark(sim, cfg);
+      if (!o->dump.empty()) dem::write_particle_dump(o->dump, sim);
+      nlohmann::json j = {{"particles", r.particles},   {"steps", r.steps},
+                          {"dt_s", r.dt_s},             {"threads", omp_get_max_threads()},
+                          {"wall_s", r.wall_s},         {"particle_steps_per_s", r.particle_steps_per_s},
+                          {"bytes_per_particle", static_cast<double>(r.memory_bytes) / r.particles},
+                          {"status", dem::to_string(r.summary.status)}};
+      if (o->common.json) emit_json(o->common, j);
+      else std::cout << j.dump() << "\n";
+      return r.summary.ok() ? 0 : 3;
+    }));
+  });
+#else
+  auto* heap = sub->add_subcommand("dem-heap", "DEM heap benchmark [dem module not built]");
+  heap->allow_extras();
+  heap->callback([] { run(guarded([]() -> int { not_built("stockline bench dem-heap", "issue 3"); })); });
+#endif
+  auto* growth = sub->add_subcommand("growth", "Growth-model benchmark [not built yet: issue 7]");
+  growth->allow_extras();
+  growth->callback([] { run(guarded([]() -> int { not_built("stockline bench growth", "issue 7"); })); });
 }
 
 }  // namespace stockline::app

@@ -10,7 +10,51 @@
 
 namespace stockline::dem {
 
-PairParams PairTable::combine(const Material& a, const Material& b, const Interaction& ab) {
+double realised_restitution(double c, bool limit_force) {
+  // RK4 on x'' = -x^1.5 - c sqrt(1.5) x^0.25 x' until x returns to 0 (or the clamped force stays 0 while
+  // separating, which ends the contact when attraction is refused).
+  const double k = c * std::sqrt(1.5);
+  auto acc = [&](double x, double v) {
+    if (x <= 0.0) return 0.0;
+    const double sx = std::sqrt(x);
+    double f = x * sx + k * std::sqrt(sx) * v;
+    if (limit_force && f < 0.0) f = 0.0;
+    return -f;
+  };
+  double x = 0.0, v = 1.0;
+  const double h = 2e-4;
+  for (int step = 0; step < 2000000; ++step) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (xn <= 0.0 && step > 0) {
+      // Linear interpolation of the velocity at x = 0.
+      const double s = x / (x - xn);
+      return -(v + s * (vn - v));
+    }
+    if (limit_force && vn < 0.0 && acc(xn, vn) == 0.0) return -vn;  // force clamped to zero: free flight
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+
+double damping_for_restitution(double e, bool limit_force) {
+  if (e >= 1.0) return 0.0;
+  double lo = 0.0, hi = 1.0;
+  while (realised_restitution(hi, limit_force) > e) hi *= 2.0;
+  for (int it = 0; it < 50; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (realised_restitution(mid, limit_force) > e ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+PairParams PairTable::combine(const Material& a, const Material& b, const Interaction& ab, DampingMode mode,
+                              bool limit_force) {
   if (!(a.shear_modulus_pa > 0) || !(b.shear_modulus_pa > 0))
     throw core::InputError("material '" + a.name + "' or '" + b.name + "': shear modulus must be > 0");
   if (!(ab.restitution > 0.0 && ab.restitution <= 1.0))
@@ -21,7 +65,8 @@ PairParams PairTable::combine(const Material& a, const Material& b, const Intera
   p.g_star = 1.0 / ((2.0 - a.poisson) / a.shear_modulus_pa + (2.0 - b.poisson) / b.shear_modulus_pa);
   const double le = std::log(ab.restitution);
   p.beta = le / std::sqrt(le * le + std::numbers::pi * std::numbers::pi);
-  p.damp_c = -2.0 * std::sqrt(5.0 / 6.0) * p.beta;
+  p.damp_c = mode == DampingMode::kFormula ? -2.0 * std::sqrt(5.0 / 6.0) * p.beta
+                                           : damping_for_restitution(ab.restitution, limit_force);
   p.mu_s = ab.mu_s;
   p.mu_r = ab.mu_r;
   p.eta_r = ab.eta_r;
@@ -29,7 +74,8 @@ PairParams PairTable::combine(const Material& a, const Material& b, const Intera
   return p;
 }
 
-PairTable::PairTable(const std::vector<Material>& materials, const std::vector<Interaction>& inter)
+PairTable::PairTable(const std::vector<Material>& materials, const std::vector<Interaction>& inter, DampingMode mode,
+                     bool limit_force)
     : n_(materials.size()) {
   if (inter.size() != n_ * n_) throw core::InputError("pair table: interaction matrix size mismatch");
   table_.resize(n_ * n_);
@@ -40,7 +86,11 @@ PairTable::PairTable(const std::vector<Material>& materials, const std::vector<I
       if (x.restitution != y.restitution || x.mu_s != y.mu_s || x.mu_r != y.mu_r || x.eta_r != y.eta_r)
         throw core::InputError("pair table: interaction " + materials[a].name + "-" + materials[b].name +
                                " is not symmetric");
-      table_[a * n_ + b] = combine(materials[a], materials[b], x);
+      if (b < a) {
+        table_[a * n_ + b] = table_[b * n_ + a];
+        continue;
+      }
+      table_[a * n_ + b] = combine(materials[a], materials[b], x, mode, limit_force);
     }
 }
 

@@ -118,6 +118,10 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
   return d.radii_m.back();
 }
 
+// Below this many particles the loops run on one thread (a parallel region costs more than it saves). The
+// results do not depend on it: every reduction is order-independent (max) or health-only.
+constexpr std::int64_t kParallelMin = 1024;
+
 inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
 }
@@ -150,7 +154,7 @@ double Simulation::Impl::potential_energy() const {
 void Simulation::Impl::init() {
   if (initialised) return;
   if (materials.empty()) throw core::InputError("simulation: no material defined");
-  table = PairTable(materials, interactions);
+  table = PairTable(materials, interactions, settings.law.damping, settings.law.limit_force);
   // Particle materials and radii present or to come.
   std::vector<MaterialId> pm;
   double r_min = settings.r_min_m;
@@ -348,7 +352,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
           }
         }
   };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni > kParallelMin)
   for (std::int64_t i = 0; i < ni; ++i) {
     std::uint32_t cnt = 0;
     visit_row(static_cast<std::size_t>(i), [&](std::uint32_t) { ++cnt; });
@@ -357,7 +361,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   const std::size_t np = row_start[n];
   nbr.resize(np);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni > kParallelMin)
   for (std::int64_t i = 0; i < ni; ++i) {
     std::uint32_t q = row_start[i];
     visit_row(static_cast<std::size_t>(i), [&](std::uint32_t j) { nbr[q++] = j; });
@@ -386,7 +390,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
                                          HertzMindlinEpsdLaw>;
           L.pair_state.assign(np, State{});
           if (!L.carried.empty()) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni > kParallelMin)
             for (std::int64_t i = 0; i < ni; ++i)
               for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
                 const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
@@ -473,7 +477,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   State* __restrict pst = nullptr;
   if constexpr (kState) pst = L.pair_state.data();
 
-#pragma omp parallel for schedule(static) reduction(+ : contacts, e_el) reduction(max : max_ratio)
+#pragma omp parallel for schedule(static) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i], mi = mass[i];
@@ -543,7 +547,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
 
-#pragma omp parallel for schedule(static) reduction(+ : wall_contacts, e_el) reduction(max : max_ratio)
+#pragma omp parallel for schedule(static) reduction(+ : wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 F = g * mass[i], T{};
     for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
@@ -788,7 +792,7 @@ bool Simulation::Impl::do_step() {
     const double* __restrict ii = p.inv_inertia.data();
     const Vec3* __restrict xr = x_ref.size() == p.size() ? x_ref.data() : nullptr;
     const double step = dt;
-#pragma omp parallel for schedule(static) reduction(max : disp2)
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (n > kParallelMin)
     for (std::int64_t i = 0; i < n; ++i) {
       v[i] += f[i] * (h * im[i]);
       w[i] += t[i] * (h * ii[i]);
@@ -1066,7 +1070,7 @@ TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std
                                                 (0.1631 * ma.poisson + 0.8766));
     for (std::size_t b = 0; b < materials.size(); ++b) {
       const bool particle_b = std::find(pm.begin(), pm.end(), b) != pm.end();
-      const double y = PairTable::combine(ma, materials[b], Interaction{}).y_star;
+      const double y = PairTable::combine(ma, materials[b], Interaction{}, DampingMode::kFormula).y_star;
       const double m_a = ma.density_kg_per_m3 * vol;
       double m_eff, r_eff;
       if (particle_b) {

@@ -50,6 +50,7 @@ struct ContactState {
 struct LawConstants {
   double rolling_f = 0.0;   // EPSD factor f applied to the damping once the spring torque is fully mobilised
   bool limit_force = true;  // clamp the total normal force at zero (no attraction)
+  DampingMode damping = DampingMode::kExactRestitution;  // how e maps to the damping coefficient
 };
 
 // Geometry and kinematics of one contact, built by the engine (pair or wall).

@@ -1,0 +1,33 @@
+// Long stability cases (label slow).
+#include <gtest/gtest.h>
+
+#include "stockline/dem/simulation.hpp"
+
+using namespace stockline::dem;
+
+TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
+  SimulationSettings s;
+  s.seed = 5;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"coke", 5e6, 0.22, 1000});
+  sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
+  const double L = 0.025;
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
+  sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
+  sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), a, "x+"});
+  sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), a, "y-"});
+  sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
+  ASSERT_EQ(sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 0.12}}, SizeDistribution::coke_table2(), a, 5000, 1), 5000u);
+  ASSERT_TRUE(sim.run(0.5).ok());
+  const std::vector<Vec3> x0 = sim.particles().x;
+  const RunSummary r = sim.run(1.5);
+  ASSERT_TRUE(r.ok()) << r.message;
+  double drift = 0, vmax = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    drift = std::max(drift, norm(sim.particles().x[i] - x0[i]) / sim.particles().radius[i]);
+    vmax = std::max(vmax, norm(sim.particles().v[i]));
+  }
+  EXPECT_LT(drift, 0.02);
+  EXPECT_LT(vmax, 5e-3);
+  EXPECT_LT(sim.max_overlap_ratio(), 0.01);
+}

@@ -1,0 +1,227 @@
+// Hard cases that must stay stable: no NaN, bounded energy, small overlaps (issue 3, "Hard cases").
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem_test_util.hpp"
+#include "stockline/dem/simulation.hpp"
+
+using namespace stockline::dem;
+using stockline::dem::test::hertz_max_overlap;
+using stockline::dem::test::sphere_mass;
+
+namespace {
+
+struct Box5 {
+  MaterialId mat;
+};
+
+// Particles dropped into a box of planes; returns the simulation after `settle_s`.
+Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& sizes, double settle_s,
+                      double dt_fraction = 0.2, double dt_s = 0.0, double half_width = 0.01) {
+  SimulationSettings s;
+  s.dt_fraction = dt_fraction;
+  s.dt_s = dt_s;
+  s.seed = 3;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", g_mod, 0.22, 1000});
+  sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
+  const double L = half_width;
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
+  sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
+  sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), a, "x+"});
+  sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), a, "y-"});
+  sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
+  const std::size_t got = sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 20 * L}}, sizes, a, count, 17);
+  EXPECT_EQ(got, count);
+  const RunSummary r = sim.run(settle_s);
+  EXPECT_TRUE(r.ok()) << r.message;
+  return sim;
+}
+
+double max_speed(const Simulation& sim) {
+  double v = 0;
+  for (const auto& x : sim.particles().v) v = std::max(v, norm(x));
+  return v;
+}
+
+bool all_finite(const Simulation& sim) {
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    const Vec3 &x = sim.particles().x[i], &v = sim.particles().v[i];
+    if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// Real coke stiffness (G = 1 GPa) with the automatic step: a pile settles without NaN, overlap < 1 %.
+TEST(DemStability, StiffCokeAutomaticStep) {
+  Simulation sim = settle_box(1e9, 400, SizeDistribution::coke_table2(), 0.25);
+  EXPECT_TRUE(all_finite(sim));
+  EXPECT_LT(sim.max_overlap_ratio(), 0.01);
+  EXPECT_LT(max_speed(sim), 0.05);
+}
+
+// A step at 0.9 of the stable bound stays stable.
+TEST(DemStability, StepAtNinetyPercentOfBound) {
+  const auto ts = compute_time_step({{"m", 5e6, 0.22, 1000}}, {0}, 0.6e-3, 3.0, 0.2, 0.0, false);
+  Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.3, 0.2, 0.9 * ts.bound_s);
+  EXPECT_TRUE(all_finite(sim));
+  EXPECT_LT(sim.max_overlap_ratio(), 0.05);
+  EXPECT_LT(max_speed(sim), 0.05);
+}
+
+// Size ratio 10: small and large spheres settle together.
+TEST(DemStability, SizeRatioTen) {
+  SizeDistribution d;
+  d.radii_m = {0.3e-3, 3e-3};
+  d.mass_fractions = {0.5, 0.5};
+  Simulation sim = settle_box(1e8, 600, d, 0.3, 0.2, 0.0, 0.012);
+  EXPECT_TRUE(all_finite(sim));
+  EXPECT_LT(sim.max_overlap_ratio(), 0.02);
+  EXPECT_LT(max_speed(sim), 0.05);
+}
+
+// Impact at 10 m/s (G = 1 GPa): finite, and the peak overlap is the Hertz analytic one (~3 % of r here).
+TEST(DemStability, TenMetresPerSecondImpact) {
+  const double r = 1e-3, g = 1e9, v = 10.0;
+  SimulationSettings s;
+  s.gravity = {0, 0, 0};
+  s.v_max_m_per_s = v;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", g, 0.22, 1000});
+  sim.set_interaction(a, a, {0.5, 0.57, 0.35, 0.32});
+  sim.add_particle({{0, 0, r * 1.001}, {0, 0, -0.5 * v}, {}, r, a});
+  sim.add_particle({{0, 0, -r * 1.001}, {0, 0, 0.5 * v}, {}, r, a});
+  double peak = 0;
+  for (int k = 0; k < 4000; ++k) {
+    ASSERT_TRUE(sim.step()) << sim.summary().message;
+    peak = std::max(peak, 2 * r - (sim.particles().x[0].z - sim.particles().x[1].z));
+  }
+  EXPECT_TRUE(all_finite(sim));
+  const double y = PairTable::combine({"m", g, 0.22, 1000}, {"m", g, 0.22, 1000}, {}).y_star;
+  const double elastic_peak = hertz_max_overlap(0.5 * sphere_mass(r, 1000), 0.5 * r, y, v);
+  EXPECT_LT(peak, elastic_peak);              // damping only lowers it
+  EXPECT_GT(peak, 0.7 * elastic_peak);
+  EXPECT_LT(peak / r, 0.05);
+  EXPECT_GT(sim.particles().v[0].z, 0.0);  // rebounded
+}
+
+// Coincident centres: the pair separates along a fixed direction, nothing becomes NaN.
+TEST(DemStability, CoincidentCentres) {
+  SimulationSettings s;
+  s.gravity = {0, 0, 0};
+  s.health.max_overlap_ratio = 3.0;  // start at 200 % overlap on purpose
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+  sim.add_particle({{0, 0, 0}, {}, {}, 1e-3, a});
+  sim.add_particle({{0, 0, 0}, {}, {}, 1e-3, a});
+  const RunSummary r = sim.run(0.01);
+  EXPECT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(all_finite(sim));
+  EXPECT_GT(norm(sim.particles().x[0] - sim.particles().x[1]), 2e-3);
+  EXPECT_LT(max_speed(sim), 100.0);
+}
+
+// A sphere resting on a mesh at a shared edge or vertex feels the same force as on a plane (one contact,
+// no double counting); rolling across a tessellated flat mesh shows no bumps.
+TEST(DemStability, MeshEdgesAndVertices) {
+  const double r = 1e-3;
+  auto grid_mesh = [] {
+    auto m = std::make_shared<TriangleMesh>();
+    const double h = 2e-3;
+    for (int i = -5; i < 5; ++i)
+      for (int j = -5; j < 5; ++j) {
+        const Vec3 a{i * h, j * h, 0}, b{(i + 1) * h, j * h, 0}, c{(i + 1) * h, (j + 1) * h, 0}, d{i * h, (j + 1) * h, 0};
+        m->add_triangle(a, b, c);
+        m->add_triangle(a, c, d);
+      }
+    return std::shared_ptr<const TriangleMesh>(m);
+  };
+  for (Vec3 at : {Vec3{0.3e-3, 0.7e-3, 0}, Vec3{1e-3, 1e-3, 0} /* diagonal edge */, Vec3{0, 0.5e-3, 0} /* edge */,
+                  Vec3{0, 0, 0} /* vertex shared by 6 triangles */}) {
+    SimulationSettings s;
+    s.model = ContactModel::kHertzMindlin;
+    Simulation sim(s);
+    const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+    sim.add_wall({grid_mesh(), Motion::fixed(), a, "mesh"});
+    sim.add_particle({{at.x, at.y, r}, {}, {}, r, a});
+    sim.run(0.05);
+    const double weight = sim.particles().mass[0] * 9.81;
+    EXPECT_EQ(sim.wall_contact_count(), 1u) << at.x << " " << at.y;
+    // At rest: the wall force balances gravity (double counting would push it up).
+    EXPECT_LT(std::abs(sim.particles().v[0].z), 1e-4);
+    const double overlap = r - sim.particles().x[0].z;
+    const double y = PairTable::combine({"m", 5e6, 0.22, 1000}, {"m", 5e6, 0.22, 1000}, {}).y_star;
+    const double f = 4.0 / 3.0 * y * std::sqrt(r) * std::pow(overlap, 1.5);
+    EXPECT_NEAR(f / weight, 1.0, 0.01) << at.x << " " << at.y;
+  }
+  // Rolling across edges and vertices.
+  SimulationSettings s;
+  s.model = ContactModel::kHertzMindlin;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+  sim.add_wall({grid_mesh(), Motion::fixed(), a, "mesh"});
+  sim.add_particle({{-6e-3, -3e-3, r}, {}, {}, r, a});
+  sim.run(0.03);
+  sim.particles_mutable().v[0] = {0.2, 0.1, 0};
+  double zmin = 1, zmax = 0;
+  for (int k = 0; k < 20000 && sim.particles().x[0].x < 6e-3; ++k) {
+    sim.step();
+    zmin = std::min(zmin, sim.particles().x[0].z);
+    zmax = std::max(zmax, sim.particles().x[0].z);
+  }
+  EXPECT_GT(sim.particles().x[0].x, 5e-3);
+  EXPECT_LT(zmax - zmin, 0.01 * r) << "bumps at mesh edges";
+  // A convex ridge (roof of two faces) and a vertex of a pyramid: one contact, normal along the centre line.
+  auto roof = std::make_shared<TriangleMesh>();
+  roof->add_triangle({-5e-3, -5e-3, 0}, {5e-3, -5e-3, 0}, {5e-3, 0, 1e-3});
+  roof->add_triangle({-5e-3, -5e-3, 0}, {5e-3, 0, 1e-3}, {-5e-3, 0, 1e-3});
+  roof->add_triangle({-5e-3, 0, 1e-3}, {5e-3, 0, 1e-3}, {5e-3, 5e-3, 0});
+  roof->add_triangle({-5e-3, 0, 1e-3}, {5e-3, 5e-3, 0}, {-5e-3, 5e-3, 0});
+  Simulation rs(s);
+  const MaterialId b = rs.add_material({"m", 5e6, 0.22, 1000});
+  rs.settings();
+  rs.add_wall({std::shared_ptr<const TriangleMesh>(roof), Motion::fixed(), b, "roof"});
+  rs.add_particle({{0, 0, 1e-3 + 0.99 * r}, {}, {}, r, b});
+  rs.step();
+  EXPECT_EQ(rs.wall_contact_count(), 1u);
+  EXPECT_NEAR(rs.particles().f[0].y, 0.0, 1e-12);
+  EXPECT_GT(rs.particles().f[0].z, 0.0);
+}
+
+// Rolling with EPSD and f = 0 (no damping once mobilised): no growing oscillation, the sphere comes to rest.
+TEST(DemStability, RollingOscillationWithFZero) {
+  const double r = 1e-3;
+  SimulationSettings s;
+  s.law.rolling_f = 0.0;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+  sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
+  sim.add_particle({{0, 0, r}, {}, {0, 30, 0}, r, a});
+  double ke_max_late = 0;
+  const double ke0 = sim.kinetic_energy();
+  const RunSummary res = sim.run(0.5, 0.01, [&](const Simulation& q) {
+    if (q.time() > 0.25) ke_max_late = std::max(ke_max_late, q.kinetic_energy());
+    return true;
+  });
+  EXPECT_TRUE(res.ok()) << res.message;
+  EXPECT_TRUE(all_finite(sim));
+  EXPECT_LT(ke_max_late, 1e-3 * ke0);
+}
+
+// Settled particles in a box stay at rest (no creep, no explosion). The 5000-particle, 1 s version is in
+// test_slow.cpp (label slow).
+TEST(DemStability, SettledBoxStaysAtRestSmall) {
+  Simulation sim = settle_box(5e6, 500, SizeDistribution::coke_table2(), 0.35);
+  std::vector<Vec3> x0 = sim.particles().x;
+  const RunSummary r = sim.run(sim.time() + 0.2);
+  ASSERT_TRUE(r.ok()) << r.message;
+  double drift = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) drift = std::max(drift, norm(sim.particles().x[i] - x0[i]) / sim.particles().radius[i]);
+  EXPECT_LT(drift, 0.01);
+  EXPECT_LT(max_speed(sim), 5e-3);
+  EXPECT_LT(sim.max_overlap_ratio(), 0.01);
+}
