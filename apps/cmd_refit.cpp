@@ -83,7 +83,9 @@ int run_refit(const RefitOpts& o) {
   ro.length_scale = o.length_scale;
 
   std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs);
+  const auto t_read = std::chrono::steady_clock::now();
   fit::RefitResult r = fit::refit(std::move(cases), ro);
+  const auto t_fit = std::chrono::steady_clock::now();
 
   const std::filesystem::path out = o.common.out.empty() ? std::filesystem::path("coeffs.toml") : std::filesystem::path(o.common.out);
   std::filesystem::path report = o.report.empty() ? std::filesystem::path(out).replace_extension(".h5") : std::filesystem::path(o.report);
@@ -105,6 +107,7 @@ int run_refit(const RefitOpts& o) {
   }
   core::Provenance prov{command_line(), "<command line>", "refit takes no config; the command line is: " + command_line(), 0};
   fit::write_report(report, r, prov, out.string());
+  const auto t_write = std::chrono::steady_clock::now();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string text = fit::format_report(r);
@@ -114,6 +117,9 @@ int run_refit(const RefitOpts& o) {
     j["coefficients_file"] = out.string();
     j["report_file"] = report.string();
     j["total_seconds"] = total_s;
+    j["read_seconds"] = std::chrono::duration<double>(t_read - t0).count();
+    j["fit_and_table_seconds"] = std::chrono::duration<double>(t_fit - t_read).count();
+    j["write_seconds"] = std::chrono::duration<double>(t_write - t_fit).count();
     emit_json(o.common, j);
   } else {
     std::cout << text;
