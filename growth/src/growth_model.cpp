@@ -233,38 +233,41 @@ Chute circle_chute(const GrowthSetup& g, const ProgramCircle& pc) {
 // Landing radius on `s` of the line released with speed factor f (past the wall: R + height above the stock
 // there, so the function stays monotone for the bracketing).
 double landing_radius(const Chute& c, double v_c, double offset, double f, const GrowthSetup& g, const StockLine& s,
-                      double z_low) {
+                      double z_low, double shift = 0.0) {
   FlowLine l(release_at_tip(c, v_c, offset, f), g.drag, c.gravity, z_low);
+  l.set_radial_shift(shift);
   const auto h = l.intersect(s, g.throat_radius_m);
   return h.outside ? g.throat_radius_m + (h.z - s.height_at(g.throat_radius_m)) : h.r;
 }
 
-double speed_factor_for(const Chute& c, double v_c, double offset, double target, const GrowthSetup& g,
-                        const StockLine& s, double z_low, std::size_t circle, const char* which) {
-  double lo = 1e-3, hi = 1.0;
-  const double rlo = landing_radius(c, v_c, offset, lo, g, s, z_low);
-  if (rlo > target) {
-    std::ostringstream m;
-    m << "circle " << circle + 1 << ": the DEM " << which << " landing radius " << target
-      << " m is inside the innermost radius the chute can reach (" << rlo << " m at the tip radius "
-      << c.tip_radius() << " m)";
-    throw core::InputError(m.str());
-  }
-  int k = 0;
-  while (landing_radius(c, v_c, offset, hi, g, s, z_low) < target) {
-    hi *= 2.0;
-    if (++k > 12) {
-      std::ostringstream m;
-      m << "circle " << circle + 1 << ": the DEM " << which << " landing radius " << target
-        << " m is out of reach of the chute model";
-      throw core::InputError(m.str());
+struct EdgeFit {
+  double factor = 1.0, shift = 0.0;
+};
+
+// Release-speed factor f in [kMinF, kMaxF] that makes the line land at `target` on the previous line; beyond
+// that range (a DEM edge wider than any speed change can reach: the fastest line is nearly the straight
+// continuation of the chute) the line at the bound is shifted radially to land there.
+EdgeFit speed_factor_for(const Chute& c, double v_c, double offset, double target, const GrowthSetup& g,
+                         const StockLine& s, double z_low) {
+  constexpr double kMinF = 0.05, kMaxF = 4.0;
+  auto land = [&](double f, double shift) { return landing_radius(c, v_c, offset, f, g, s, z_low, shift); };
+  auto shift_to = [&](double f) {
+    double sh = target - land(f, 0.0);
+    for (int i = 0; i < 30; ++i) {  // the landing radius moves with the shift but not one to one on a slope
+      const double e = target - land(f, sh);
+      if (std::abs(e) < 1e-10) break;
+      sh += e;
     }
-  }
+    return EdgeFit{f, sh};
+  };
+  if (land(kMinF, 0.0) > target) return shift_to(kMinF);
+  if (land(kMaxF, 0.0) < target) return shift_to(kMaxF);
+  double lo = kMinF, hi = kMaxF;
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
-    (landing_radius(c, v_c, offset, mid, g, s, z_low) < target ? lo : hi) = mid;
+    (land(mid, 0.0) < target ? lo : hi) = mid;
   }
-  return 0.5 * (lo + hi);
+  return {0.5 * (lo + hi), 0.0};
 }
 
 }  // namespace
@@ -277,7 +280,7 @@ CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const St
   const double flow = pc.mass_kg / period;
   const double d = flow / (g.bulk_density * v_c * g.stream.width_m);
   const double z_low = *std::min_element(previous.z.begin(), previous.z.end()) - 0.5;
-  double offsets[3], factors[3];
+  double offsets[3], factors[3], shifts[3] = {0.0, 0.0, 0.0};
   if (g.edges == EdgeSource::kStream) {
     offsets[0] = 0.0, offsets[1] = 0.5 * d, offsets[2] = d;
     factors[0] = 1.0 - g.stream.speed_spread, factors[1] = 1.0, factors[2] = 1.0 + g.stream.speed_spread;
@@ -285,16 +288,23 @@ CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const St
     if (g.dem_landing.empty()) throw core::InputError("edges from the DEM: no DEM landing radii given");
     const LandingRadii& t = g.dem_landing[std::min(circle, g.dem_landing.size() - 1)];
     offsets[0] = offsets[1] = offsets[2] = 0.5 * d;
-    factors[0] = speed_factor_for(c, v_c, offsets[0], t.lower, g, previous, z_low, circle, "lower (3 %)");
-    factors[1] = g.dem_centroid ? speed_factor_for(c, v_c, offsets[1], t.centroid, g, previous, z_low, circle,
-                                                   "centroid (maximum)")
-                                : 1.0;
-    factors[2] = speed_factor_for(c, v_c, offsets[2], t.upper, g, previous, z_low, circle, "upper (3 %)");
+    const double targets[3] = {t.lower, t.centroid, t.upper};
+    for (int j = 0; j < 3; ++j) {
+      if (j == 1 && !g.dem_centroid) {
+        factors[1] = 1.0;
+        continue;
+      }
+      const EdgeFit e = speed_factor_for(c, v_c, offsets[j], targets[j], g, previous, z_low);
+      factors[j] = e.factor, shifts[j] = e.shift;
+    }
   }
-  return CircleLines{{FlowLine(release_at_tip(c, v_c, offsets[0], factors[0]), g.drag, c.gravity, z_low),
-                      FlowLine(release_at_tip(c, v_c, offsets[1], factors[1]), g.drag, c.gravity, z_low),
-                      FlowLine(release_at_tip(c, v_c, offsets[2], factors[2]), g.drag, c.gravity, z_low)},
-                     v_c};
+  CircleLines out{{FlowLine(release_at_tip(c, v_c, offsets[0], factors[0]), g.drag, c.gravity, z_low),
+                   FlowLine(release_at_tip(c, v_c, offsets[1], factors[1]), g.drag, c.gravity, z_low),
+                   FlowLine(release_at_tip(c, v_c, offsets[2], factors[2]), g.drag, c.gravity, z_low)},
+                  v_c};
+  for (int j = 0; j < 3; ++j) out.lines[j].set_radial_shift(shifts[j]);
+  (void)circle;
+  return out;
 }
 
 namespace {

@@ -135,9 +135,9 @@ double FlowLine::radius_at_time(double t) const {
     std::size_t i;
     double w;
     table_index(t, i, w);
-    return rr_[i] + w * (rr_[i + 1] - rr_[i]);
+    return rr_[i] + w * (rr_[i + 1] - rr_[i]) + shift_;
   }
-  return std::hypot(rel_.r0 + rel_.u_r * t, rel_.u_t * t);
+  return std::hypot(rel_.r0 + rel_.u_r * t, rel_.u_t * t) + shift_;
 }
 
 double FlowLine::height_at_time(double t) const {

@@ -85,6 +85,9 @@ class FlowLine {
   double release_z() const { return rel_.z0; }
   const Release& release() const { return rel_; }
   void set_clip_radius(double r) { clip_ = r; }
+  // A constant radial shift of the whole line (used for DEM edges beyond the reach of a speed change).
+  void set_radial_shift(double dr) { shift_ = dr; }
+  double radial_shift() const { return shift_; }
   double clip_radius() const { return clip_; }
 
   struct Hit {
@@ -104,6 +107,7 @@ class FlowLine {
   Drag drag_;
   double g_;
   double clip_ = std::numeric_limits<double>::infinity();
+  double shift_ = 0.0;
   // drag table
   std::vector<double> tt_, rr_, zz_;
   void table_index(double t, std::size_t& i, double& w) const;

@@ -1,0 +1,145 @@
+// `stockline growth` and `stockline validate` end to end: the shipped scaled-furnace config, CSV export, a
+// synthetic DEM `charging` file following the layout contract (docs/hdf5-layout.md), Er against it, figures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "../cli/run_cli.hpp"
+#include "stockline/core/store.hpp"
+#include "test_helpers.hpp"
+
+namespace fs = std::filesystem;
+using stockline::core::H5Reader;
+using stockline::core::H5Writer;
+
+namespace {
+
+const fs::path kShipped = fs::path(STOCKLINE_SOURCE_DIR) / "configs/growth/wu2024-scaled-furnace.toml";
+
+nlohmann::json last_json(const std::string& out) {
+  const auto b = out.find('{');
+  const auto e = out.rfind('}');
+  if (b == std::string::npos || e == std::string::npos) return {};
+  return nlohmann::json::parse(out.substr(b, e - b + 1));
+}
+
+// A DEM charging file whose stock lines are the model's own self-adaption lines raised by `offset` (m), on the
+// model's nodes, with Gaussian radial mass fractions around `centre`.
+void write_synthetic_charging(const fs::path& file, const fs::path& model, double offset, double centre) {
+  H5Reader m(model);
+  H5Writer w(file);
+  w.attr("/", "kind", std::string("charging"));
+  w.attr("/", "phi0_deg", 34.5);
+  w.attr("/", "theta_ch_deg", 35.0);
+  w.attr("/", "stock_line_depth_m", 1.8);
+  w.attr("/", "throat_radius_m", 0.2765);
+  w.attr("/", "bulk_density_kg_per_m3", 600.0);
+  w.attr("/", "length_scale", 15.0);
+  w.attr("/", "case_name", std::string("synthetic"));
+  w.write("/initial/stock_line_r", m.doubles("/initial/stock_line_r"), "m");
+  w.write("/initial/stock_line_z", m.doubles("/initial/stock_line_z"), "m");
+  std::vector<double> bins;
+  for (int i = 0; i < 64; ++i) bins.push_back((i + 0.5) * 0.2765 / 64);
+  w.write("/radial_bins_r", bins, "m");
+  for (const auto& c : m.list("/models/self-adaption/circles")) {
+    const std::string b = "/models/self-adaption/circles/" + c + "/";
+    auto z = m.doubles(b + "stock_line_z");
+    for (double& x : z) x += offset;
+    w.write("/circles/" + c + "/stock_line_r", m.doubles(b + "stock_line_r"), "m");
+    w.write("/circles/" + c + "/stock_line_z", z, "m");
+    std::vector<double> f;
+    double s = 0.0;
+    for (double r : bins) f.push_back(std::exp(-0.5 * std::pow((r - centre) / 0.015, 2))), s += f.back();
+    for (double& x : f) x /= s;
+    w.write("/circles/" + c + "/mass_fraction", f, "1");
+    w.write_scalar("/circles/" + c + "/mass_charged", m.scalar(b + "mass_charged"), "kg");
+  }
+  w.commit();
+}
+
+}  // namespace
+
+TEST(GrowthCli, ShippedScaledFurnaceCaseRunsWithCsvAndJson) {
+  const fs::path d = growth_test::temp_dir("cli");
+  auto r = run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " --csv " +
+                         (d / "csv").string() + " --json --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = last_json(r.output);
+  EXPECT_EQ(j["circles"], 15);
+  for (const char* m : {"self-adaption", "one-line", "two-line"}) {
+    ASSERT_TRUE(j["models"].contains(m)) << m;
+    EXPECT_LT(j["models"][m]["max_rel_volume_error"].get<double>(), 1e-3) << m;
+  }
+  H5Reader h(d / "model.h5");
+  EXPECT_EQ(h.attr_string("/", "kind"), "growth");
+  EXPECT_EQ(h.list("/models/self-adaption/circles").size(), 15u);
+  EXPECT_EQ(h.units("/models/self-adaption/circles/015/phi_in"), "deg");
+  EXPECT_NE(h.attr_string("/", "config_text").find("wu2024-scaled-furnace"), std::string::npos);
+  std::ifstream csv(d / "csv" / "self-adaption_stock_lines.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 16) << header;  // r, initial, 15 circles
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 500);
+  fs::remove_all(d);
+}
+
+TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
+  const fs::path d = growth_test::temp_dir("val");
+  ASSERT_EQ(run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " -q").code, 0);
+  const double c = 0.004;  // the DEM lines are the self-adaption lines raised by 4 mm
+  write_synthetic_charging(d / "dem.h5", d / "model.h5", c, 0.23);
+  auto r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "dem.h5").string() + " --out " +
+                         (d / "validation.h5").string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = last_json(r.output);
+  // Eq. 14-18 for a constant gap c over [0, R] on the same nodes: V_n = pi c R^2 (midpoint rule exact), V = m / rho.
+  const double R = 0.2765, V = 0.25 / 600.0;
+  const double hand = std::numbers::pi * c * R * R / V;
+  ASSERT_EQ(j["er"]["self-adaption"].size(), 15u);
+  for (const auto& e : j["er"]["self-adaption"]) EXPECT_NEAR(e.get<double>(), hand, 1e-9 * hand);
+  // The baselines differ from the DEM by more than the constant gap somewhere.
+  EXPECT_GT(j["mean_er"]["one-line"].get<double>(), 0.0);
+  H5Reader v(d / "validation.h5");
+  EXPECT_EQ(v.attr_string("/", "kind"), "validation");
+  EXPECT_EQ(v.attr_string("/", "volume_source"), "dem");
+  EXPECT_EQ(v.doubles("/er/two-line").size(), 15u);
+  // The table on stdout (without --json).
+  r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "dem.h5").string() + " --out " +
+                    (d / "v2.h5").string());
+  EXPECT_NE(r.output.find("self-adaption"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mean"), std::string::npos) << r.output;
+  // Figures from both files.
+  r = run_stockline("plot " + (d / "validation.h5").string() + " " + (d / "model.h5").string() + " --out " +
+                    (d / "fig").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(d / "fig")) pngs += e.path().extension() == ".png";
+  EXPECT_GE(pngs, 4);
+  // Swapped arguments are refused with a clear message.
+  r = run_stockline("validate " + (d / "dem.h5").string() + " " + (d / "model.h5").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("expected a `growth` result"), std::string::npos) << r.output;
+  // The same charging file drives the DEM edges of the growth model.
+  r = run_stockline("growth " + kShipped.string() + " --set trajectory.edges=\\\"dem\\\" --set trajectory.dem_file=\\\"" +
+                    (d / "dem.h5").string() + "\\\" --out " + (d / "dem_edges.h5").string() + " -q --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NEAR(last_json(r.output)["models"]["self-adaption"]["landing_r_centroid_m"][0].get<double>(), 0.23, 1e-4);
+  fs::remove_all(d);
+}
+
+TEST(GrowthCli, BadInputExitsTwoNamingTheKey) {
+  auto r = run_stockline("growth " + kShipped.string() + " --set charging.rings[0].mass_per_circle_kg=-1 -q");
+  // --set cannot address array elements; either way the run is refused with exit 2 and a key named.
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run_stockline("growth " + kShipped.string() + " --set angles.coefficients=\\\"tables\\\" -q");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("angles.coefficients"), std::string::npos) << r.output;
+  r = run_stockline("check-config " + kShipped.string() + " --quiet");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
