@@ -34,7 +34,7 @@ AccuracyStudy parse_accuracy_study(core::Section& root, const fs::path& study_fi
   s.metric = root.choice_or("metric", "scalar", {"scalar", "stock-lines"},
                             "error measure: a scalar dataset, or the volume-ratio error of stock lines by circle");
   s.dataset = root.string_or("dataset", "/angle_deg", "for metric = \"scalar\": the dataset compared");
-  s.seed_key = root.string_or("seed_key", "seed", "config key that takes each replicate's seed");
+  s.seed_key = root.string_or("seed_key", "seed", "config key that takes each replicate's seed (\"\" for deterministic models without one)");
   for (double v : root.numbers_or("seeds", {1}, core::Range::closed(0, 9.007199254740992e15), 1, 64,
                                   "replicate seeds; every setting runs with each"))
     s.seeds.push_back(static_cast<std::uint64_t>(v));
@@ -90,15 +90,24 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
     return r;
   }
   std::vector<std::string> args = {s.command, s.base_config.string(), "--out", r.result.string(), "--quiet",
-                                   "--threads", std::to_string(s.threads)};
-  args.push_back("--set");
-  args.push_back(s.seed_key + "=" + std::to_string(seed));
+                                   "--json", "--threads", std::to_string(s.threads)};
+  if (!s.seed_key.empty()) {
+    args.push_back("--set");
+    args.push_back(s.seed_key + "=" + std::to_string(seed));
+  }
   for (const auto& o : s.settings[k].sets) {
     args.push_back("--set");
     args.push_back(o);
   }
   ChildResult c = run_self(args, work / (stem + ".log"));
+  // The run's own `wall_s` (its computation, without process start-up and file writing) when it reports
+  // one in its --json summary; the child's wall clock otherwise.
   r.wall_s = c.wall_s;
+  try {
+    const auto j = nlohmann::json::parse(c.stdout_text);
+    if (j.contains("wall_s") && j["wall_s"].is_number()) r.wall_s = j["wall_s"].get<double>();
+  } catch (const nlohmann::json::exception&) {
+  }
   r.exit_code = c.exit_code;
   if (c.exit_code == 0 || c.exit_code == 3) {
     nlohmann::json j = {{"wall_s", r.wall_s}, {"exit_code", r.exit_code}};
@@ -241,15 +250,18 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
     if (failed[k]) pareto[k] = 0;
 
   // Printed table.
+  std::size_t wk = 6, wl = 6;
+  for (const auto& a : s.settings) wk = std::max(wk, a.knob.size() + 2), wl = std::max(wl, a.label.size() + 2);
+  const int iwk = static_cast<int>(wk), iwl = static_cast<int>(wl);
   std::ostringstream t;
   t << "study " << s.name << " (" << s.seeds.size() << " seed(s) per setting, " << s.threads
     << " thread(s); reference: " << s.settings[ref].knob << " = " << s.settings[ref].label << ")\n";
-  t << std::left << std::setw(28) << "knob" << std::setw(14) << "value" << std::right << std::setw(11) << "wall [s]"
+  t << std::left << std::setw(iwk) << "knob" << std::setw(iwl) << "value" << std::right << std::setw(11) << "wall [s]"
     << std::setw(10) << "speedup" << std::setw(12) << ("error [" + err_units + "]") << std::setw(12) << "noise"
     << std::setw(12) << (s.metric == "scalar" ? "value" : "") << "  pareto\n";
   for (std::size_t k = 0; k < n; ++k) {
-    t << std::left << std::setw(28) << s.settings[k].knob << std::setw(14) << s.settings[k].label << std::right
-      << std::fixed << std::setprecision(2) << std::setw(11) << wall[k] << std::setw(10) << wall[ref] / wall[k]
+    t << std::left << std::setw(iwk) << s.settings[k].knob << std::setw(iwl) << s.settings[k].label << std::right
+      << std::fixed << std::setprecision(2) << std::setw(11) << std::setprecision(wall[k] < 1 ? 4 : 2) << wall[k] << std::setprecision(2) << std::setw(10) << wall[ref] / wall[k]
       << std::setprecision(4) << std::setw(12) << err[k] << std::setw(12) << noise[k] << std::setw(12);
     if (s.metric == "scalar") t << value[k]; else t << "";
     t << "  " << (failed[k] ? "FAILED" : (pareto[k] ? "*" : "")) << (k == ref ? " (reference)" : "") << "\n";

@@ -229,7 +229,14 @@ std::string Config::resolved_toml() const {
   std::ostringstream os;
   os << "# resolved config of " << source_name_ << " (defaults filled in)\n";
   for (const auto& g : order) {
-    if (!g.empty()) os << "\n[" << g << "]\n";
+    if (!g.empty()) {
+      // Elements of an array of tables are recorded as "a.b[3]": print them as [[a.b]].
+      const auto br = g.rfind('[');
+      if (g.back() == ']' && br != std::string::npos)
+        os << "\n[[" << g.substr(0, br) << "]]\n";
+      else
+        os << "\n[" << g << "]\n";
+    }
     for (const auto* e : groups[g]) {
       const auto dot = e->path.rfind('.');
       std::string leaf = dot == std::string::npos ? e->path : e->path.substr(dot + 1);
