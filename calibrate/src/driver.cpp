@@ -224,6 +224,7 @@ const Evaluation& Driver::evaluate_logged(const std::vector<double>& values, con
   bool replayed = false;
   Evaluation e = evaluate(values, seeds, phase, replayed);
   if (replayed) ++replay_count_;
+  e.phase = phase;  // the session's own account: what was asked for (the history keeps the first phase)
   session_.push_back(std::move(e));
   if (hooks_.on_evaluation) hooks_.on_evaluation(session_.back(), replayed, static_cast<int>(session_.size()));
   return session_.back();

@@ -7,4 +7,8 @@ if(TARGET stockline_dem AND EXISTS ${PROJECT_SOURCE_DIR}/dem/include/stockline/d
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_repose_calibration.cpp)
   stockline_test(test_calibrate_repose SOURCES test_repose_calibration.cpp LIBS stockline::calibrate LABELS physics TIMEOUT 900)
   target_include_directories(test_calibrate_repose PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+  stockline_test(test_calibrate_repose_slow SOURCES test_repose_calibration.cpp LIBS stockline::calibrate LABELS slow
+                 TIMEOUT 36000)
+  target_include_directories(test_calibrate_repose_slow PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+  target_compile_definitions(test_calibrate_repose_slow PRIVATE STOCKLINE_CALIBRATE_SLOW=1)
 endif()
