@@ -103,3 +103,48 @@ TEST(RefitCli, PlotDrawsTheReport) {
   EXPECT_TRUE(fs::exists(png / "coeffs_outer.png"));
   EXPECT_GT(fs::file_size(png / "coeffs_inner.png"), 10000u);
 }
+
+TEST(RefitCli, ChargingHdf5InputsCarryTheirLengthScale) {
+  // Six charging files (model-scale heights, length_scale 15) on exact Eq. 9 curves from Eq. 10-13.
+  std::string args;
+  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40}, {37.5, 45}, {30, 45}, {36, 30}};
+  int k = 0;
+  for (auto [p, t] : pts) {
+    ++k;
+    const fs::path f = tmpdir() / std::string("case").append(std::to_string(k)).append(".h5");
+    stockline::core::H5Writer w(f);
+    w.attr("/", "kind", std::string("charging"));
+    w.attr("/", "case_name", std::string("H").append(std::to_string(k)));
+    w.attr("/", "phi0_deg", p);
+    w.attr("/", "theta_ch_deg", t);
+    w.attr("/", "stock_line_depth_m", 1.8);
+    w.attr("/", "length_scale", 15.0);
+    const double ai = 0.27 * p * p - 18.13 * p - 1.61 * t + 310.36, bi = -0.26 * p * p + 19.45 * p + 1.23 * t - 323.76;
+    const double ao = 0.15 * p * p - 11.63 * p + 203.28, bo = -0.12 * p * p + 9.4 * p - 143.47;
+    for (int c = 1; c <= 8; ++c) {
+      char g[32];
+      std::snprintf(g, sizeof g, "/circles/%03d", c);
+      const double hm = 0.005 * c * (1.0 + 0.02 * k), h = 15.0 * hm;
+      w.write_scalar(std::string(g) + "/packing_height", hm, "m");
+      w.write_scalar(std::string(g) + "/phi_in", ai * h * h + bi * h + 0.01 * ((c * 7 + k) % 5 - 2), "deg");
+      w.write_scalar(std::string(g) + "/phi_out", ao * h * h + bo * h + 0.01 * ((c * 3 + k) % 5 - 2), "deg");
+    }
+    w.commit();
+    args.append(" ").append(f.string());
+  }
+  const fs::path out = tmpdir() / "h5" / "law.toml";
+  auto r = run_stockline("refit" + args + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto law = stockline::fit::load_angle_law(out);
+  EXPECT_EQ(law.length_scale, 15.0);
+  ASSERT_EQ(law.cases.size(), 6u);
+  EXPECT_EQ(law.cases[0].name, "H1");
+  // Nearly exact data: the surfaces come back close to Eq. 10 (a_in: 0.27, -18.13, -1.61, 310.36).
+  const auto& a = law.surfaces.at("a_in").coefficients;
+  EXPECT_NEAR(a[2], -1.61, 0.05);
+  EXPECT_NEAR(a[0], 0.27, 0.05);
+  // A different --length-scale contradicts the files: exit 2.
+  r = run_stockline("refit" + args + " --out " + out.string() + " --length-scale 10");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("differs"), std::string::npos) << r.output;
+}
