@@ -150,6 +150,17 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
   s.kind = "charging";
   s.file = file;
   if (h.has_attr("/", "bulk_density_kg_per_m3")) s.bulk_density = h.attr_double("/", "bulk_density_kg_per_m3");
+  // A DEM run of a sector charges sector_deg / 360 of the ring: its masses are scaled to the full ring, which is
+  // what the axisymmetric model and Eq. 16 (2 pi r) describe.
+  double ring_factor = 1.0;
+  if (h.has_attr("/", "sector_deg")) {
+    const double sector = h.attr_double("/", "sector_deg");
+    if (!(sector > 0.0 && sector <= 360.0))
+      throw core::InputError(file.string() + ": root attribute sector_deg = " + std::to_string(sector) +
+                             " is outside (0, 360]");
+    ring_factor = 360.0 / sector;
+  }
+  s.sector_factor = ring_factor;
   if (h.exists("/initial/stock_line_r")) {
     s.initial_r = h.doubles("/initial/stock_line_r");
     s.initial_z = h.doubles("/initial/stock_line_z");
@@ -167,7 +178,7 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
     for (std::size_t i = 1; i < l.r.size(); ++i)
       if (!(l.r[i] > l.r[i - 1]))
         throw core::InputError(file.string() + ": " + b + "stock_line_r is not strictly increasing");
-    if (h.exists(b + "mass_charged")) l.mass_kg = h.scalar(b + "mass_charged");
+    if (h.exists(b + "mass_charged")) l.mass_kg = ring_factor * h.scalar(b + "mass_charged");
     s.circles.push_back(std::move(l));
   }
   if (s.circles.empty()) throw core::InputError(file.string() + ": /circles is empty");

@@ -28,7 +28,8 @@ nlohmann::json last_json(const std::string& out) {
 }
 
 // A DEM charging file whose stock lines are the model's own self-adaption lines raised by `offset` (m), on the
-// model's nodes, with Gaussian radial mass fractions around `centre`.
+// model's nodes, with Gaussian radial mass fractions around `centre`; a 90 deg sector (as the DEM scene runs it),
+// so its mass per circle is a quarter of the model's.
 void write_synthetic_charging(const fs::path& file, const fs::path& model, double offset, double centre) {
   H5Reader m(model);
   H5Writer w(file);
@@ -40,6 +41,7 @@ void write_synthetic_charging(const fs::path& file, const fs::path& model, doubl
   w.attr("/", "bulk_density_kg_per_m3", 600.0);
   w.attr("/", "length_scale", 15.0);
   w.attr("/", "case_name", std::string("synthetic"));
+  w.attr("/", "sector_deg", 90.0);
   w.write("/initial/stock_line_r", m.doubles("/initial/stock_line_r"), "m");
   w.write("/initial/stock_line_z", m.doubles("/initial/stock_line_z"), "m");
   std::vector<double> bins;
@@ -56,7 +58,7 @@ void write_synthetic_charging(const fs::path& file, const fs::path& model, doubl
     for (double r : bins) f.push_back(std::exp(-0.5 * std::pow((r - centre) / 0.015, 2))), s += f.back();
     for (double& x : f) x /= s;
     w.write("/circles/" + c + "/mass_fraction", f, "1");
-    w.write_scalar("/circles/" + c + "/mass_charged", m.scalar(b + "mass_charged"), "kg");
+    w.write_scalar("/circles/" + c + "/mass_charged", 0.25 * m.scalar(b + "mass_charged"), "kg");
   }
   w.commit();
 }
@@ -98,7 +100,8 @@ TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
                          (d / "validation.h5").string() + " --json");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = last_json(r.output);
-  // Eq. 14-18 for a constant gap c over [0, R] on the same nodes: V_n = pi c R^2 (midpoint rule exact), V = m / rho.
+  // Eq. 14-18 for a constant gap c over [0, R] on the same nodes: V_n = pi c R^2 (midpoint rule exact), V = m / rho
+  // with m the sector's mass scaled to the full ring (x 360 / 90).
   const double R = 0.2765, V = 0.25 / 600.0;
   const double hand = std::numbers::pi * c * R * R / V;
   ASSERT_EQ(j["er"]["self-adaption"].size(), 15u);
@@ -108,6 +111,7 @@ TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
   H5Reader v(d / "validation.h5");
   EXPECT_EQ(v.attr_string("/", "kind"), "validation");
   EXPECT_EQ(v.attr_string("/", "volume_source"), "dem");
+  EXPECT_FALSE(v.exists("/warnings"));  // the scaled sector masses equal the model's
   EXPECT_EQ(v.doubles("/er/two-line").size(), 15u);
   // The table on stdout (without --json).
   r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "dem.h5").string() + " --out " +

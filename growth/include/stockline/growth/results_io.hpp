@@ -27,6 +27,7 @@ struct StockLineSet {
   std::vector<double> initial_r, initial_z;
   std::vector<CircleLine> circles;
   double bulk_density = 0.0;  // kg/m^3 (0 when absent)
+  double sector_factor = 1.0; // charging files of a sector: 360 / sector_deg, applied to mass_kg (full ring)
 };
 
 // The model stock lines of every model in a `growth` file, by model name.
