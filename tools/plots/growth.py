@@ -1,5 +1,6 @@
 """Figures for `growth` results (stockline growth): stock lines by circle for each model, the flow lines,
 and the repose angles against the packing height with the angle laws used."""
+import math
 import os
 
 import h5py
@@ -24,7 +25,7 @@ def _stock_lines(h, model, out, stem):
     r0 = h["initial/stock_line_r"][()] * 1e3
     z0 = h["initial/stock_line_z"][()] * 1e3
     R = style.attr(h, "throat_radius_m", 0.0) * 1e3
-    fig, ax = style.figure(8.0, 4.8)
+    fig, ax = style.figure(9.0, 6.0)
     cmap = plt.get_cmap("viridis")
     norm = Normalize(vmin=1, vmax=max(n, 2))
     prev = z0
@@ -36,27 +37,35 @@ def _stock_lines(h, model, out, stem):
         ax.fill_between(r, prev, z, color=col, alpha=0.18, lw=0)
         ax.plot(r, z, color=col, lw=1.3)
         prev = z
-    # Flow lines of the first and the last circle, from the chute tip to the landing point.
-    for c, ls in ((circles[0], "-"), (circles[-1], ":")):
-        for j, name in enumerate(("lower", "centroid", "upper")):
-            fr = c["flow_%s_r" % name][()] * 1e3
-            fz = c["flow_%s_z" % name][()] * 1e3
-            ax.plot(fr, fz, color="tab:red" if name == "centroid" else "salmon", lw=0.9, ls=ls)
-        ax.plot([c["landing_r_centroid"][()] * 1e3], [c["landing_z_centroid"][()] * 1e3], "o", color="tab:red", ms=3)
-    ax.plot([], [], color="tab:red", lw=0.9, label="flow lines, circle 1 (solid) and %d (dotted)" % n)
+    # The flow lines of circle 1 from the chute tip, the chute itself, and every circle's centroid landing point.
+    c0 = circles[0]
+    for name in ("lower", "centroid", "upper"):
+        fr = c0["flow_%s_r" % name][()] * 1e3
+        fz = c0["flow_%s_z" % name][()] * 1e3
+        ax.plot(fr, fz, color="tab:red" if name == "centroid" else "salmon", lw=1.0 if name == "centroid" else 0.8,
+                label="flow lines (centroid, edges), circle 1" if name == "centroid" else None)
+    tip_r, tip_z = c0["flow_centroid_r"][0] * 1e3, c0["flow_centroid_z"][0] * 1e3
+    a = math.radians(c0["chute_angle"][()])
+    L = 60.0
+    ax.plot([tip_r - L * math.sin(a), tip_r], [tip_z + L * math.cos(a), tip_z], color="0.25", lw=4,
+            solid_capstyle="butt", label="chute (%.0f deg)" % c0["chute_angle"][()])
+    lr = [c["landing_r_centroid"][()] * 1e3 for c in circles]
+    lz = [c["landing_z_centroid"][()] * 1e3 for c in circles]
+    ax.scatter(lr, lz, c=[norm(k + 1) for k in range(n)], cmap=cmap, norm=Normalize(0, 1), s=14,
+               edgecolors="tab:red", linewidths=0.8, zorder=5, label="centroid landing point per circle")
     if R > 0:
         ax.axvline(R, color="k", lw=2.0, label="throat wall")
         pass
     zmax = max(np.max(prev), 1.0)
-    tip_z = max(np.max(circles[0]["flow_centroid_z"][()]) * 1e3, zmax)
-    ax.set_ylim(min(np.min(z0), 0.0) - 0.05 * zmax, min(tip_z, 3.0 * zmax) * 1.05)
+    ax.set_ylim(min(np.min(z0), 0.0) - 0.05 * zmax, max(tip_z + 25.0, 1.2 * zmax))
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(0.0, R * 1.02 if R > 0 else None)
     ax.set_xlabel("radius r from the furnace axis [mm]")
     ax.set_ylabel("height z above the base level [mm]")
     ax.set_title("%s: stock line after each of %d circles (%s)" % (MODEL_LABEL.get(model, model), n,
                                                                    style.attr(h, "name", "")), fontsize=10)
     sm = cm.ScalarMappable(norm=norm, cmap=cmap)
-    cb = fig.colorbar(sm, ax=ax, pad=0.01)
+    cb = fig.colorbar(sm, ax=ax, pad=0.01, shrink=0.8)
     cb.set_label("circle")
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
     return style.save(fig, os.path.join(out, "%s_%s_stock_lines.png" % (stem, model)))
