@@ -30,7 +30,8 @@ struct RefitOpts {
   double loss_scale_deg = 1.0;
   double level = 0.95;
   double length_scale = std::numeric_limits<double>::quiet_NaN();
-  bool no_surfaces = false, no_joint = false;
+  std::string surfaces = "auto";
+  bool no_joint = false, skip_nonfinite = false;
   std::string write_surfaces = "two-stage";
   CommonOptions common;
 };
@@ -77,12 +78,15 @@ int run_refit(const RefitOpts& o) {
   apply_terms(ro, o.terms);
   ro.loss = {o.loss, o.loss_scale_deg};
   ro.level = o.level;
-  ro.surfaces = !o.no_surfaces;
+  ro.surfaces = o.surfaces;
   ro.joint = !o.no_joint;
   ro.write_surfaces = o.write_surfaces;
   ro.length_scale = o.length_scale;
 
-  std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs);
+  std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs, o.skip_nonfinite);
+  for (const auto& c : cases)
+    if (c.skipped > 0 && !o.common.quiet)
+      std::cerr << "note: " << c.where << ": " << c.skipped << " non-finite flank value(s) left out (--skip-nonfinite)\n";
   const auto t_read = std::chrono::steady_clock::now();
   fit::RefitResult r = fit::refit(std::move(cases), ro);
   const auto t_fit = std::chrono::steady_clock::now();
@@ -158,8 +162,14 @@ void register_refit(CLI::App& app) {
   sub->add_option("--length-scale", o->length_scale,
                   "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' attribute, else 1. "
                   "CSV heights are taken as law-scale heights");
-  sub->add_flag("--no-surfaces", o->no_surfaces, "Per-case fits only (no surfaces, no joint fit)");
+  sub->add_option("--surfaces", o->surfaces,
+                  "auto: fit the surfaces when every surface has more cases than terms, else skip them with a note; "
+                  "on: too few cases is an error; off: per-case fits only (no surfaces, no joint fit)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   sub->add_flag("--no-joint", o->no_joint, "Skip the joint fit");
+  sub->add_flag("--skip-nonfinite", o->skip_nonfinite,
+                "Charging HDF5 inputs: leave out circles whose phi_in/phi_out/packing_height is NaN or inf (a failed "
+                "DEM flank fit) instead of stopping; CSV inputs stay strict (leave such cells empty)");
   sub->add_option("--write-surfaces", o->write_surfaces, "Which surfaces go into the angle-law file")
       ->check(CLI::IsMember({"two-stage", "joint"}));
   sub->callback([o] { run(guarded([&] { return run_refit(*o); })); });

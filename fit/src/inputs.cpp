@@ -197,7 +197,7 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
   return cases;
 }
 
-CaseData read_charging_h5(const std::filesystem::path& file) {
+CaseData read_charging_h5(const std::filesystem::path& file, bool skip_nonfinite) {
   core::H5Reader r(file);
   const std::string fname = file.string();
   if (!r.has_attr("/", "kind")) throw InputError(fname + ": no root attribute 'kind'; not a stockline result file");
@@ -235,19 +235,28 @@ CaseData read_charging_h5(const std::filesystem::path& file) {
         throw InputError(fname + ": dataset " + p + " has units '" + u + "', expected '" + unit + "'" +
                          (std::string(unit) == "m" ? " (heights must be in metres)" : ""));
       const double v = r.scalar(p);
-      if (!std::isfinite(v)) throw InputError(fname + ": dataset " + p + " is not finite (" + fmt(v) + ")");
+      if (!std::isfinite(v) && !skip_nonfinite)
+        throw InputError(fname + ": dataset " + p + " is not finite (" + fmt(v) +
+                         "); --skip-nonfinite leaves such circles out");
       return v;
     };
     const double h = get("packing_height", "m") * c.length_scale;
     if (h < 0.0) throw InputError(fname + ": dataset " + g + "/packing_height is negative");
     const double pin = get("phi_in", "deg"), pout = get("phi_out", "deg");
-    c.flank[kInner].push_back({h, pin, 1.0, fname + ":" + g});
-    c.flank[kOuter].push_back({h, pout, 1.0, fname + ":" + g});
+    const bool hok = std::isfinite(h);
+    if (hok && std::isfinite(pin))
+      c.flank[kInner].push_back({h, pin, 1.0, fname + ":" + g});
+    else
+      ++c.skipped;
+    if (hok && std::isfinite(pout))
+      c.flank[kOuter].push_back({h, pout, 1.0, fname + ":" + g});
+    else
+      ++c.skipped;
   }
   return c;
 }
 
-std::vector<CaseData> read_inputs(const std::vector<std::string>& files) {
+std::vector<CaseData> read_inputs(const std::vector<std::string>& files, bool skip_nonfinite) {
   std::vector<CaseData> all;
   if (files.empty()) throw InputError("no input files (give CSV tables or charging HDF5 files)");
   for (const auto& f : files) {
@@ -258,7 +267,7 @@ std::vector<CaseData> read_inputs(const std::vector<std::string>& files) {
     if (ext == ".csv") {
       for (auto& c : read_csv(p)) all.push_back(std::move(c));
     } else if (ext == ".h5" || ext == ".hdf5") {
-      all.push_back(read_charging_h5(p));
+      all.push_back(read_charging_h5(p, skip_nonfinite));
     } else {
       throw InputError(f + ": unknown input type '" + ext + "' (expected .csv or .h5/.hdf5)");
     }

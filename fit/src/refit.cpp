@@ -1,5 +1,6 @@
 #include "stockline/fit/refit.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,7 +53,18 @@ RefitResult refit(std::vector<CaseData> cases, const RefitOptions& options) {
     for (int f = 0; f < 2; ++f) cf.flank[f] = fit_flank(c, static_cast<Flank>(f), options.loss);
     r.fits.push_back(std::move(cf));
   }
-  if (options.surfaces) {
+  bool do_surfaces = options.surfaces != "off";
+  if (options.surfaces == "auto") {
+    std::size_t most = 0;
+    for (const auto& t : options.terms) most = std::max(most, t.size());
+    if (r.cases.size() <= most) {
+      do_surfaces = false;
+      r.surfaces_note = "coefficient surfaces skipped: " + std::to_string(r.cases.size()) +
+                        " case(s), and a surface with " + std::to_string(most) + " terms needs at least " +
+                        std::to_string(most + 1) + " (--surfaces on makes this an error)";
+    }
+  }
+  if (do_surfaces) {
     for (std::size_t s = 0; s < 4; ++s) {
       const int f = s < 2 ? kInner : kOuter;
       const bool is_a = (s % 2) == 0;
@@ -142,7 +154,10 @@ std::string format_report(const RefitResult& r) {
        << lpad(pm(in.b, in.se_b), 22) << lpad(f(in.r2, 3), 8) << lpad(pm(out.a, out.se_a), 22)
        << lpad(pm(out.b, out.se_b), 22) << lpad(f(out.r2, 3), 8) << "\n";
   }
-  if (!r.have_surfaces) return os.str();
+  if (!r.have_surfaces) {
+    if (!r.surfaces_note.empty()) os << "\n" << r.surfaces_note << "\n";
+    return os.str();
+  }
   const double lv = r.options.level;
   os << "\nCoefficient surfaces (Eq. 10-13 form), fitted to the per-case coefficients of " << r.cases.size()
      << " cases (two-stage, unweighted):\n";
@@ -365,6 +380,7 @@ nlohmann::json summary_json(const RefitResult& r) {
   j["length_scale"] = r.length_scale;
   j["loss"] = {{"name", r.options.loss.name}, {"scale_deg", r.options.loss.scale}};
   j["fit_seconds"] = r.fit_seconds;
+  if (!r.surfaces_note.empty()) j["surfaces_skipped"] = r.surfaces_note;
   j["cases"] = json::array();
   for (std::size_t i = 0; i < r.cases.size(); ++i) {
     json c;

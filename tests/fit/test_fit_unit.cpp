@@ -187,11 +187,18 @@ TEST(BadInput, CollinearCasesMakeTheSurfaceUnidentifiable) {
 
 TEST(BadInput, FewerCasesThanTerms) {
   const auto f = write_file("three.csv", csv_cases({{28.5, 30}, {31.5, 35}, {34.5, 40}}));
-  const std::string msg = input_error([&] { refit(read_inputs({f.string()}), default_options()); });
+  RefitOptions on;
+  on.surfaces = "on";
+  const std::string msg = input_error([&] { refit(read_inputs({f.string()}), on); });
   EXPECT_NE(msg.find("4 terms but only 3 case(s)"), std::string::npos) << msg;
-  RefitOptions o;
-  o.surfaces = false;
-  EXPECT_NO_THROW(refit(read_inputs({f.string()}), o));
+  // "auto" (the default) skips the surfaces and says why; "off" does not try.
+  const RefitResult a = refit(read_inputs({f.string()}), default_options());
+  EXPECT_FALSE(a.have_surfaces);
+  EXPECT_NE(a.surfaces_note.find("needs at least 5"), std::string::npos) << a.surfaces_note;
+  EXPECT_NE(format_report(a).find("surfaces skipped"), std::string::npos);
+  RefitOptions off;
+  off.surfaces = "off";
+  EXPECT_FALSE(refit(read_inputs({f.string()}), off).have_surfaces);
 }
 
 TEST(BadInput, DepthTermNeedsDepth) {
@@ -261,6 +268,10 @@ TEST(BadInput, ChargingHdf5WrongUnitsAndNaN) {
   msg = input_error([&] { read_charging_h5(q); });
   EXPECT_NE(msg.find(q.string()), std::string::npos) << msg;
   EXPECT_NE(msg.find("/circles/005/phi_in is not finite"), std::string::npos) << msg;
+  const CaseData skipped = read_charging_h5(q, true);
+  EXPECT_EQ(skipped.skipped, 1);
+  EXPECT_EQ(skipped.flank[kInner].size(), 4u);
+  EXPECT_EQ(skipped.flank[kOuter].size(), 5u);
 }
 
 TEST(Fits, WeightsAndRobustLoss) {

@@ -33,15 +33,18 @@ struct CaseData {
   // Length factor model -> law of the data (HDF5: the file's attribute; CSV: NaN, heights are law-scale).
   double length_scale = std::numeric_limits<double>::quiet_NaN();
   std::vector<Point> flank[2];  // kInner, kOuter
+  int skipped = 0;              // HDF5 circle values skipped as non-finite (skip_nonfinite only)
 };
 
 // CSV: header line with column names, one point per line, '#' starts a comment line, empty lines skipped.
 std::vector<CaseData> read_csv(const std::filesystem::path& file);
-// One `charging` HDF5 file = one case.
-CaseData read_charging_h5(const std::filesystem::path& file);
+// One `charging` HDF5 file = one case. A non-finite phi_in / phi_out / packing_height of a circle is an
+// error, or with skip_nonfinite that flank's point of that circle (both flanks for a bad height) is left out
+// and counted in CaseData::skipped (a DEM flank fit that failed in an early circle).
+CaseData read_charging_h5(const std::filesystem::path& file, bool skip_nonfinite = false);
 // By extension: .csv -> read_csv, .h5/.hdf5 -> read_charging_h5; cases from all files, in order. Case
 // names must be unique over all inputs.
-std::vector<CaseData> read_inputs(const std::vector<std::string>& files);
+std::vector<CaseData> read_inputs(const std::vector<std::string>& files, bool skip_nonfinite = false);
 
 // The CSV column names (for docs and messages).
 const std::vector<std::string>& csv_columns();
