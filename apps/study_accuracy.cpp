@@ -100,12 +100,13 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
     args.push_back(o);
   }
   ChildResult c = run_self(args, work / (stem + ".log"));
-  // The run's own `wall_s` (its computation, without process start-up and file writing) when it reports
+  // The run's own `wall_s` / `wall_time_s` (its computation, without process start-up and file writing) when it reports
   // one in its --json summary; the child's wall clock otherwise.
   r.wall_s = c.wall_s;
   try {
     const auto j = nlohmann::json::parse(c.stdout_text);
-    if (j.contains("wall_s") && j["wall_s"].is_number()) r.wall_s = j["wall_s"].get<double>();
+    for (const char* key : {"wall_s", "wall_time_s"})
+      if (j.contains(key) && j[key].is_number()) r.wall_s = j[key].get<double>();
   } catch (const nlohmann::json::exception&) {
   }
   r.exit_code = c.exit_code;
