@@ -24,7 +24,7 @@ for T in 1 2; do
   echo "ours T=$T: $line" | tee "$OUT_DIR/ours_$T.log"
   RATE[ours_$T]=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' <<<"$line")
   DT=$(sed -n 's/.*dt_s=\([^ ]*\).*/\1/p' <<<"$line")
-  ANGLE[ours_$T]=$(python3 "$HERE/repose_angle.py" "$OUT_DIR/ours_$T.dump")
+  ANGLE[ours_$T]=$(/usr/bin/python3 "$HERE/repose_angle.py" "$OUT_DIR/ours_$T.dump")
 done
 TOP=$(awk 'NF==7 && $1+0>0 {if ($7>m) m=$7} END {print m+0.01}' "$OUT_DIR/heap.data")
 sed -i "s/^-0.002 0.6 zlo zhi/-0.002 $TOP zlo zhi/; s/^-0.2 0.2 xlo xhi/-0.12 0.12 xlo xhi/; s/^-0.2 0.2 ylo yhi/-0.12 0.12 ylo yhi/" "$OUT_DIR/heap.data"
@@ -61,15 +61,15 @@ for NP in 1 2; do
   (cd "$OUT_DIR" && mpirun --allow-run-as-root -np "$NP" liggghts -var np "$NP" -in in.heap > "liggghts_$NP.log" 2>&1)
   loop=$(grep "^Loop time" "$OUT_DIR/liggghts_$NP.log" | tail -1)
   secs=$(awk '{print $4}' <<<"$loop")
-  RATE[lig_$NP]=$(python3 -c "print($N * ($STEPS - 1) / $secs)")
-  ANGLE[lig_$NP]=$(python3 "$HERE/repose_angle.py" "$OUT_DIR/heap_liggghts_$NP.dump")
+  RATE[lig_$NP]=$(/usr/bin/python3 -c "print($N * ($STEPS - 1) / $secs)")
+  ANGLE[lig_$NP]=$(/usr/bin/python3 "$HERE/repose_angle.py" "$OUT_DIR/heap_liggghts_$NP.dump")
   echo "liggghts np=$NP: $loop"
 done
 echo
 echo "| cores | LIGGGHTS 3.8 (particle-steps/s) | stockline (particle-steps/s) | ratio | repose LIGGGHTS | repose stockline |"
 echo "|---|---|---|---|---|---|"
 for C in 1 2; do
-  ratio=$(python3 -c "print(f'{${RATE[ours_$C]} / ${RATE[lig_$C]}:.2f}')")
+  ratio=$(/usr/bin/python3 -c "print(f'{${RATE[ours_$C]} / ${RATE[lig_$C]}:.2f}')")
   printf "| %s | %.3g | %.3g | %s | %s | %s |\n" "$C" "${RATE[lig_$C]}" "${RATE[ours_$C]}" "$ratio" \
     "$(sed 's/ foot.*//' <<<"${ANGLE[lig_$C]}")" "$(sed 's/ foot.*//' <<<"${ANGLE[ours_$C]}")"
 done

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Angle of repose of a heap from a particle dump ("id radius x y z" per line; our dump and the LIGGGHTS
 write_dump custom output, header lines skipped). The free surface is the highest particle top (z + r) in
 radial bins of each of 8 angular sectors; the flank is fitted by least squares between 25 % and 75 % of

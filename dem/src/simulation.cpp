@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -666,10 +667,27 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
   for (std::size_t i = 0; i < p.size(); ++i)
     if (near.contains(p.x[i]) && !(p.flags[i] & ParticleStore::kRemove)) grid.add(p.x[i], p.radius[i]);
   const double rho = materials.at(mat).density_kg_per_m3;
+  // Draw the batch first and place the largest particles first: random sequential placement of a wide size
+  // distribution jams early when a large sphere comes late among many small ones.
+  std::vector<double> batch;
+  {
+    const double mass_budget = mass_limit > 0.0 ? mass_limit - *mass_placed : 0.0;
+    double m_drawn = 0.0;
+    if (pending && *pending) {
+      batch.push_back(*pending_radius);
+      m_drawn += rho * 4.0 / 3.0 * std::numbers::pi * std::pow(*pending_radius, 3);
+      *pending = false;
+    }
+    while (batch.size() < count && (mass_limit <= 0.0 || m_drawn < mass_budget)) {
+      const double r = draw_radius(sizes, rng);
+      batch.push_back(r);
+      m_drawn += rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    }
+    std::stable_sort(batch.begin(), batch.end(), std::greater<double>());
+  }
   std::size_t placed = 0;
   double mass = 0.0;
-  while (placed < count && (mass_limit <= 0.0 || *mass_placed + mass < mass_limit)) {
-    const double r = (pending && *pending) ? *pending_radius : draw_radius(sizes, rng);
+  for (const double r : batch) {
     bool ok = false;
     Vec3 xpos;
     for (int a = 0; a < attempts && !ok; ++a) {
@@ -677,13 +695,13 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
       ok = !grid.overlaps(xpos, r);
     }
     if (!ok) {
-      if (pending) {
+      // No room now: a source retries the largest such particle at its next attempt; smaller ones go on.
+      if (pending && !*pending) {
         *pending = true;
         *pending_radius = r;
       }
-      break;
+      continue;
     }
-    if (pending) *pending = false;
     ParticleInit pi;
     pi.x = xpos;
     pi.radius = r;

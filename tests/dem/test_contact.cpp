@@ -128,8 +128,7 @@ INSTANTIATE_TEST_SUITE_P(DemContact, Restitution,
 // micro-slip correction; we require 0 < v_t' < v_t and omega' R <= 5/2 (v_t - v_t').
 TEST(DemContact, ObliqueImpactChungOoi) {
   const double mu = 0.3, e = 0.5, speed = 3.9;
-  Material m{"al_oxide", 146e9 / (2 * 1.23), 0.23, 4000};  // Chung & Ooi alumina-like sphere, E = 380 GPa? (scaled)
-  m.shear_modulus_pa = 5e7;  // softer to keep the test short; the rigid-body theory is stiffness-independent
+  Material m{"alumina", 380e9 / (2 * 1.23), 0.23, 4000};  // Chung & Ooi (2011) test 6: E = 380 GPa, nu = 0.23
   const double r = 2.55e-3;
   for (double theta_deg : {10.0, 20.0, 30.0, 45.0, 60.0, 75.0}) {
     const double th = theta_deg * std::numbers::pi / 180.0;
@@ -159,7 +158,7 @@ TEST(DemContact, ObliqueImpactChungOoi) {
       EXPECT_LT(vt2, vt) << theta_deg;
       EXPECT_LE(w2 * r, 2.5 * (vt - vt2) * 1.02) << theta_deg;
     }
-    EXPECT_NEAR(-p.v[0].z / vn, e, 0.03 * e) << theta_deg;
+    EXPECT_NEAR(p.v[0].z / vn, e, 0.03 * e) << theta_deg;
   }
 }
 
@@ -299,7 +298,7 @@ TEST(DemContact, ElasticEnergyDrift) {
   for (int k = 0; k < 100000; ++k) sim.step();
   const double e1 = total();
   EXPECT_LT(std::abs(e1 - e0) / e0, 1e-4) << "e0 " << e0 << " e1 " << e1 << " dt " << sim.dt();
-  EXPECT_GT(sim.summary().steps, 0);
+  EXPECT_EQ(sim.step_count(), 100000);
 }
 
 // Linear and angular momentum are conserved in particle-particle contacts (friction and rolling on).

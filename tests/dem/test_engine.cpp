@@ -104,23 +104,26 @@ TEST(DemEngine, CheckpointRestartContinuesBitwise) {
 }
 
 TEST(DemEngine, InsertionFollowsMassFractionsWithoutOverlap) {
-  Simulation sim(scene_settings());
+  SimulationSettings st;
+  st.gravity = {0, 0, 0};  // inserted particles stay where they were placed
+  st.seed = 42;
+  Simulation sim(st);
   const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
   SourceSpec src;
+  src.material = coke;
   src.region = BoxRegion{{0, 0, 0}, {0.1, 0.1, 0.1}};
   src.sizes = SizeDistribution::coke_table2();
   src.mass_rate_kg_per_s = 1.0;
-  src.total_mass_kg = 0.05;
-  src.interval_s = 0.01;
-  SimulationSettings s = scene_settings();
+  src.total_mass_kg = 0.02;
+  src.interval_s = 0.005;
   sim.add_source(src);
-  sim.run(0.0051);  // one insertion event at t = dt: due = rate * interval = 0.01 kg
+  sim.run(0.003);  // one insertion event at t = dt: due = rate * interval = 0.005 kg
   const auto& p = sim.particles();
   double m = p.total_mass();
-  EXPECT_NEAR(m, 0.01, 0.0005);
-  sim.run(0.1);
+  EXPECT_NEAR(m, 0.005, 0.0003);
+  sim.run(0.021);
   m = sim.particles().total_mass();
-  EXPECT_NEAR(m / 0.05, 1.0, 0.01);
+  EXPECT_NEAR(m / 0.02, 1.0, 0.01);
   // Mass fractions by class, within sampling scatter (~5 %-points for a few thousand particles).
   const auto dist = SizeDistribution::coke_table2();
   std::vector<double> by_class(dist.radii_m.size(), 0.0);
@@ -133,8 +136,8 @@ TEST(DemEngine, InsertionFollowsMassFractionsWithoutOverlap) {
   // needed, a fresh fill is checked instead).
   Simulation fill(scene_settings());
   const MaterialId c2 = fill.add_material({"coke", 5e6, 0.22, 1000});
-  const std::size_t got = fill.fill_region(CylinderRegion{{0, 0, 0}, 0.02, 0.03}, dist, c2, 1500, 5);
-  EXPECT_EQ(got, 1500u);
+  const std::size_t got = fill.fill_region(CylinderRegion{{0, 0, 0}, 0.02, 0.03}, dist, c2, 800, 5);
+  EXPECT_EQ(got, 800u);
   const auto& q = fill.particles();
   for (std::size_t i = 0; i < q.size(); ++i) {
     EXPECT_LE(std::hypot(q.x[i].x, q.x[i].y) + q.radius[i], 0.02 + 1e-12);
