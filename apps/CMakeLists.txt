@@ -13,6 +13,11 @@ foreach(m dem calibrate fit growth)
     target_compile_definitions(stockline PRIVATE STOCKLINE_HAVE_${M}=1)
   endif()
 endforeach()
+# `study sweep` spreads cases over MPI ranks when OpenMPI is found (apps/cmd_study.cpp).
+if(MPI_CXX_FOUND)
+  target_link_libraries(stockline PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(stockline PRIVATE STOCKLINE_HAVE_MPI=1)
+endif()
 # The binary sits at the top of the build folder: build/release/stockline
 set_target_properties(stockline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -43,11 +43,14 @@ TEST(SceneConfig, ChargingDefaultsAreTheSeedSetup) {
   EXPECT_NEAR(c.chute.omega_rad_per_s, 8 * 2 * M_PI / 60, 1e-12);
   EXPECT_EQ(c.columns.radial, 64);
   EXPECT_EQ(c.columns.circumferential, 15);
+  EXPECT_NEAR(c.sector_deg, 90.0, 1e-12);
+  // A thin sector keeps the seed's monitor width (15 per 90 deg) by default.
+  EXPECT_EQ(parse("kind = \"charging\"\n[furnace]\nsector_deg = 12\n", charging).columns.circumferential, 2);
   EXPECT_EQ(c.circles, 15);
   EXPECT_EQ(c.material.radii_m.size(), 5u);
   EXPECT_NEAR(c.material.particle_particle.eta_r, 0.32, 1e-12);
   EXPECT_NEAR(c.material.particle_wall.eta_r, 0.64, 1e-12);
-  EXPECT_NEAR(c.chute.pivot_z_m, 1.8 / 15 + 0.2593, 1e-12);
+  EXPECT_NEAR(c.chute.pivot_z_m, 1.8 / 15 + 0.150, 1e-12);
 }
 
 TEST(SceneConfig, BadChargingInputIsRefused) {

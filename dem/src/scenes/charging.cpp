@@ -76,7 +76,10 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     }
     s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0);
     if (s.ok()) s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);
-    if (!s.ok()) break;
+    if (!s.ok()) {
+      snaps.write(sim, "failed");
+      break;
+    }
     const ParticleId end_id = sim.particles().next_id;
     Snapshot p = snapshot(sim);
     std::vector<std::uint8_t> mask(p.id.size());

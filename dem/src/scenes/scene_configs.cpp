@@ -191,9 +191,9 @@ ChargingConfig parse_charging_config(core::Section& root) {
   c.stock_line_depth_m = fur.number_or("stock_line_depth_m", 1.8, Range::positive(),
                                        "stock line depth D_st as the seed states it (full-scale m)");
   const double pivot_above_zero =
-      1e-3 * fur.number_or("pivot_above_zero_mm", 259.3, Range::non_negative(),
-                           "chute pivot height above the zero stock line (mm; default: one chute length)");
-  c.sector_deg = fur.number_or("sector_deg", 6.0, Range::open_closed(0.0, 360.0),
+      1e-3 * fur.number_or("pivot_above_zero_mm", 150.0, Range::non_negative(),
+                           "chute pivot height above the zero stock line (mm; our reading, docs/scenes.md)");
+  c.sector_deg = fur.number_or("sector_deg", 90.0, Range::open_closed(0.0, 360.0),
                                "angular extent of the simulated bed (deg; 90: the seed's quarter model)");
   c.side = fur.choice_or("side", "particle_walls", {"particle_walls"},
                          "side boundaries of a sector: plane walls with the particles' own contact properties (the "
@@ -231,8 +231,10 @@ ChargingConfig parse_charging_config(core::Section& root) {
   charge.finish();
   auto mon = root.table_or_empty("monitors", "cuboid monitors (seed: 64 radial x 15 circumferential)");
   c.columns.radial = static_cast<int>(mon.integer_or("radial", 64, 2, 10000, "monitor columns along the radius"));
-  c.columns.circumferential =
-      static_cast<int>(mon.integer_or("circumferential", 15, 1, 10000, "monitors around the sector per column"));
+  // The seed's 15 monitors span its 90 deg quarter (6 deg each); a thinner sector keeps that width by default.
+  const auto circ_default = std::max<std::int64_t>(1, std::llround(15.0 * c.sector_deg / 90.0));
+  c.columns.circumferential = static_cast<int>(mon.integer_or(
+      "circumferential", circ_default, 1, 10000, "monitors around the sector per column (default: 15 per 90 deg)"));
   c.columns.r_min = 1e-3 * mon.number_or("r_min_mm", 0.0, Range::non_negative(), "inner radius of the monitors (mm)");
   c.columns.r_max = 1e-3 * mon.number_or("r_max_mm", c.throat_radius_m * 1e3, Range::positive(),
                                           "outer radius of the monitors (mm; default: throat radius)");

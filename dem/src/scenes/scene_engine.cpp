@@ -82,13 +82,20 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
                   std::chrono::steady_clock::time_point wall_start) {
   auto cb = [&](const Simulation& s) {
     if (s.time() < not_before_s) return true;
-    const double mass = s.particles().total_mass();
-    return !(mass > 0) || s.kinetic_energy() / mass >= rc.settle_ke_per_mass;
+    // Translational kinetic energy only: EPSD does not resist twisting, so a particle may keep spinning
+    // about its contact normal on a heap that has come to rest.
+    const ParticleStore& p = s.particles();
+    double mass = 0, ke = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      mass += p.mass[k];
+      ke += 0.5 * p.mass[k] * norm2(p.v[k]);
+    }
+    return mass > 0 && ke / mass >= rc.settle_ke_per_mass;
   };
   RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
   if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
     r.status = dem::RunStatus::kTimeout;
-    r.message = "not settled (kinetic energy per mass above " + std::to_string(rc.settle_ke_per_mass) +
+    r.message = "not settled (translational kinetic energy per mass above " + std::to_string(rc.settle_ke_per_mass) +
                 " J/kg) by the time limit " + std::to_string(until_s) + " s";
   }
   return r;

@@ -30,7 +30,7 @@ struct ChargingConfig {
   double throat_radius_m = 0.2765;       // furnace.throat_diameter_mm / 2
   double length_scale = 15.0;            // furnace.length_scale: model-to-law length factor (seed: 1/15 model)
   double stock_line_depth_m = 1.8;       // furnace.stock_line_depth_m: D_st as the seed states it (full scale)
-  double sector_deg = 6.0;               // furnace.sector_deg: angular extent of the simulated bed
+  double sector_deg = 90.0;              // furnace.sector_deg: angular extent of the simulated bed (seed: quarter)
   std::string side = "particle_walls";   // furnace.side: side walls with the particles' properties
   double inner_radius_m = 0.0;           // furnace.inner_radius_mm: inner cylinder wall (0: none)
   ChuteGeometry chute;                   // [chute] (pivot_z from D_st / length_scale)

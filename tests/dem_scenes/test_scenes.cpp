@@ -1,0 +1,176 @@
+// Scenes on the engine through the CLI: the charging layout, determinism, a 2-rank sweep equal to the serial
+// sweep, --case-index, bad scene input refused, and the trajectory test against the closed-form chute model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "../cli/run_cli.hpp"
+#include "stockline/core/store.hpp"
+
+namespace fs = std::filesystem;
+using stockline::core::H5Reader;
+
+namespace {
+const std::string kData = std::string(STOCKLINE_SOURCE_DIR) + "/tests/dem_scenes/data/";
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("stockline_scenes_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Every dataset below `group` (recursively), except wall-clock times, compared bitwise.
+void expect_same_datasets(const H5Reader& a, const H5Reader& b, const std::string& group, int& compared) {
+  for (const auto& name : a.list(group)) {
+    const std::string p = (group == "/" ? "" : group) + "/" + name;
+    ASSERT_TRUE(b.exists(p)) << p;
+    if (!a.has_attr(p, "units")) {  // a group
+      expect_same_datasets(a, b, p, compared);
+      continue;
+    }
+    if (name == "wall_time" || a.units(p) == "text") continue;
+    std::vector<std::size_t> da, db;
+    const auto va = a.doubles(p, &da), vb = b.doubles(p, &db);
+    ASSERT_EQ(da, db) << p;
+    for (std::size_t k = 0; k < va.size(); ++k)
+      if (!(std::isnan(va[k]) && std::isnan(vb[k]))) {
+        ASSERT_EQ(va[k], vb[k]) << p << "[" << k << "]";
+      }
+    ++compared;
+  }
+}
+}  // namespace
+
+TEST(Scenes, ChargingWritesTheLayoutAndIsDeterministic) {
+  const fs::path d = scratch("charging");
+  const std::string cmd = "simulate " + kData + "tiny-charging.toml --threads 1 -q --out ";
+  auto r1 = run_stockline(cmd + (d / "a.h5").string());
+  ASSERT_EQ(r1.code, 0) << r1.output;
+  auto r2 = run_stockline(cmd + (d / "b.h5").string());
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  H5Reader a(d / "a.h5"), b(d / "b.h5");
+  EXPECT_EQ(a.attr_string("/", "kind"), "charging");
+  EXPECT_EQ(a.attr_string("/", "case_name"), "tiny");
+  for (const char* key : {"phi0_deg", "theta_ch_deg", "stock_line_depth_m", "throat_radius_m", "bulk_density_kg_per_m3",
+                          "length_scale"})
+    EXPECT_TRUE(a.has_attr("/", key)) << key;
+  EXPECT_NEAR(a.attr_double("/", "theta_ch_deg"), 35.0, 1e-12);
+  ASSERT_EQ(a.list("/circles").size(), 2u);
+  const auto r = a.doubles("/radial_bins_r");
+  for (const char* c : {"/circles/001", "/circles/002"}) {
+    const std::string g(c);
+    for (const char* key : {"stock_line_r", "stock_line_z", "mass_fraction", "phi_in", "phi_out", "packing_height",
+                            "mass_charged", "landing_r_lower", "landing_r_centroid", "landing_r_upper", "wall_time"})
+      EXPECT_TRUE(a.exists(g + "/" + key)) << g << "/" << key;
+    EXPECT_EQ(a.doubles(g + "/stock_line_z").size(), r.size());
+    double sum = 0;
+    for (double f : a.doubles(g + "/mass_fraction")) sum += f;
+    EXPECT_NEAR(sum, 1.0, 1e-9) << g;
+    // The sector receives mass_per_circle x sector / 360 = 0.15 x 10 / 360 kg, to within one particle
+    // (largest: r = 2.65 mm x 1.5, 0.25 g).
+    EXPECT_NEAR(a.scalar(g + "/mass_charged"), 0.15 * 10.0 / 360.0, 2.6e-4) << g;
+    const double lo = a.scalar(g + "/landing_r_lower"), c0 = a.scalar(g + "/landing_r_centroid"),
+                 hi = a.scalar(g + "/landing_r_upper");
+    EXPECT_LE(lo, c0);
+    EXPECT_LE(c0, hi);
+  }
+  // The bed grows: the second circle's stock line lies nowhere below the first's by more than a particle.
+  const auto z1 = a.doubles("/circles/001/stock_line_z"), z2 = a.doubles("/circles/002/stock_line_z");
+  double added = 0;
+  for (std::size_t k = 0; k < z1.size(); ++k) added += z2[k] - z1[k];
+  EXPECT_GT(added, 0.0);
+  int compared = 0;
+  expect_same_datasets(a, b, "/", compared);
+  EXPECT_GT(compared, 20);
+}
+
+TEST(Scenes, SweepOnTwoRanksEqualsSerialSweep) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
+  const fs::path d = scratch("sweep");
+  auto s = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --json --out " + (d / "serial").string());
+  ASSERT_EQ(s.code, 0) << s.output;
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 ";
+  const std::string cmd = mpirun + STOCKLINE_BINARY + " study sweep " + kData + "tiny-sweep.toml --threads 1 --json --out " +
+                          (d / "mpi").string() + " 2>&1";
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int rc = pclose(p);
+  ASSERT_EQ(WEXITSTATUS(rc), 0) << out;
+  if (out.find("\"ranks\": 2") == std::string::npos) GTEST_SKIP() << "this build has no MPI: " << out;
+  // Both ranks ran a case.
+  EXPECT_NE(out.find("on rank 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("on rank 1"), std::string::npos) << out;
+  for (const char* f : {"tiny-charging.h5", "tiny-charging-b.h5"}) {
+    H5Reader a(d / "serial" / f), b(d / "mpi" / f);
+    int compared = 0;
+    expect_same_datasets(a, b, "/", compared);
+    EXPECT_GT(compared, 20) << f;
+  }
+}
+
+TEST(Scenes, SweepCaseIndexRunsOneCase) {
+  const fs::path d = scratch("index");
+  auto r = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --case-index 1 --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "tiny-charging-b.h5"));
+  EXPECT_FALSE(fs::exists(d / "tiny-charging.h5"));
+  r = run_stockline("study sweep " + kData + "tiny-sweep.toml -q --case-index 2 --out " + d.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--case-index 2"), std::string::npos) << r.output;
+}
+
+TEST(Scenes, BadSceneInputIsRefusedWithFileAndKey) {
+  const fs::path d = scratch("bad");
+  struct Case {
+    const char* text;
+    const char* key;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"kind = \"charging\"\n[chute]\nlength_mm = 400\n", "chute.length_mm", "longer than the furnace"},
+      {"kind = \"trajectory\"\n[capture]\nplane_z_mm = 900\n", "capture.plane_z_mm", "not below the chute tip"},
+      {"kind = \"trajectory\"\n[feed]\nmass_rate_kg_per_s = 0\n", "feed.mass_rate_kg_per_s", "> 0"},
+      {"kind = \"charging\"\n[furnace]\nsector_deg = 0\n", "furnace.sector_deg", "> 0"},
+      {"kind = \"charging\"\n[furnace]\nsector_deg = 361\n", "furnace.sector_deg", "360"},
+      {"kind = \"charging\"\n[monitors]\nr_max_mm = 400\n", "monitors.r_max_mm", "outside the bed"},
+      {"kind = \"repose\"\n[pour]\nmass_rate_kg_per_s = 0\n", "pour.mass_rate_kg_per_s", "> 0"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path f = d / ("bad" + std::to_string(i++) + ".toml");
+    std::ofstream(f) << c.text;
+    for (const char* sub : {"check-config ", "simulate "}) {
+      auto r = run_stockline(std::string(sub) + f.string() + " --out " + (d / "x.h5").string());
+      EXPECT_EQ(r.code, 2) << c.text << r.output;
+      EXPECT_NE(r.output.find(f.string()), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(c.key), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(c.what), std::string::npos) << r.output;
+    }
+  }
+  EXPECT_FALSE(fs::exists(d / "x.h5"));
+}
+
+// The source at the chute tip releases the stream with the closed-form exit velocity; the DEM stream's
+// landing maximum on the capture plane must sit at the closed-form free-fall landing radius within 2 %
+// (the stream's release region and speed spread widen it, but do not shift it).
+TEST(Scenes, TrajectorySourceLandsAtTheChuteModelRadius) {
+  const fs::path d = scratch("trajectory");
+  auto r = run_stockline("simulate " + kData + "tiny-trajectory.toml --threads 1 -q --json --out " + (d / "t.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Reader h(d / "t.h5");
+  EXPECT_EQ(h.attr_string("/", "kind"), "trajectory");
+  const double model = h.scalar("/model/landing_r_centroid");
+  const double dem = h.scalar("/landing_r_centroid");
+  EXPECT_NEAR(dem, model, 0.02 * model);
+  EXPECT_LT(h.scalar("/landing_r_lower"), dem);
+  EXPECT_GT(h.scalar("/landing_r_upper"), dem);
+  EXPECT_GT(h.scalar("/captured_mass"), 0.9 * 0.004);
+}
