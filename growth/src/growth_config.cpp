@@ -175,8 +175,15 @@ GrowthConfig parse_growth_config(core::Section& root) {
   if (cp.has("batch_mass_kg")) batch = cp.number("batch_mass_kg", Range::positive(), "batch mass [kg]");
   if (cp.has("discharge_rate_kg_per_s"))
     rate = cp.number("discharge_rate_kg_per_s", Range::positive(), "discharge rate [kg/s]; mass per circle = rate * 60/n");
+  cfg.program_from_dem = cp.boolean_or("from_dem", false,
+                                       "take the program from trajectory.dem_file: its chute angle, circles and "
+                                       "masses (a sector's masses scaled to the full ring)");
   auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
-  if (rings.empty())
+  if (cfg.program_from_dem && dem_file.empty())
+    cp.fail("from_dem", "from_dem = true needs trajectory.dem_file (a DEM `charging` HDF5 result)");
+  if (cfg.program_from_dem && !rings.empty())
+    cp.fail("rings", "give either [[charging.rings]] or from_dem = true, not both");
+  if (rings.empty() && !cfg.program_from_dem)
     cp.fail("rings", "the charging program is empty: give at least one [[charging.rings]] with chute_angle_deg and "
                      "circles");
   int total_circles = 0;
@@ -227,26 +234,32 @@ GrowthConfig parse_growth_config(core::Section& root) {
   root.finish();
 
   // ---- angle laws per ring ----
+  cfg.case_name = case_name;
   for (const auto& x : rin) {
-    CaseParameters p{g.phi0_deg, x.angle, g.length_scale * g.stock_line_depth_m};
-    if (cfg.coefficients == "surfaces") {
-      g.ring_laws.push_back(cfg.law.surfaces->evaluate(p));
-    } else if (cfg.coefficients == "case") {
-      g.ring_laws.push_back(cfg.law.find_case(case_name)->laws);
-    } else {
-      const AngleLawCase* c = cfg.law.match_case(p);
-      if (!c) {
-        // depth-free match as a second try: cases without a depth, or files giving it for information.
-        for (const auto& k : cfg.law.cases)
-          if (std::abs(k.phi0_deg - p.phi0_deg) < 1e-9 && std::abs(k.theta_ch_deg - p.theta_ch_deg) < 1e-9) c = &k;
-      }
-      if (!c)
-        an.fail("coefficients", "coefficients = \"match\": no case in " + cfg.law_origin + " has phi0 = " +
-                                    fmt(p.phi0_deg) + " deg and theta_ch = " + fmt(p.theta_ch_deg) + " deg");
-      g.ring_laws.push_back(c->laws);
+    try {
+      g.ring_laws.push_back(laws_for(cfg, x.angle));
+    } catch (const core::InputError& e) {
+      an.fail("coefficients", e.what());
     }
   }
   return cfg;
+}
+
+InOutLaws laws_for(const GrowthConfig& cfg, double chute_angle_deg) {
+  const GrowthSetup& g = cfg.setup;
+  CaseParameters p{g.phi0_deg, chute_angle_deg, g.length_scale * g.stock_line_depth_m};
+  if (cfg.coefficients == "surfaces") return cfg.law.surfaces->evaluate(p);
+  if (cfg.coefficients == "case") return cfg.law.find_case(cfg.case_name)->laws;
+  const AngleLawCase* c = cfg.law.match_case(p);
+  if (!c) {
+    // depth-free match as a second try: cases without a depth, or files giving it for information.
+    for (const auto& k : cfg.law.cases)
+      if (std::abs(k.phi0_deg - p.phi0_deg) < 1e-9 && std::abs(k.theta_ch_deg - p.theta_ch_deg) < 1e-9) c = &k;
+  }
+  if (!c)
+    throw core::InputError("coefficients = \"match\": no case in " + cfg.law_origin + " has phi0 = " +
+                           fmt(p.phi0_deg) + " deg and theta_ch = " + fmt(p.theta_ch_deg) + " deg");
+  return c->laws;
 }
 
 void load_dem_inputs(GrowthConfig& cfg) {
@@ -257,6 +270,27 @@ void load_dem_inputs(GrowthConfig& cfg) {
     throw core::InputError(cfg.dem_file.string() + ": expected a DEM `charging` result (root attribute kind = "
                            "\"charging\"), found kind = \"" + kind + "\"");
   GrowthSetup& g = cfg.setup;
+  if (cfg.program_from_dem) {
+    if (!h.has_attr("/", "theta_ch_deg") || !h.exists("/circles"))
+      throw core::InputError(cfg.dem_file.string() + ": charging.from_dem needs the root attribute theta_ch_deg and "
+                             "/circles/NNN/mass_charged");
+    const double theta = h.attr_double("/", "theta_ch_deg");
+    const double factor = h.has_attr("/", "sector_deg") ? 360.0 / h.attr_double("/", "sector_deg") : 1.0;
+    g.program.clear();
+    for (const auto& n : h.list("/circles")) {
+      const std::string m = "/circles/" + n + "/mass_charged";
+      if (!h.exists(m)) throw core::InputError(cfg.dem_file.string() + ": no " + m + " (charging.from_dem)");
+      const double mass = factor * h.scalar(m);
+      if (!(mass > 0.0)) throw core::InputError(cfg.dem_file.string() + ": " + m + " is not positive");
+      g.program.push_back({0, theta, mass});
+    }
+    if (g.program.empty()) throw core::InputError(cfg.dem_file.string() + ": /circles is empty (charging.from_dem)");
+    const double a = theta * std::numbers::pi / 180.0;
+    if (g.chute.length_m * std::sin(a) - g.chute.floor_offset_m * std::cos(a) >= g.throat_radius_m)
+      throw core::InputError(cfg.dem_file.string() + ": at theta_ch_deg = " + fmt(theta) +
+                             " the chute tip is outside the throat of the growth config");
+    g.ring_laws = {laws_for(cfg, theta)};
+  }
   if (cfg.initial_from_dem) {
     if (!h.exists("/initial/stock_line_r"))
       throw core::InputError(cfg.dem_file.string() + ": no /initial/stock_line_r (stock_line.initial = \"dem\")");

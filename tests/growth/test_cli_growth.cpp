@@ -134,6 +134,18 @@ TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
                     (d / "dem.h5").string() + "\\\" --out " + (d / "dem_edges.h5").string() + " -q --json");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NEAR(last_json(r.output)["models"]["self-adaption"]["landing_r_centroid_m"][0].get<double>(), 0.23, 1e-4);
+  // The program taken from the DEM file: one circle per DEM circle at its chute angle, the 90 deg sector's
+  // masses scaled by 4 to the full ring.
+  std::string cfg = growth_test::growth_config("from_dem = true\n");
+  cfg.replace(cfg.find("[trajectory]\n"), 13, "[trajectory]\ndem_file = \"dem.h5\"\n");
+  growth_test::write_file(d / "from_dem.toml", cfg);
+  r = run_stockline("growth " + (d / "from_dem.toml").string() + " --out " + (d / "from_dem.h5").string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Reader fd(d / "from_dem.h5");
+  const auto masses = fd.doubles("/program/mass_charged");
+  ASSERT_EQ(masses.size(), 15u);
+  EXPECT_NEAR(masses[4], 0.25, 1e-12);
+  EXPECT_EQ(fd.doubles("/program/chute_angle")[0], 35.0);
   fs::remove_all(d);
 }
 

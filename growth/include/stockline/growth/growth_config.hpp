@@ -20,14 +20,21 @@ struct GrowthConfig {
   std::filesystem::path dem_file;  // empty when no DEM input is used
   bool initial_from_dem = false;
   double dem_threshold = 0.03;
+  bool program_from_dem = false;   // [charging] from_dem: program filled by load_dem_inputs()
+  std::string case_name;           // coefficients = "case"
 };
+
+// The angle laws for a ring at this chute angle, by cfg.coefficients (InputError when "match" finds no case).
+InOutLaws laws_for(const GrowthConfig& cfg, double chute_angle_deg);
 
 // Parse (and thereby validate) a growth config from its root section; relative file paths are resolved
 // against the directory of the config file (root.source_name()). The law file is read strictly here; the
 // DEM file is only checked for existence.
 GrowthConfig parse_growth_config(core::Section& root);
 
-// Read what the config takes from the DEM `charging` file (landing radii per circle, initial stock line).
+// Read what the config takes from the DEM `charging` file (landing radii per circle, initial stock line, and
+// with charging.from_dem the program: one ring at the file's theta_ch_deg, one circle per DEM circle, mass =
+// mass_charged x 360 / sector_deg).
 void load_dem_inputs(GrowthConfig& cfg);
 
 }  // namespace stockline::growth
