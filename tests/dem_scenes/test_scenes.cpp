@@ -70,9 +70,12 @@ TEST(Scenes, ChargingWritesTheLayoutAndIsDeterministic) {
     double sum = 0;
     for (double f : a.doubles(g + "/mass_fraction")) sum += f;
     EXPECT_NEAR(sum, 1.0, 1e-9) << g;
-    // The sector receives mass_per_circle x sector / 360 = 0.15 x 10 / 360 kg, to within one particle
-    // (largest: r = 2.65 mm x 1.5, 0.25 g).
-    EXPECT_NEAR(a.scalar(g + "/mass_charged"), 0.15 * 10.0 / 360.0, 2.6e-4) << g;
+    // The sector receives mass_per_circle x sector / 360 = 0.15 x 10 / 360 kg; each of the circle's two
+    // sources stops once its share is reached, overshooting by less than one particle (largest:
+    // r = 2.65 mm x 1.5, 0.25 g).
+    const double target = 0.15 * 10.0 / 360.0, m = a.scalar(g + "/mass_charged");
+    EXPECT_GE(m, target - 1e-12) << g;
+    EXPECT_LT(m, target + 2 * 2.5e-4) << g;
     const double lo = a.scalar(g + "/landing_r_lower"), c0 = a.scalar(g + "/landing_r_centroid"),
                  hi = a.scalar(g + "/landing_r_upper");
     EXPECT_LE(lo, c0);
@@ -138,8 +141,8 @@ TEST(Scenes, BadSceneInputIsRefusedWithFileAndKey) {
       {"kind = \"charging\"\n[chute]\nlength_mm = 400\n", "chute.length_mm", "longer than the furnace"},
       {"kind = \"trajectory\"\n[capture]\nplane_z_mm = 900\n", "capture.plane_z_mm", "not below the chute tip"},
       {"kind = \"trajectory\"\n[feed]\nmass_rate_kg_per_s = 0\n", "feed.mass_rate_kg_per_s", "> 0"},
-      {"kind = \"charging\"\n[furnace]\nsector_deg = 0\n", "furnace.sector_deg", "> 0"},
-      {"kind = \"charging\"\n[furnace]\nsector_deg = 361\n", "furnace.sector_deg", "360"},
+      {"kind = \"charging\"\n[furnace]\nsector_deg = 0\n", "furnace.sector_deg", "(0.0, 360.0]"},
+      {"kind = \"charging\"\n[furnace]\nsector_deg = 361\n", "furnace.sector_deg", "(0.0, 360.0]"},
       {"kind = \"charging\"\n[monitors]\nr_max_mm = 400\n", "monitors.r_max_mm", "outside the bed"},
       {"kind = \"repose\"\n[pour]\nmass_rate_kg_per_s = 0\n", "pour.mass_rate_kg_per_s", "> 0"},
   };
