@@ -262,7 +262,7 @@ AngleLaw to_angle_law(const RefitResult& r, const std::string& source) {
 
 namespace {
 std::string idx(std::size_t i) {
-  char b[16];
+  char b[32];
   std::snprintf(b, sizeof b, "%03zu", i + 1);
   return b;
 }
