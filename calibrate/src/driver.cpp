@@ -514,9 +514,10 @@ Summary Driver::run(const Hooks& hooks) {
         out.recheck_stderr_deg = rc.stderr_deg();
         se_fresh = std::max(se_fresh, out.recheck_stderr_deg);
         // The fresh mean differs from the common-seed mean by the noise of both seed sets.
-        // Three sigma: with R = 4 the standard errors themselves are rough (3 degrees of freedom).
-        out.recheck_agrees = std::abs(out.recheck_mean_deg - s_.target_deg) <=
-                             miss + 3.0 * std::hypot(se_fresh, std::max(out.best_stderr_deg, out.pooled_sd_deg / std::sqrt(R)));
+        // Does the fresh-seed angle confirm the common-seed one? Three sigma: with R = 4 the standard
+        // errors themselves are rough (3 degrees of freedom).
+        out.recheck_agrees = std::abs(out.recheck_mean_deg - out.best_mean_deg) <=
+                             3.0 * std::hypot(se_fresh, std::max(out.best_stderr_deg, out.pooled_sd_deg / std::sqrt(R)));
       }
       // Uncertainty of the calibrated value: the noise of a fresh measurement at the best point and what
       // the best point still misses the target by, over the local slope of angle against parameter.
@@ -569,7 +570,7 @@ Summary Driver::run(const Hooks& hooks) {
   if (out.status.empty()) {
     const std::string r = out.nlopt_result;
     const bool reached = std::abs(out.best_mean_deg - s_.target_deg) <= out.noise_floor_deg;
-    out.status = (r == "MAXEVAL_REACHED" || r == "MAXTIME_REACHED") && !reached ? "budget" : "converged";
+    out.status = reached ? "converged" : "not_reached";
     if (r == "FAILURE" || r == "FORCED_STOP") out.status = "failed";
     std::ostringstream m;
     m << report.str();
@@ -581,8 +582,21 @@ Summary Driver::run(const Hooks& hooks) {
     m << "Mean angle there " << fixed(out.best_mean_deg, 2) << " +- " << fixed(out.best_stderr_deg, 2) << " deg with the common seeds";
     if (out.rechecked)
       m << ", " << fixed(out.recheck_mean_deg, 2) << " +- " << fixed(out.recheck_stderr_deg, 2) << " deg with fresh seeds ("
-        << (out.recheck_agrees ? "agrees with" : "DISAGREES with") << " the target " << fmt(s_.target_deg) << " deg)";
+        << (out.recheck_agrees ? "confirms" : "DOES NOT confirm") << " the common-seed value)";
     m << ". NLopt " << s_.algorithm << ": " << r << ". ";
+    if (!reached) {
+      m << "The target " << fmt(s_.target_deg) << " deg was NOT reached within the noise floor";
+      bool bracketed = false;
+      for (const auto& l : out.scan)
+        if (l.calibrated && !l.angle_deg.empty())
+          bracketed = bracketed || (*std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
+                                    *std::max_element(l.angle_deg.begin(), l.angle_deg.end()) >= s_.target_deg);
+      if (s_.scan && !bracketed)
+        m << ": the scan never straddled it, so it is likely out of reach within the bounds of this test";
+      else
+        m << " (budget or tolerance ran out first; a larger max_evaluations or more replicates may help)";
+      m << ". ";
+    }
     if (out.evaluations_to_target > 0)
       m << "Within the noise floor (" << fixed(out.noise_floor_deg, 2) << " deg) of the target after " << out.evaluations_to_target
         << " evaluations; " << out.evaluations_total << " in all (each " << s_.seeds.size() << " replicates).";

@@ -61,7 +61,7 @@ TEST(CalibrateCli, BadInputRefusedBeforeAnyRun) {
     auto r = run_stockline("calibrate --quiet " + kConfig.string() + " --out " + h.string() + " " + c.set);
     EXPECT_EQ(r.code, 2) << c.set << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.set << "\n" << r.output;
-    EXPECT_NE(r.output.find("analytic_demo.toml"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--set: key '"), std::string::npos) << r.output;  // where the bad value came from
     EXPECT_FALSE(fs::exists(h)) << "a history was written for refused input: " << c.set;
   }
 }

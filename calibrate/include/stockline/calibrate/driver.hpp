@@ -85,7 +85,8 @@ struct ScanLine {
 };
 
 struct Summary {
-  std::string status;   // "converged", "budget", "not_identifiable", "failed"
+  std::string status;   // "converged" (best within the noise floor of the target), "not_reached",
+                        // "not_identifiable" (stopped after the scan), "failed" (no usable evaluation)
   std::string message;  // plain-language account (also printed)
   std::string nlopt_result;
   std::vector<ScanLine> scan;
@@ -98,7 +99,7 @@ struct Summary {
   // Re-check with fresh seeds.
   bool rechecked = false;
   double recheck_mean_deg = 0.0, recheck_stderr_deg = 0.0;
-  bool recheck_agrees = false;  // |recheck - target| <= |best - target| + 3 sqrt(se_fresh^2 + se_common^2)
+  bool recheck_agrees = false;  // |recheck - best| <= 3 sqrt(se_fresh^2 + se_common^2): fresh seeds confirm the best
   // Per free parameter: calibrated value, uncertainty sqrt(se_fresh^2 + (best - target)^2) / |local slope|, slope.
   std::vector<double> value, uncertainty, slope_deg_per_unit;
   std::vector<std::string> slope_source;
