@@ -2,6 +2,7 @@
 #include "stockline/dem/scenes/repose.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "scene_engine.hpp"
@@ -94,11 +95,14 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   snaps.write(sim, "settled");
   if (!s.ok()) return res;
 
-  // Measure: free surface of the particles resting on the base.
+  // Measure: free surface of the particles resting on the base. Particles left resting on the funnel wall
+  // (coke with rolling resistance can stay on a steep cone) are not part of the heap: only particles below
+  // the funnel outlet count.
   Snapshot p = snapshot(sim);
   Snapshot on;
+  const double z_cut = cfg.pour == "funnel" ? cfg.pour_height_m : std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.x.size(); ++k)
-    if (p.z[k] > -p.r[k] && std::hypot(p.x[k], p.y[k]) < R + p.r[k]) {
+    if (p.z[k] > -p.r[k] && p.z[k] < z_cut && std::hypot(p.x[k], p.y[k]) < R + p.r[k]) {
       on.x.push_back(p.x[k]), on.y.push_back(p.y[k]), on.z.push_back(p.z[k]);
       on.r.push_back(p.r[k]), on.m.push_back(p.m[k]);
     }
