@@ -19,12 +19,13 @@ TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
   sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
   ASSERT_EQ(sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 0.12}}, SizeDistribution::coke_table2(), a, 5000, 1), 5000u);
   ASSERT_TRUE(sim.run(0.5).ok());
-  const std::vector<Vec3> x0 = sim.particles().x;
+  std::vector<Vec3> x0(sim.particles().size());
+  for (std::size_t i = 0; i < x0.size(); ++i) x0[sim.particles().id[i]] = sim.particles().x[i];
   const RunSummary r = sim.run(1.5);
   ASSERT_TRUE(r.ok()) << r.message;
   double drift = 0, vmax = 0;
   for (std::size_t i = 0; i < x0.size(); ++i) {
-    drift = std::max(drift, norm(sim.particles().x[i] - x0[i]) / sim.particles().radius[i]);
+    drift = std::max(drift, norm(sim.particles().x[i] - x0[sim.particles().id[i]]) / sim.particles().radius[i]);
     vmax = std::max(vmax, norm(sim.particles().v[i]));
   }
   EXPECT_LT(drift, 0.02);

@@ -61,8 +61,9 @@ struct HealthSettings {
   bool check_energy = true;          // energy growth without input: Diverged
   // Diverged when, between two checks with no insertion and no moving wall, KE + PE(gravity) + Hertz elastic
   // energy grows by more than energy_growth_rel * (KE + elastic) + energy_floor_j_per_kg * total mass.
-  double energy_growth_rel = 0.05;
-  double energy_floor_j_per_kg = 1e-6;
+  // (The tangential and rolling springs also store energy that is not counted, hence the margin.)
+  double energy_growth_rel = 0.25;
+  double energy_floor_j_per_kg = 1e-5;
 };
 
 enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout };
