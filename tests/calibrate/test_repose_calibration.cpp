@@ -84,7 +84,9 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
   EXPECT_EQ(j2["evaluations"]["run_now"].get<int>(), 0) << r2.output;
   EXPECT_EQ(j2["evaluations"]["total"], j["evaluations"]["total"]);
   EXPECT_EQ(j2["status"], j["status"]);
-  if (j.contains("parameters")) EXPECT_EQ(j2["parameters"][0]["value"], j["parameters"][0]["value"]);
+  if (j.contains("parameters")) {
+    EXPECT_EQ(j2["parameters"][0]["value"], j["parameters"][0]["value"]);
+  }
   fs::remove_all(d);
 }
 }  // namespace
