@@ -33,7 +33,7 @@ AccuracyStudy parse_accuracy_study(core::Section& root, const fs::path& study_fi
   s.command = root.choice_or("command", "simulate", {"simulate", "growth"}, "subcommand that runs the base config");
   s.metric = root.choice_or("metric", "scalar", {"scalar", "stock-lines"},
                             "error measure: a scalar dataset, or the volume-ratio error of stock lines by circle");
-  s.dataset = root.string_or("dataset", "/angle_deg", "for metric = \"scalar\": the dataset compared");
+  s.dataset = root.string_or("dataset", "/angle", "for metric = \"scalar\": the dataset compared");
   s.seed_key = root.string_or("seed_key", "seed", "config key that takes each replicate's seed (\"\" for deterministic models without one)");
   for (double v : root.numbers_or("seeds", {1}, core::Range::closed(0, 9.007199254740992e15), 1, 64,
                                   "replicate seeds; every setting runs with each"))

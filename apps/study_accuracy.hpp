@@ -30,7 +30,7 @@ struct AccuracyStudy {
   std::filesystem::path base_config;  // resolved against the study file's folder
   std::string command;                // "simulate" or "growth"
   std::string metric;                 // "scalar" or "stock-lines"
-  std::string dataset;                // for "scalar": the dataset compared ("/angle_deg")
+  std::string dataset;                // for "scalar": the dataset compared ("/angle")
   std::vector<std::uint64_t> seeds;   // replicates; seed passed as --set <seed_key>=<seed>
   std::string seed_key;               // config key of the seed ("seed")
   int threads = 1;                    // threads per run
