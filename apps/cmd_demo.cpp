@@ -187,7 +187,7 @@ void register_demo(CLI::App& app) {
       "The end-to-end job on the embedded default config, in minutes on 2 cores:\n"
       "  1. calibrate the coke-coke rolling friction mu_r against the 34 deg angle of repose on a small heap\n"
       "     (the scan shows the seed's eta_r is not identifiable from this test; docs/calibration.md);\n"
-      "  2. a quick DEM charging run of the 1/15 scaled furnace (thin 10 deg sector, coarse particles, 6 circles);\n"
+      "  2. a quick DEM charging run of the 1/15 scaled furnace (thin 10 deg sector, coarse particles, 12 circles);\n"
       "  3. refit the quadratic angle-height laws (Eq. 9) to its angles;\n"
       "  4. the self-adaption growth model (and the one-line and two-line baselines) with those laws;\n"
       "  5. the volume-ratio error (Eq. 14-18) of each model against the DEM stock lines;\n"

@@ -94,6 +94,14 @@ int run_refit(const RefitOpts& o) {
   const std::filesystem::path out = o.common.out.empty() ? std::filesystem::path("coeffs.toml") : std::filesystem::path(o.common.out);
   std::filesystem::path report = o.report.empty() ? std::filesystem::path(out).replace_extension(".h5") : std::filesystem::path(o.report);
   if (report == out) throw core::InputError("--report " + report.string() + " is the same file as --out");
+  // Never overwrite an input: `refit case.h5 --out case.toml` would otherwise put its report on case.h5.
+  for (const auto& in : o.inputs) {
+    std::error_code ec;
+    for (const auto& p : {out, report})
+      if (std::filesystem::exists(p, ec) && std::filesystem::equivalent(in, p, ec))
+        throw core::InputError(p.string() + " is also an input; choose another --out / --report (the report "
+                               "defaults to --out with extension .h5)");
+  }
   std::string source = "stockline refit of " + std::to_string(r.cases.size()) + " cases from";
   for (const auto& f : o.inputs) source += " " + std::filesystem::path(f).filename().string();
   const fit::AngleLaw law = fit::to_angle_law(r, source);
