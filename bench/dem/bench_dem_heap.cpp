@@ -49,9 +49,9 @@ int main(int argc, char** argv) {
     const HeapBenchResult r = run_heap_benchmark(sim, cfg);
     if (!dump.empty()) write_particle_dump(dump, sim);
     std::printf("particles=%zu steps=%lld dt_s=%.6g threads=%d wall_s=%.3f particle_steps_per_s=%.4g "
-                "bytes_per_particle=%.0f contacts=%zu status=%s\n",
+                "bytes_per_particle=%.0f contacts=%zu rebuilds=%lld status=%s\n",
                 r.particles, static_cast<long long>(r.steps), r.dt_s, omp_get_max_threads(), r.wall_s,
-                r.particle_steps_per_s, static_cast<double>(r.memory_bytes) / r.particles, sim.contact_count(),
+                r.particle_steps_per_s, static_cast<double>(r.memory_bytes) / r.particles, sim.contact_count(), static_cast<long long>(r.summary.rebuilds),
                 to_string(r.summary.status));
     return r.summary.ok() ? 0 : 3;
   } catch (const std::exception& e) {

@@ -108,13 +108,16 @@ struct Simulation::Impl {
   // neighbour list (half list, CSR by the smaller index) and its transpose
   std::vector<std::uint32_t> row_start, nbr, col_start, col_pair;
   std::vector<std::uint8_t> pair_active;
-  std::vector<Vec3> pair_f, pair_ti, pair_tj;
+  std::vector<Vec3> pair_f, pair_tj;  // per pair: force on i and torque on j (the i sums go to p.f / p.t)
   bool list_valid = false;
   bool needs_rebuild = true;
   std::int64_t rebuild_count = 0;
   // cell grid of the last build
   std::vector<std::uint32_t> cell_of, cell_start, cell_items;
   int nx = 1, ny = 1, nz = 1;
+  Vec3 grid_lo;          // lower corner of cell (0,0,0), m
+  double grid_h = 1.0;   // cell edge, m
+  double grid_rmax = 0;  // largest radius at the last grid build, m
 
   bool forces_valid = false;
   RunSummary summary;

@@ -267,12 +267,19 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
       rmax = std::max(rmax, p.radius[i]);
     }
   }
+  grid_rmax = rmax;
+  // Cells of the largest cut-off (2 r_max + skin). Measured on the heap benchmark (coke radii 0.6-2.65 mm,
+  // 20 000 particles, 30 000 steps): cells of half or a third of it, with the search pruned to the cells its
+  // cut-off sphere touches, test fewer candidates but run 25 % slower overall (more cells to visit, worse
+  // locality after the re-sort), so the coarse grid stays.
   double h = 2.0 * rmax + skin;
   if (!(h > 0.0)) h = 1.0;
   const Vec3 ext = hi - lo;
   const double max_cells = std::max<double>(8.0 * static_cast<double>(n), 64.0);
   auto count = [&](double hh) { return (ext.x / hh + 1.0) * (ext.y / hh + 1.0) * (ext.z / hh + 1.0); };
   while (count(h) > max_cells) h *= 1.25;
+  grid_lo = lo;
+  grid_h = h;
   nx = static_cast<int>(ext.x / h) + 1;
   ny = static_cast<int>(ext.y / h) + 1;
   nz = static_cast<int>(ext.z / h) + 1;
@@ -329,45 +336,77 @@ void Simulation::Impl::rebuild(bool from_ref) {
     }
     x_ref = p.x;
     ++rebuild_count;
+    summary.rebuilds = rebuild_count;
   } else {
     build_grid(x_ref);
   }
   const std::vector<Vec3>& pos = from_ref ? x_ref : p.x;
-  // Half list: j > i within r_i + r_j + skin, rows sorted by j.
+  // Half list: j > i within r_i + r_j + skin, rows sorted by j. One pass: each thread fills its own buffer
+  // for a fixed block of rows, and the blocks are joined in order (the list does not depend on the threads).
   row_start.assign(n + 1, 0);
   const auto ni = static_cast<std::int64_t>(n);
-  auto visit_row = [&](std::size_t i, auto&& emit) {
-    const std::uint32_t c = cell_of[i];
-    const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny), cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
+  const double h = grid_h;
+  const Vec3 glo = grid_lo;
+  auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const Vec3 xi = pos[i];
     const double ri = p.radius[i] + skin;
-    for (int z = std::max(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
-      for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
-        for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
-          const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+    const double cut = ri + grid_rmax;  // farthest centre a partner can have
+    // Cell range of the cut-off sphere, then per cell the distance from xi to the cell box.
+    const Vec3 a = xi - glo;
+    const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
+    const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((a.y - cut) / h)));
+    const int y1 = std::min(ny - 1, static_cast<int>(std::floor((a.y + cut) / h)));
+    const int z0 = std::max(0, static_cast<int>(std::floor((a.z - cut) / h)));
+    const int z1 = std::min(nz - 1, static_cast<int>(std::floor((a.z + cut) / h)));
+    const double cut2 = cut * cut;
+    auto gap = [h](double c, int k) {
+      const double lo = k * h, hi = lo + h;
+      return c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+    };
+    for (int z = z0; z <= z1; ++z) {
+      const double gz = gap(a.z, z), gz2 = gz * gz;
+      if (gz2 > cut2) continue;
+      for (int y = y0; y <= y1; ++y) {
+        const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
+        if (gyz2 > cut2) continue;
+        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+        for (int x = x0; x <= x1; ++x) {
+          const double gx = gap(a.x, x);
+          if (gyz2 + gx * gx > cut2) continue;
+          const std::size_t cc = row + x;
           for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
             const std::uint32_t j = cell_items[k];
             if (j <= i) continue;
             const double rr = ri + p.radius[j];
-            if (norm2(pos[j] - xi) < rr * rr) emit(j);
+            if (norm2(pos[j] - xi) < rr * rr) out.push_back(j);
           }
         }
+      }
+    }
   };
-#pragma omp parallel for schedule(static) if (ni > kParallelMin)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::uint32_t cnt = 0;
-    visit_row(static_cast<std::size_t>(i), [&](std::uint32_t) { ++cnt; });
-    row_start[i + 1] = cnt;
+  const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nthreads));
+  auto block = [&](int t) { return static_cast<std::int64_t>(static_cast<double>(ni) * t / nthreads); };
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    auto& out = found[static_cast<std::size_t>(t)];
+    out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
+    for (std::int64_t i = block(t); i < block(t + 1); ++i) {
+      const std::size_t b = out.size();
+      visit_row(static_cast<std::size_t>(i), out);
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
+      row_start[i + 1] = static_cast<std::uint32_t>(out.size() - b);
+    }
   }
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   const std::size_t np = row_start[n];
   nbr.resize(np);
-#pragma omp parallel for schedule(static) if (ni > kParallelMin)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::uint32_t q = row_start[i];
-    visit_row(static_cast<std::size_t>(i), [&](std::uint32_t j) { nbr[q++] = j; });
-    std::sort(nbr.begin() + row_start[i], nbr.begin() + row_start[i + 1]);
-  }
+#pragma omp parallel for schedule(static, 1) num_threads(nthreads)
+  for (int t = 0; t < nthreads; ++t)
+    std::copy(found[static_cast<std::size_t>(t)].begin(), found[static_cast<std::size_t>(t)].end(),
+              nbr.begin() + row_start[block(t)]);
   // Transpose: for each j, the pairs where it is the second particle, in pair order.
   col_start.assign(n + 1, 0);
   for (std::size_t q = 0; q < np; ++q) ++col_start[nbr[q] + 1];
@@ -379,7 +418,6 @@ void Simulation::Impl::rebuild(bool from_ref) {
   }
   pair_active.assign(np, 0);
   pair_f.resize(np);
-  pair_ti.resize(np);
   pair_tj.resize(np);
   // Carry contact history over by stable ids.
   std::visit(
@@ -473,8 +511,11 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const std::uint32_t* __restrict nb = s.nbr.data();
   std::uint8_t* __restrict act = s.pair_active.data();
   Vec3* __restrict pf = s.pair_f.data();
-  Vec3* __restrict pti = s.pair_ti.data();
   Vec3* __restrict ptj = s.pair_tj.data();
+  // The row sums (forces and torques on i from its own row) go to p.f / p.t, which the first half kick of
+  // this step has already used; the second loop adds the column terms, walls and gravity.
+  Vec3* __restrict frow = p.f.data();
+  Vec3* __restrict trow = p.t.data();
   State* __restrict pst = nullptr;
   if constexpr (kState) pst = L.pair_state.data();
 
@@ -483,6 +524,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i], mi = mass[i];
     const MaterialId ma = mat[i];
+    Vec3 Fi{}, Ti{};
     for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
       const std::uint32_t j = nb[q];
       const Vec3 d = xi - x[j];
@@ -519,13 +561,16 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       }();
       Law::evaluate(table(ma, mat[j]), lc, in, dt_hist, st, out);
       pf[q] = out.force;
-      pti[q] = out.torque_i;
       ptj[q] = out.torque_j;
+      Fi += out.force;
+      Ti += out.torque_i;
       act[q] = 1;
       ++contacts;
       e_el += out.elastic_energy;
       max_ratio = std::max(max_ratio, in.overlap / std::min(ri, rj));
     }
+    frow[i] = Fi;
+    trow[i] = Ti;
   }
 
   // Per particle: gather pair forces in a fixed order, add walls and gravity, second half kick.
@@ -559,12 +604,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   (void)new_state;
 #pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 F = g * mass[i], T{};
-    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-      if (act[q]) {
-        F += pf[q];
-        T += pti[q];
-      }
+    Vec3 F = g * mass[i] + fo[i], T = to[i];
     for (std::uint32_t k = cs[i]; k < cs[i + 1]; ++k) {
       const std::uint32_t q = cp[k];
       if (act[q]) {
@@ -1080,7 +1120,7 @@ std::size_t Simulation::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
   std::size_t m = b(s.p.x) + b(s.p.v) + b(s.p.w) + b(s.p.f) + b(s.p.t) + b(s.p.radius) + b(s.p.mass) +
                   b(s.p.inv_mass) + b(s.p.inv_inertia) + b(s.p.material) + b(s.p.flags) + b(s.p.id) + b(s.x_ref);
-  m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) + b(s.pair_ti) +
+  m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) +
        b(s.pair_tj) + b(s.cell_of) + b(s.cell_start) + b(s.cell_items);
   std::visit([&](const auto& L) { m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state); }, s.law);
   return m;

@@ -84,7 +84,7 @@ struct ContactLaw {
   static constexpr bool kHasState = !std::is_empty_v<State>;
 
   // Evaluate one contact with overlap > 0. `state` is the contact's history (updated in place).
-  static inline void evaluate(const PairParams& p, const LawConstants& c, const ContactInput& in, double dt,
+  [[gnu::always_inline]] static inline void evaluate(const PairParams& p, const LawConstants& c, const ContactInput& in, double dt,
                               State& state, ContactOutput& out) {
     const Vec3& n = in.n;
     const double sqrt_rd = std::sqrt(in.r_eff * in.overlap);
