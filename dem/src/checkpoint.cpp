@@ -100,10 +100,18 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
             for (std::size_t i = 0; i < n; ++i)
               for (std::uint32_t q = s.row_start[i]; q < s.row_start[i + 1]; ++q) {
                 if (!s.pair_active[q]) continue;
-                keys.push_back(static_cast<std::int64_t>(p.id[i]));
-                keys.push_back(static_cast<std::int64_t>(p.id[s.nbr[q]]));
+                // Canonical form (as the carried history): smaller id first, in its own frame.
+                std::uint64_t a = p.id[i], c = p.id[s.nbr[q]];
+                auto x = L.pair_state[q];
+                if (a > c) {
+                  std::swap(a, c);
+                  detail::negate<Law>(x);
+                  if (s.periodic.on && s.pair_image[q]) detail::rotate_state<Law>(x, s.periodic, -s.pair_image[q]);
+                }
+                keys.push_back(static_cast<std::int64_t>(a));
+                keys.push_back(static_cast<std::int64_t>(c));
                 double b[6];
-                detail::state_to<Law>(L.pair_state[q], b);
+                detail::state_to<Law>(x, b);
                 st.insert(st.end(), b, b + S);
               }
           } else {
@@ -162,8 +170,8 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
   if (r.attr_string("/", "contact_model") != to_string(s.settings.model))
     throw core::InputError(file.string() + ": checkpoint written with contact model " +
                            r.attr_string("/", "contact_model") + ", this scene uses " + to_string(s.settings.model));
+  s.init();  // before the store is cleared: a scene built from particles alone takes its step from them
   s.p = ParticleStore{};
-  s.init();
   const auto counters = r.integers("/state/counters");
   if (counters.at(11) != static_cast<std::int64_t>(s.walls.size()) ||
       counters.at(12) != static_cast<std::int64_t>(s.sources.size()))

@@ -1,6 +1,7 @@
 #pragma once
 // Internal: the state behind Simulation (shared by simulation.cpp and checkpoint.cpp).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <variant>
@@ -23,6 +24,7 @@ struct PairKey {
 // Contact history and per-law storage. An empty State (Hertz only) allocates nothing.
 template <class Law>
 struct LawData {
+  using LawType = Law;
   using State = typename Law::State;
   std::vector<State> pair_state;              // parallel to the pair list
   std::vector<std::uint64_t> wall_key;        // particle index * kWallSlots + k; 0 = empty
@@ -59,6 +61,33 @@ inline void state_from(typename Law::State& s, const double* in) {
 }
 
 using LawVariant = std::variant<LawData<HertzLaw>, LawData<HertzMindlinLaw>, LawData<HertzMindlinEpsdLaw>>;
+
+// Angular periodicity about the z axis (SimulationSettings::periodic_sector_rad).
+struct Periodic {
+  bool on = false;
+  double angle = 0.0;           // sector angle alpha, rad
+  double cs[5] = {}, sn[5] = {}; // cos, sin of k alpha for k = -2..2 (index k + 2)
+  void set(double a) {
+    on = true;
+    angle = a;
+    for (int k = -2; k <= 2; ++k) {
+      cs[k + 2] = std::cos(k * a);
+      sn[k + 2] = std::sin(k * a);
+    }
+  }
+  // Rotate v by k alpha about z (|k| <= 2).
+  Vec3 rot(int k, const Vec3& v) const {
+    const double c = cs[k + 2], s = sn[k + 2];
+    return {c * v.x - s * v.y, s * v.x + c * v.y, v.z};
+  }
+};
+
+template <class Law>
+inline void rotate_state(typename Law::State& s, const Periodic& per, int k) {
+  if constexpr (Law::kTangential) s.tan.spring = per.rot(k, s.tan.spring);
+  if constexpr (Law::kRolling) s.roll.spring_torque = per.rot(k, s.roll.spring_torque);
+  (void)s; (void)per; (void)k;
+}
 
 struct WallRuntime {
   WallSpec spec;
@@ -108,6 +137,11 @@ struct Simulation::Impl {
   // neighbour list (half list, CSR by the smaller index) and its transpose
   std::vector<std::uint32_t> row_start, nbr, col_start, col_pair;
   std::vector<std::uint8_t> pair_active;
+  // Periodic sector: per pair, the image of the second particle (its position rotated by k alpha) that the
+  // first one touches (0: the particle itself). Empty when periodicity is off.
+  detail::Periodic periodic;
+  std::vector<std::int8_t> pair_image;
+  std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step (periodic only)
   std::vector<Vec3> pair_f, pair_tj;  // per pair: force on i and torque on j (the i sums go to p.f / p.t)
   bool list_valid = false;
   bool needs_rebuild = true;
@@ -137,6 +171,8 @@ struct Simulation::Impl {
   void snapshot_history();
   void build_grid(const std::vector<Vec3>& pos);
   void rebuild(bool from_ref);
+  void wrap_periodic();
+  void add_periodic_pairs(const std::vector<Vec3>& pos);
   void update_walls(double t);
   void evaluate_forces(double dt_hist, bool kick);
   bool do_step();

@@ -172,6 +172,13 @@ void Simulation::Impl::init() {
                          settings.force_dt);
   dt = ts.dt_s;
   skin = settings.skin_m > 0.0 ? settings.skin_m : 0.5 * r_min;
+  if (settings.periodic_sector_rad) {
+    const double a = *settings.periodic_sector_rad;
+    if (!(a > 0.0 && a <= std::numbers::pi + 1e-12))
+      throw core::InputError("simulation: periodic sector angle " + fmt(a * 180.0 / std::numbers::pi) +
+                             " deg is outside (0, 180] deg");
+    periodic.set(a);
+  }
   switch (settings.model) {
     case ContactModel::kHertz: law.emplace<LawData<HertzLaw>>(); break;
     case ContactModel::kHertzMindlin: law.emplace<LawData<HertzMindlinLaw>>(); break;
@@ -213,7 +220,10 @@ void Simulation::Impl::snapshot_history() {
               if (a < b) {
                 L.carried.push_back({{a, b}, s});
               } else {
+                // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
+                // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
                 detail::negate<Law>(s);
+                if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, -pair_image[q]);
                 L.carried.push_back({{b, a}, s});
               }
             }
@@ -401,12 +411,16 @@ void Simulation::Impl::rebuild(bool from_ref) {
     }
   }
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
-  const std::size_t np = row_start[n];
+  std::size_t np = row_start[n];
   nbr.resize(np);
 #pragma omp parallel for schedule(static, 1) num_threads(nthreads)
   for (int t = 0; t < nthreads; ++t)
     std::copy(found[static_cast<std::size_t>(t)].begin(), found[static_cast<std::size_t>(t)].end(),
               nbr.begin() + row_start[block(t)]);
+  if (periodic.on) {
+    add_periodic_pairs(pos);
+    np = row_start[n];
+  }
   // Transpose: for each j, the pairs where it is the second particle, in pair order.
   col_start.assign(n + 1, 0);
   for (std::size_t q = 0; q < np; ++q) ++col_start[nbr[q] + 1];
@@ -438,7 +452,10 @@ void Simulation::Impl::rebuild(bool from_ref) {
                                            [](const auto& u, const PairKey& k) { return u.first < k; });
                 if (it == L.carried.end() || !(it->first == key)) continue;
                 State s = it->second;
-                if (a > b) detail::negate<Law>(s);
+                if (a > b) {
+                  detail::negate<Law>(s);
+                  if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, pair_image[q]);
+                }
                 L.pair_state[q] = s;
                 pair_active[q] = 1;
               }
@@ -449,6 +466,157 @@ void Simulation::Impl::rebuild(bool from_ref) {
       law);
   list_valid = true;
   needs_rebuild = false;
+}
+
+// Pairs across the periodic sides: particles within the largest cut-off of side 1 against the images
+// (rotated by +alpha) of those within it of side 0. Merged into the rows of the half list, each row sorted
+// by (partner, image), with pair_image holding the image of the partner.
+void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
+  const std::size_t n = p.size();
+  const double ca = std::cos(periodic.angle), sa = std::sin(periodic.angle);
+  const double cut = 2.0 * grid_rmax + skin;
+  auto dist0 = [&](const Vec3& x) { return x.x >= 0.0 ? x.y : std::hypot(x.x, x.y); };
+  auto dist1 = [&](const Vec3& x) {
+    const double u = x.x * ca + x.y * sa;
+    return u >= 0.0 ? x.x * sa - x.y * ca : std::hypot(x.x, x.y);
+  };
+  std::vector<std::uint32_t> band0, band1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool in0 = dist0(pos[i]) < cut, in1 = dist1(pos[i]) < cut;
+    if (in0 && in1) {
+      const double r_need = cut / std::sin(std::min(periodic.angle, 0.5 * std::numbers::pi));
+      fail(RunStatus::kDiverged, "periodic sector: particle id " + std::to_string(p.id[i]) + " at r = " +
+                                     fmt(1e3 * std::hypot(pos[i].x, pos[i].y)) + " mm is within the cut-off (" +
+                                     fmt(1e3 * cut) + " mm) of both sides; keep particles beyond r = " +
+                                     fmt(1e3 * r_need) + " mm from the axis (an inner wall)");
+      continue;
+    }
+    if (in0) band0.push_back(static_cast<std::uint32_t>(i));
+    if (in1) band1.push_back(static_cast<std::uint32_t>(i));
+  }
+  struct Triple {
+    std::uint32_t i, j;
+    std::int8_t k;
+  };
+  std::vector<Triple> found;
+  if (!band0.empty() && !band1.empty()) {
+    // Images of band 0 sorted by a cell key of edge `cut`.
+    auto cell = [cut](double v) { return static_cast<std::int64_t>(std::floor(v / cut)); };
+    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
+    };
+    std::vector<std::pair<std::int64_t, std::uint32_t>> img;
+    img.reserve(band0.size());
+    std::vector<Vec3> ipos(n);
+    for (const std::uint32_t b : band0) {
+      ipos[b] = periodic.rot(1, pos[b]);
+      img.push_back({key(cell(ipos[b].x), cell(ipos[b].y), cell(ipos[b].z)), b});
+    }
+    std::sort(img.begin(), img.end());
+    for (const std::uint32_t a : band1) {
+      const Vec3 xa = pos[a];
+      const std::int64_t cx = cell(xa.x), cy = cell(xa.y), cz = cell(xa.z);
+      for (std::int64_t dz = -1; dz <= 1; ++dz)
+        for (std::int64_t dy = -1; dy <= 1; ++dy)
+          for (std::int64_t dx = -1; dx <= 1; ++dx) {
+            const std::int64_t k = key(cx + dx, cy + dy, cz + dz);
+            auto it = std::lower_bound(img.begin(), img.end(), std::pair<std::int64_t, std::uint32_t>{k, 0});
+            for (; it != img.end() && it->first == k; ++it) {
+              const std::uint32_t b = it->second;
+              const double rr = p.radius[a] + p.radius[b] + skin;
+              if (a == b || norm2(xa - ipos[b]) >= rr * rr) continue;
+              if (a < b) found.push_back({a, b, 1});
+              else found.push_back({b, a, -1});
+            }
+          }
+    }
+    std::sort(found.begin(), found.end(), [](const Triple& u, const Triple& v) {
+      return u.i < v.i || (u.i == v.i && (u.j < v.j || (u.j == v.j && u.k < v.k)));
+    });
+  }
+  // Merge into the rows.
+  std::vector<std::uint32_t> rs2(n + 1, 0), nb2;
+  std::vector<std::int8_t> im2;
+  nb2.reserve(nbr.size() + found.size());
+  im2.reserve(nbr.size() + found.size());
+  std::size_t f = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    rs2[i] = static_cast<std::uint32_t>(nb2.size());
+    std::uint32_t q = row_start[i];
+    const std::uint32_t qe = row_start[i + 1];
+    while (q < qe || (f < found.size() && found[f].i == i)) {
+      const bool take_regular =
+          q < qe && !(f < found.size() && found[f].i == i && (found[f].j < nbr[q] || (found[f].j == nbr[q] && found[f].k < 0)));
+      if (take_regular) {
+        nb2.push_back(nbr[q++]);
+        im2.push_back(0);
+      } else {
+        nb2.push_back(found[f].j);
+        im2.push_back(found[f].k);
+        ++f;
+      }
+    }
+  }
+  rs2[n] = static_cast<std::uint32_t>(nb2.size());
+  row_start.swap(rs2);
+  nbr.swap(nb2);
+  pair_image.swap(im2);
+}
+
+// Particles that left the sector re-enter through the other side: position, velocity and spin rotated by
+// +-alpha, their wall and pair histories rotated with them and the pair images updated, so the contacts
+// continue unchanged until the rebuild of this step sees the new geometry.
+void Simulation::Impl::wrap_periodic() {
+  const std::size_t n = p.size();
+  const double a = periodic.angle, ca = std::cos(a), sa = std::sin(a);
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x = p.x[i];
+    if (x.y >= 0.0 && x.x * sa - x.y * ca > 0.0) continue;  // inside the wedge
+    if (!any) wrapped.assign(n, 0);
+    any = true;
+    double th = std::atan2(x.y, x.x);
+    if (th < 0.0) th += 2.0 * std::numbers::pi;
+    const int k = (th - a < 2.0 * std::numbers::pi - th) ? -1 : 1;
+    wrapped[i] = static_cast<std::int8_t>(k);
+    p.x[i] = periodic.rot(k, x);
+    p.v[i] = periodic.rot(k, p.v[i]);
+    p.w[i] = periodic.rot(k, p.w[i]);
+    if (x_ref.size() == n) x_ref[i] = periodic.rot(k, x_ref[i]);
+  }
+  if (!any) return;
+  std::visit(
+      [&](auto& L) {
+        using LD = std::decay_t<decltype(L)>;
+        using State = typename LD::State;
+        if constexpr (!std::is_empty_v<State>) {
+          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
+                                         HertzMindlinEpsdLaw>;
+          for (std::size_t i = 0; i < n; ++i) {
+            if (!wrapped[i]) continue;
+            if (L.wall_key.size() == n * kWallSlots)
+              for (int sl = 0; sl < kWallSlots; ++sl)
+                if (L.wall_key[i * kWallSlots + sl]) detail::rotate_state<Law>(L.wall_state[i * kWallSlots + sl], periodic, wrapped[i]);
+          }
+        }
+        if (!list_valid || row_start.size() != n + 1) return;
+        for (std::size_t i = 0; i < n; ++i) {
+          const int k = wrapped[i];
+          if (!k) continue;
+          for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+            if constexpr (!std::is_empty_v<State>) {
+              using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
+                                             HertzMindlinEpsdLaw>;
+              if (pair_active[q]) detail::rotate_state<Law>(L.pair_state[q], periodic, k);
+            }
+            pair_image[q] = static_cast<std::int8_t>(pair_image[q] + k);
+          }
+          for (std::uint32_t c = col_start[i]; c < col_start[i + 1]; ++c)
+            pair_image[col_pair[c]] = static_cast<std::int8_t>(pair_image[col_pair[c]] - k);
+        }
+      },
+      law);
+  needs_rebuild = true;
 }
 
 void Simulation::Impl::update_walls(double t) {
@@ -491,7 +659,7 @@ void Simulation::Impl::update_walls(double t) {
 
 namespace {
 
-template <class Law>
+template <class Law, bool kPeriodic>
 void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
   using State = typename Law::State;
   constexpr bool kState = Law::kHasState;
@@ -518,6 +686,8 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   Vec3* __restrict trow = p.t.data();
   State* __restrict pst = nullptr;
   if constexpr (kState) pst = L.pair_state.data();
+  const std::int8_t* __restrict img = kPeriodic ? s.pair_image.data() : nullptr;
+  const detail::Periodic per = s.periodic;
 
 #pragma omp parallel for schedule(static) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -527,7 +697,13 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     Vec3 Fi{}, Ti{};
     for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
       const std::uint32_t j = nb[q];
-      const Vec3 d = xi - x[j];
+      Vec3 xj = x[j];
+      int k = 0;
+      if constexpr (kPeriodic) {
+        k = img[q];
+        if (k) xj = per.rot(k, xj);
+      }
+      const Vec3 d = xi - xj;
       const double rsum = ri + rad[j];
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
@@ -546,9 +722,9 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       in.m_eff = mi * mj / (mi + mj);
       in.arm_i = ri - 0.5 * in.overlap;
       in.arm_j = rj - 0.5 * in.overlap;
-      in.v_rel = vi - v[j];
+      in.v_rel = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
       in.w_i = wi;
-      in.w_j = w[j];
+      in.w_j = kPeriodic && k ? per.rot(k, w[j]) : w[j];
       if constexpr (Law::kRolling) {
         const double a = 1.4 * mi * ri * ri, b = 1.4 * mj * rj * rj;
         in.inertia_r = a * b / (a + b);
@@ -560,8 +736,14 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
         else return dummy;
       }();
       Law::evaluate(table(ma, mat[j]), lc, in, dt_hist, st, out);
-      pf[q] = out.force;
-      ptj[q] = out.torque_j;
+      if (kPeriodic && k) {
+        // j's image got -force and torque_j; the particle itself gets them rotated back.
+        pf[q] = per.rot(-k, out.force);
+        ptj[q] = per.rot(-k, out.torque_j);
+      } else {
+        pf[q] = out.force;
+        ptj[q] = out.torque_j;
+      }
       Fi += out.force;
       Ti += out.torque_i;
       act[q] = 1;
@@ -701,7 +883,12 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
 }  // namespace
 
 void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
-  std::visit([&](auto& L) { force_kernel(*this, L, dt_hist, kick); }, law);
+  std::visit(
+      [&](auto& L) {
+        if (periodic.on) force_kernel<typename std::decay_t<decltype(L)>::LawType, true>(*this, L, dt_hist, kick);
+        else force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
+      },
+      law);
 }
 
 std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution& sizes, MaterialId mat,
@@ -871,6 +1058,7 @@ bool Simulation::Impl::do_step() {
   }
   time += dt;
   ++steps;
+  if (periodic.on) wrap_periodic();
   if (!sources.empty()) insert_from_sources();
   // Kill plane and escape domain.
   if (settings.kill_below_z || settings.domain) {

@@ -21,12 +21,14 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   st.kill_below_z = -0.02;
   st.domain = Box{{-R - 0.05, -R - 0.05, -0.05}, {R + 0.05, R + 0.05, cfg.chute.pivot_z_m + 0.3}};
   st.remove_escaped = true;
+  const bool periodic = cfg.side == "periodic" && cfg.sector_deg < 360.0;
+  if (periodic) st.periodic_sector_rad = s_rad;
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
   sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), mat.wall, "bed floor"});
   sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(), mat.wall,
                 "throat wall"});
-  if (cfg.sector_deg < 360.0) {
+  if (cfg.sector_deg < 360.0 && !periodic) {
     // Side walls with the particles' own contact properties (seed's quarter model).
     sim.add_wall({PlaneWall{{0, 0, 0}, {0, 1, 0}}, Motion::fixed(), mat.particle, "side wall 0"});
     sim.add_wall({PlaneWall{{0, 0, 0}, {std::sin(s_rad), -std::cos(s_rad), 0}}, Motion::fixed(), mat.particle,
@@ -45,12 +47,13 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   res.initial_z.assign(res.initial_r.size(), 0.0);
 
   // Sources per circle: the sector is cut into sub-arcs as wide as the release region, released one after
-  // the other as the chute passes (mass rate W = mass per circle x rotations per second). In a sector
-  // narrower than 45 deg the tip's circumferential velocity is dropped: it would carry the stream several
-  // degrees sideways into the side wall (its effect on the landing radius is below 0.2 % here).
+  // the other as the chute passes (mass rate W = mass per circle x rotations per second). With side walls
+  // in a sector narrower than 45 deg the tip's circumferential velocity is dropped: it would carry the
+  // stream several degrees sideways into the side wall (its effect on the landing radius is below 0.2 %
+  // here). A periodic sector keeps it: the stream re-enters through the other side.
   const double W = cfg.feed.mass_rate_kg_per_s;
   const double sweep_s = s_rad / cfg.chute.omega_rad_per_s;
-  const bool tangential = cfg.sector_deg >= 45.0;
+  const bool tangential = periodic || cfg.sector_deg >= 45.0;  // periodic: the stream may cross a side
   const double src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * res.exit.v_c) /
                                                                              cfg.feed.stream_width_m));
   const int K = std::max(1, static_cast<int>(std::ceil(s_rad * res.exit.rho_t / (2.0 * src_r + 2.0 * rmax))));

@@ -195,9 +195,10 @@ ChargingConfig parse_charging_config(core::Section& root) {
                            "chute pivot height above the zero stock line (mm; our reading, docs/scenes.md)");
   c.sector_deg = fur.number_or("sector_deg", 90.0, Range::open_closed(0.0, 360.0),
                                "angular extent of the simulated bed (deg; 90: the seed's quarter model)");
-  c.side = fur.choice_or("side", "particle_walls", {"particle_walls"},
-                         "side boundaries of a sector: plane walls with the particles' own contact properties (the "
-                         "seed's quarter model); the engine has no angular periodicity");
+  c.side = fur.choice_or("side", "particle_walls", {"particle_walls", "periodic"},
+                         "side boundaries of a sector: \"particle_walls\" (plane walls with the particles' own "
+                         "contact properties, the seed's quarter model) or \"periodic\" (a particle leaving one side "
+                         "re-enters through the other; contacts act across the sides; needs inner_radius_mm)");
   if (c.sector_deg > 180.0 && c.sector_deg < 360.0)
     fur.fail("sector_deg", "sectors between 180 and 360 deg are not supported (the side walls are planes); use "
                            "<= 180 or 360");
@@ -206,6 +207,16 @@ ChargingConfig parse_charging_config(core::Section& root) {
                                           "out of the narrow wedge of a thin sector");
   if (!(c.inner_radius_m < 0.5 * c.throat_radius_m))
     fur.fail("inner_radius_mm", "must be below half the throat radius");
+  if (c.side == "periodic") {
+    if (c.sector_deg >= 360.0) fur.fail("side", "\"periodic\" needs a sector below 360 deg (sector_deg)");
+    // Near the axis a thin sector is narrower than a contact: particles there would touch their own images.
+    const double cut = 2.2 * c.material.max_radius();
+    const double r_need = cut / std::sin(std::min(c.sector_deg, 90.0) * kDeg);
+    if (c.inner_radius_m < r_need)
+      fur.fail("inner_radius_mm", "with side = \"periodic\" and sector_deg = " + std::to_string(c.sector_deg) +
+                                      " it must be at least " + mm(r_need) +
+                                      " (the sector must be wider than two of the largest particles there)");
+  }
   fur.finish();
   auto ch = root.table_or_empty("chute", "rotating chute");
   c.chute = parse_chute(ch, c.material.particle_wall.mu_s);

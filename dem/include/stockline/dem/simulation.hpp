@@ -110,6 +110,12 @@ struct SimulationSettings {
   std::optional<Box> domain;          // particles leaving it have escaped
   bool remove_escaped = false;        // true: remove escaped particles (counted); false: status Escaped
   std::optional<double> kill_below_z; // particles with z below this are removed (counted), m
+  // Angular periodicity: the sector 0 <= theta < periodic_sector_rad about the z axis through the origin is
+  // periodic. A particle leaving through one side re-enters through the other (position, velocity and spin
+  // rotated), and particles near one side interact with the rotated images of those near the other. In
+  // (0, pi]. Off (no state, no code in the time loop) when unset. Every particle must be farther from the
+  // axis than the cut-off over sin(angle) (an inner wall does that); the run fails with Diverged otherwise.
+  std::optional<double> periodic_sector_rad;
   std::uint64_t seed = 1;             // seeds the sources' RNGs
 };
 
