@@ -66,6 +66,9 @@ TEST(SceneConfig, BadChargingInputIsRefused) {
   refused("kind = \"charging\"\n[furnace]\nsector_deg = 200\n", charging, {"furnace.sector_deg", "180"});
   refused("kind = \"charging\"\n[feed]\nmass_rate_kg_per_s = 0.1\n", charging, {"feed.mass_rate_kg_per_s", "mass_per_circle"});
   refused("kind = \"charging\"\n[chute]\nspeed_rpm = 0\n", charging, {"chute.speed_rpm"});
+  refused("kind = \"charging\"\n[furnace]\nsector_deg = 10\nside = \"periodic\"\ninner_radius_mm = 10\n", charging,
+          {"furnace.inner_radius_mm", "at least"});
+  refused("kind = \"charging\"\n[furnace]\nside = \"mirror\"\n", charging, {"furnace.side", "periodic"});
   refused("kind = \"charging\"\n[chute]\nlenght_mm = 250\n", charging, {"chute.lenght_mm", "did you mean 'length_mm'"});
   refused("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 50\n", charging,
           {"material.phi0_deg", "outside the phi0"});

@@ -91,6 +91,27 @@ TEST(Scenes, ChargingWritesTheLayoutAndIsDeterministic) {
   EXPECT_GT(compared, 20);
 }
 
+// The same tiny case in a periodic sector: the stream keeps its circumferential velocity and crosses the
+// sides; every circle still charges its share and the bed grows.
+TEST(Scenes, ChargingInAPeriodicSector) {
+  const fs::path d = scratch("charging-periodic");
+  auto r = run_stockline("simulate " + kData + "tiny-charging.toml --set furnace.side=periodic --threads 1 -q --out " +
+                         (d / "p.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Reader a(d / "p.h5");
+  ASSERT_EQ(a.list("/circles").size(), 2u);
+  const double target = 0.15 * 10.0 / 360.0;
+  for (const char* c : {"/circles/001", "/circles/002"}) {
+    const double m = a.scalar(std::string(c) + "/mass_charged");
+    EXPECT_GE(m, target - 1e-12) << c;
+    EXPECT_LT(m, target + 2 * 2.5e-4) << c;
+  }
+  const auto z1 = a.doubles("/circles/001/stock_line_z"), z2 = a.doubles("/circles/002/stock_line_z");
+  double added = 0;
+  for (std::size_t k = 0; k < z1.size(); ++k) added += z2[k] - z1[k];
+  EXPECT_GT(added, 0.0);
+}
+
 TEST(Scenes, SweepOnTwoRanksEqualsSerialSweep) {
   if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   const fs::path d = scratch("sweep");
