@@ -180,7 +180,8 @@ struct Simulation::Impl {
   void insert_from_sources();
   std::size_t place(const Region& region, const SizeDistribution& sizes, MaterialId mat, std::size_t count,
                     std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit, double* mass_placed,
-                    bool* pending, double* pending_radius, int attempts);
+                    bool* pending, double* pending_radius, int attempts,
+                    const std::vector<Vec3>* velocity_samples = nullptr);
   void fail(RunStatus s, const std::string& msg);
   double potential_energy() const;
 };

@@ -894,7 +894,7 @@ void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
 std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution& sizes, MaterialId mat,
                                     std::size_t count, std::mt19937_64& rng, const Vec3& vel, double jitter,
                                     double mass_limit, double* mass_placed, bool* pending, double* pending_radius,
-                                    int attempts) {
+                                    int attempts, const std::vector<Vec3>* velocity_samples) {
   Vec3 lo, hi;
   region_bounds(region, lo, hi);
   double rmax = sizes.max_radius();
@@ -945,7 +945,10 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
     pi.radius = r;
     pi.material = mat;
     pi.v = vel;
-    if (jitter > 0.0) {
+    if (velocity_samples && !velocity_samples->empty()) {
+      const auto k = static_cast<std::size_t>(uniform01(rng) * static_cast<double>(velocity_samples->size()));
+      pi.v = (*velocity_samples)[std::min(k, velocity_samples->size() - 1)];
+    } else if (jitter > 0.0) {
       pi.v.x += jitter * (2.0 * uniform01(rng) - 1.0);
       pi.v.y += jitter * (2.0 * uniform01(rng) - 1.0);
       pi.v.z += jitter * (2.0 * uniform01(rng) - 1.0);
@@ -975,7 +978,7 @@ void Simulation::Impl::insert_from_sources() {
       const bool was_pending = st.pending;
       const std::size_t got = place(sp.region, sp.sizes, sp.material, std::numeric_limits<std::size_t>::max(), st.rng,
                                     sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending,
-                                    &st.pending_radius, sp.attempts_per_particle);
+                                    &st.pending_radius, sp.attempts_per_particle, &sp.velocity_samples);
       st.inserted_count += static_cast<std::int64_t>(got);
       inserted += static_cast<std::int64_t>(got);
       if (st.pending && !was_pending) ++st.deferred;

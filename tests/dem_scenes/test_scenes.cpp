@@ -198,3 +198,42 @@ TEST(Scenes, TrajectorySourceLandsAtTheChuteModelRadius) {
   EXPECT_GT(h.scalar("/landing_r_upper"), dem);
   EXPECT_GT(h.scalar("/captured_mass"), 0.9 * 0.004);
 }
+
+// The stream recorded at the tip by a trajectory test, replayed by a charging source: the recorded radial
+// velocity is the closed-form one (source mode releases it, within its jitter), and a charging run fed
+// with the recorded stream lands its first circle where the closed-form source does.
+TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
+  const fs::path d = scratch("recorded");
+  // The chute of tiny-charging (35 deg), so that the recorded velocities belong to the same chute.
+  auto r = run_stockline("simulate " + kData + "tiny-trajectory.toml --set chute.inclination_deg=35 --threads 1 -q --out " +
+                         (d / "t.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Reader h(d / "t.h5");
+  const auto ur = h.doubles("/stream/u_r"), vz = h.doubles("/stream/v_z");
+  ASSERT_GT(ur.size(), 20u);
+  EXPECT_EQ(h.units("/stream/u_r"), "m/s");
+  double mean = 0;
+  for (double u : ur) mean += u / static_cast<double>(ur.size());
+  const double v_c = h.scalar("/model/v_c");
+  const double theta = 35.0 * std::acos(-1.0) / 180.0;
+  // Jitter: uniform, rms 5 % of v_c per axis; 3 standard errors of the mean.
+  EXPECT_NEAR(mean, v_c * std::sin(theta), 3.0 * 0.05 * v_c / std::sqrt(static_cast<double>(ur.size())) + 1e-3);
+  for (double v : vz) EXPECT_LT(v, 0.0);  // falling
+  const std::string base = "simulate " + kData + "tiny-charging.toml --set charge.circles=1 --threads 1 -q --out ";
+  auto a = run_stockline(base + (d / "model.h5").string());
+  ASSERT_EQ(a.code, 0) << a.output;
+  auto b = run_stockline(base + (d / "rec.h5").string() + " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
+                         (d / "t.h5").string() + "\"");
+  ASSERT_EQ(b.code, 0) << b.output;
+  const double ca = H5Reader(d / "model.h5").scalar("/circles/001/landing_r_centroid");
+  const double cb = H5Reader(d / "rec.h5").scalar("/circles/001/landing_r_centroid");
+  EXPECT_NEAR(cb, ca, 0.03 * ca);  // a 40 deg chute lands ~18 % farther out (docs/scenes.md: 185 mm at 35 deg, 253 mm at 45 deg)
+  // Refused: recorded without a file, and a file that is not a trajectory result.
+  auto c = run_stockline(base + (d / "x.h5").string() + " --set feed.exit_velocity=\"recorded\"");
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.output.find("feed.recorded_stream"), std::string::npos) << c.output;
+  auto e = run_stockline(base + (d / "y.h5").string() + " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
+                         (d / "model.h5").string() + "\"");
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.output.find("not a trajectory-test result"), std::string::npos) << e.output;
+}

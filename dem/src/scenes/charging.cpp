@@ -58,6 +58,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                                                                              cfg.feed.stream_width_m));
   const int K = std::max(1, static_cast<int>(std::ceil(s_rad * res.exit.rho_t / (2.0 * src_r + 2.0 * rmax))));
   const double margin = (src_r + rmax) / std::max(res.exit.rho_t, 1e-9);  // keep release regions off the side walls
+  std::vector<Vec3> recorded;
+  if (cfg.feed.exit_velocity == "recorded") recorded = read_recorded_stream(cfg.feed.recorded_stream);
   SnapshotSeries snaps;
   if (cfg.run.snapshots > 0 && !snapshot_base().empty()) snaps = SnapshotSeries(snapshot_base());
   core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
@@ -75,7 +77,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
       double az = (j + 0.5) / K * s_rad;
       if (cfg.sector_deg < 360.0) az = std::clamp(az, std::min(margin, 0.5 * s_rad), std::max(s_rad - margin, 0.5 * s_rad));
       sim.add_source(tip_source(res.exit, cfg.feed, cfg.material, mat.particle, az, tangential, W,
-                                cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false));
+                                cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false,
+                                recorded.empty() ? nullptr : &recorded));
     }
     s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0);
     if (s.ok()) s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);

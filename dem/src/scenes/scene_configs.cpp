@@ -1,5 +1,6 @@
 // Parsers of the scene configs (kind = "repose", "trajectory", "charging"): strict, every key read through
 // a core::Section, semantic checks with Section::fail so the message names file, line and key.
+#include <filesystem>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -117,6 +118,23 @@ FeedConfig parse_feed(core::Section& s) {
                                "relative rms spread of the release speed (source mode)");
   if (f.stream_width_m > f.pipe_diameter_m * 4)
     s.fail("stream_width_mm", "is more than four feeding-pipe diameters; the chute could not carry it");
+  f.exit_velocity = s.choice_or("exit_velocity", "chute_model", {"chute_model", "recorded"},
+                                "source mode: release velocity from the closed-form chute model, or sampled from "
+                                "the stream a trajectory test recorded at the chute tip (recorded_stream)");
+  const std::string rec = s.string_or("recorded_stream", "",
+                                      "trajectory-test result (HDF5, kind trajectory) whose /stream velocities the "
+                                      "source replays (exit_velocity = \"recorded\"; relative to this config)");
+  if (f.exit_velocity == "recorded") {
+    if (f.mode != "source") s.fail("exit_velocity", "\"recorded\" replaces the chute: it needs mode = \"source\"");
+    if (rec.empty()) s.fail("recorded_stream", "is required with exit_velocity = \"recorded\"");
+    std::filesystem::path p(rec);
+    if (p.is_relative()) p = std::filesystem::path(s.source_name()).parent_path() / p;
+    if (!std::filesystem::exists(p))
+      s.fail("recorded_stream", "file " + p.string() + " does not exist (run the trajectory test first)");
+    f.recorded_stream = p.string();
+  } else if (!rec.empty()) {
+    s.fail("recorded_stream", "is only read with exit_velocity = \"recorded\"");
+  }
   s.finish();
   return f;
 }

@@ -69,7 +69,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0);
 // source) towards `azimuth` (rad). box: an axis-aligned box (azimuth 0 only) of stream width (tangential) x
 // thickness (radial, A = W / (rho_bulk v_c) / width, at least one largest particle); else a short vertical
 // cylinder around the tip. tangential = false drops the tip's circumferential velocity omega rho_t.
+// `stream` (optional): velocities recorded at the tip (radial, tangential, vertical; m/s) that the source
+// samples instead of the closed-form velocity and its jitter.
 SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialConfig& m, MaterialId mat,
-                      double azimuth, bool tangential, double mass_rate, double total_mass, double start_s, bool box);
+                      double azimuth, bool tangential, double mass_rate, double total_mass, double start_s, bool box,
+                      const std::vector<Vec3>* stream = nullptr);
+// The stream a trajectory test recorded (/stream/u_r, u_t, v_z of a kind = "trajectory" file), as
+// (radial, tangential, vertical) velocities. Throws core::InputError naming the file and what is missing.
+std::vector<Vec3> read_recorded_stream(const std::string& file);
 
 }  // namespace stockline::dem::scenes::detail

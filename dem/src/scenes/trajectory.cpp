@@ -1,11 +1,13 @@
 // The trajectory test on the engine (see trajectory.hpp).
 #include "stockline/dem/scenes/trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "chute_mesh.hpp"
 #include "scene_engine.hpp"
+#include "stockline/core/errors.hpp"
 
 namespace stockline::dem::scenes {
 
@@ -15,7 +17,7 @@ namespace detail {
 // holds the stream cross-section (A = W / (rho_bulk v_c), at least one largest particle).
 SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialConfig& m, MaterialId mat,
                       double azimuth, bool tangential, double mass_rate, double total_mass, double start_s,
-                      bool box) {
+                      bool box, const std::vector<Vec3>* stream) {
   SourceSpec s;
   const double rmax = m.max_radius();
   // Stream cross-section at the tip: A = W / (rho_bulk v_c) spread over the stream width; never thinner
@@ -33,6 +35,14 @@ SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialCon
   const double ut = tangential ? e.u_t : 0.0;
   s.velocity = {e.u_r * c - ut * sn, e.u_r * sn + ut * c, -e.w_down};
   s.velocity_jitter_m_per_s = f.speed_spread * e.v_c * std::sqrt(3.0);  // uniform on [-j, j]: rms j / sqrt(3)
+  if (stream && !stream->empty()) {
+    s.velocity_jitter_m_per_s = 0.0;
+    s.velocity_samples.reserve(stream->size());
+    for (const Vec3& u : *stream) {
+      const double t = tangential ? u.y : 0.0;
+      s.velocity_samples.push_back({u.x * c - t * sn, u.x * sn + t * c, u.z});
+    }
+  }
   s.sizes = sizes_of(m);
   s.material = mat;
   s.mass_rate_kg_per_s = mass_rate;
@@ -40,6 +50,20 @@ SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialCon
   s.start_s = start_s;
   s.interval_s = 1e-3;
   return s;
+}
+std::vector<Vec3> read_recorded_stream(const std::string& file) {
+  core::H5Reader r(file);
+  if (!r.has_attr("/", "kind") || r.attr_string("/", "kind") != "trajectory")
+    throw core::InputError(file + ": not a trajectory-test result (root attribute kind = \"trajectory\" expected)");
+  for (const char* d : {"/stream/u_r", "/stream/u_t", "/stream/v_z"})
+    if (!r.exists(d))
+      throw core::InputError(file + ": no dataset " + d + " (written by stockline simulate on a trajectory config)");
+  const auto ur = r.doubles("/stream/u_r"), ut = r.doubles("/stream/u_t"), vz = r.doubles("/stream/v_z");
+  if (ur.empty() || ur.size() != ut.size() || ur.size() != vz.size())
+    throw core::InputError(file + ": /stream holds no particles (or datasets of different lengths)");
+  std::vector<Vec3> out(ur.size());
+  for (std::size_t k = 0; k < ur.size(); ++k) out[k] = {ur[k], ut[k], vz[k]};
+  return out;
 }
 }  // namespace detail
 
@@ -90,9 +114,21 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
   RunSummary s;
   bool done = false;
   double empty_since = -1;
+  std::vector<std::uint64_t> recorded;  // ids already recorded at the tip radius (sorted)
   while (!done) {
     s = sim.run(std::min(cfg.run.max_time_s, sim.time() + 0.05), every, [&](const Simulation& sm) {
       Snapshot p = snapshot(sm);
+      for (std::size_t k = 0; k < p.id.size(); ++k) {
+        const double rho = std::hypot(p.x[k], p.y[k]);
+        if (rho < res.exit.rho_t || std::binary_search(recorded.begin(), recorded.end(), p.id[k])) continue;
+        recorded.insert(std::upper_bound(recorded.begin(), recorded.end(), p.id[k]), p.id[k]);
+        const double er_x = p.x[k] / rho, er_y = p.y[k] / rho;
+        res.stream_u_r.push_back(p.vx[k] * er_x + p.vy[k] * er_y);
+        res.stream_u_t.push_back(-p.vx[k] * er_y + p.vy[k] * er_x);
+        res.stream_v_z.push_back(p.vz[k]);
+        res.stream_radius.push_back(p.r[k]);
+        res.stream_z.push_back(p.z[k]);
+      }
       const auto hit = plane.observe(p.id, p.view(), p.vx, p.vy, p.vz, sm.time());
       if (!hit.empty()) {
         std::vector<std::uint64_t> gone;
@@ -154,6 +190,11 @@ void write_trajectory_result(core::H5Writer& w, const TrajectoryConfig& c, const
   w.write("/crossing_mass", r.crossing_mass_kg, "kg", "mass of each captured particle");
   w.write("/crossing_t", r.crossing_t_s, "s", "crossing time of each captured particle");
   w.write_scalar("/captured_mass", r.landing.total_mass, "kg", "captured mass inside the binned range");
+  w.write("/stream/u_r", r.stream_u_r, "m/s", "radial velocity of each particle where it first passed the tip radius rho_t");
+  w.write("/stream/u_t", r.stream_u_t, "m/s", "tangential velocity there (positive: counter-clockwise about z)");
+  w.write("/stream/v_z", r.stream_v_z, "m/s", "vertical velocity there");
+  w.write("/stream/radius", r.stream_radius, "m", "particle radius");
+  w.write("/stream/z", r.stream_z, "m", "height where it was observed beyond rho_t");
   w.write_scalar("/model/v_c", r.exit.v_c, "m/s", "closed-form chute exit speed (growth-model.md section 1)");
   w.write_scalar("/model/rho_t", r.exit.rho_t, "m", "release radius");
   w.write_scalar("/model/z_t", r.exit.z_t, "m", "release height");

@@ -51,6 +51,9 @@ struct SourceSpec {
   double start_s = 0.0;             // s
   Vec3 velocity;                    // initial velocity of inserted particles, m/s
   double velocity_jitter_m_per_s = 0.0;  // uniform random component added to each velocity axis, m/s
+  // When not empty: each inserted particle takes one of these velocities (drawn uniformly with the source's
+  // RNG) instead of velocity + jitter, e.g. a stream recorded at the chute tip by a trajectory test, m/s.
+  std::vector<Vec3> velocity_samples;
   double interval_s = 1e-3;         // insertion attempts every interval_s of simulated time, s
   int attempts_per_particle = 50;   // positions tried per particle before deferring it to the next attempt
 };

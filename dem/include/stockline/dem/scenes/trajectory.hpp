@@ -30,6 +30,8 @@ struct FeedConfig {
   double stream_width_m = 0.042;        // feed.stream_width_mm: width of the stream at the tip (source mode)
   double stream_bulk_density = 550.0;   // feed.stream_bulk_density_kg_per_m3: density of the stream at the tip
   double speed_spread = 0.05;           // feed.speed_spread: relative rms spread of the release speed (source)
+  std::string exit_velocity = "chute_model";  // feed.exit_velocity: "chute_model" | "recorded" (source mode)
+  std::string recorded_stream;          // feed.recorded_stream: trajectory result whose /stream is replayed
 };
 
 struct TrajectoryConfig {
@@ -52,6 +54,9 @@ struct TrajectoryResult {
   ChuteExit exit;                       // the closed-form chute exit used (source) or for comparison (chute)
   double model_centroid_m = 0.0;        // closed-form landing radius of the centroid line on the plane, m
   std::vector<double> crossing_r_m, crossing_mass_kg, crossing_t_s;
+  // The stream where it passes the tip radius rho_t (first observation beyond it), per particle: velocity
+  // in the local frame (radial, tangential, vertical), radius and height. A charging source can replay it.
+  std::vector<double> stream_u_r, stream_u_t, stream_v_z, stream_radius, stream_z;
   std::int64_t particles_inserted = 0;
   double simulated_time_s = 0.0, wall_time_s = 0.0, dt_s = 0.0;
   bool ok() const { return status == RunStatus::kOk; }
