@@ -43,14 +43,6 @@ Pose pose_from(const std::vector<double>& d) {
   p.shift = {d.at(9), d.at(10), d.at(11)};
   return p;
 }
-template <class Law>
-struct LawOf;
-template <>
-struct LawOf<detail::LawData<HertzLaw>> { using type = HertzLaw; };
-template <>
-struct LawOf<detail::LawData<HertzMindlinLaw>> { using type = HertzMindlinLaw; };
-template <>
-struct LawOf<detail::LawData<HertzMindlinEpsdLaw>> { using type = HertzMindlinEpsdLaw; };
 }  // namespace
 
 void Simulation::write_checkpoint(const std::filesystem::path& file) const {
@@ -91,7 +83,7 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
   std::visit(
       [&](const auto& L) {
         using LD = std::decay_t<decltype(L)>;
-        using Law = typename LawOf<LD>::type;
+        using Law = typename LD::LawType;
         constexpr int S = detail::state_doubles<Law>();
         if constexpr (S > 0) {
           std::vector<std::int64_t> keys;
@@ -219,7 +211,7 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
   std::visit(
       [&](auto& L) {
         using LD = std::decay_t<decltype(L)>;
-        using Law = typename LawOf<LD>::type;
+        using Law = typename LD::LawType;
         constexpr int S = detail::state_doubles<Law>();
         if constexpr (S > 0) {
           const auto keys = r.integers("/history/pair_keys");

@@ -122,6 +122,10 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
 // Below this many particles the loops run on one thread (a parallel region costs more than it saves). The
 // results do not depend on it: every reduction is order-independent (max) or health-only.
 constexpr std::int64_t kParallelMin = 1024;
+// Chunk of the static round-robin schedule of the particle loops: the work per particle varies by orders of
+// magnitude between a dense heap and a falling stream, and particles are in cell order, so contiguous halves
+// would be unbalanced. A fixed chunk keeps every reduction in a fixed order for a given thread count.
+constexpr int kChunk = 128;
 
 inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
@@ -208,8 +212,7 @@ void Simulation::Impl::snapshot_history() {
         using LD = std::decay_t<decltype(L)>;
         using State = typename LD::State;
         if constexpr (!std::is_empty_v<State>) {
-          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
-                                         HertzMindlinEpsdLaw>;
+          using Law = typename LD::LawType;
           if (!list_valid) return;
           const std::size_t n = row_start.empty() ? 0 : row_start.size() - 1;
           for (std::size_t i = 0; i < n; ++i)
@@ -395,12 +398,14 @@ void Simulation::Impl::rebuild(bool from_ref) {
       }
     }
   };
+  // Blocks of rows, many per thread and dealt out round-robin: the particles are in cell order, so a dense
+  // heap and a sparse falling column would otherwise land on different threads.
   const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
-  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nthreads));
-  auto block = [&](int t) { return static_cast<std::int64_t>(static_cast<double>(ni) * t / nthreads); };
-#pragma omp parallel num_threads(nthreads)
-  {
-    const int t = omp_get_thread_num();
+  const int nblocks = nthreads > 1 ? 16 * nthreads : 1;
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nblocks));
+  auto block = [&](int t) { return static_cast<std::int64_t>(static_cast<double>(ni) * t / nblocks); };
+#pragma omp parallel for schedule(static, 1) num_threads(nthreads)
+  for (int t = 0; t < nblocks; ++t) {
     auto& out = found[static_cast<std::size_t>(t)];
     out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
     for (std::int64_t i = block(t); i < block(t + 1); ++i) {
@@ -414,7 +419,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
   std::size_t np = row_start[n];
   nbr.resize(np);
 #pragma omp parallel for schedule(static, 1) num_threads(nthreads)
-  for (int t = 0; t < nthreads; ++t)
+  for (int t = 0; t < nblocks; ++t)
     std::copy(found[static_cast<std::size_t>(t)].begin(), found[static_cast<std::size_t>(t)].end(),
               nbr.begin() + row_start[block(t)]);
   if (periodic.on) {
@@ -439,11 +444,10 @@ void Simulation::Impl::rebuild(bool from_ref) {
         using LD = std::decay_t<decltype(L)>;
         using State = typename LD::State;
         if constexpr (!std::is_empty_v<State>) {
-          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
-                                         HertzMindlinEpsdLaw>;
+          using Law = typename LD::LawType;
           L.pair_state.assign(np, State{});
           if (!L.carried.empty()) {
-#pragma omp parallel for schedule(static) if (ni > kParallelMin)
+#pragma omp parallel for schedule(static, kChunk) if (ni > kParallelMin)
             for (std::int64_t i = 0; i < ni; ++i)
               for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
                 const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
@@ -590,8 +594,7 @@ void Simulation::Impl::wrap_periodic() {
         using LD = std::decay_t<decltype(L)>;
         using State = typename LD::State;
         if constexpr (!std::is_empty_v<State>) {
-          using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
-                                         HertzMindlinEpsdLaw>;
+          using Law = typename LD::LawType;
           for (std::size_t i = 0; i < n; ++i) {
             if (!wrapped[i]) continue;
             if (L.wall_key.size() == n * kWallSlots)
@@ -605,8 +608,7 @@ void Simulation::Impl::wrap_periodic() {
           if (!k) continue;
           for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
             if constexpr (!std::is_empty_v<State>) {
-              using Law = std::conditional_t<std::is_same_v<LD, LawData<HertzMindlinLaw>>, HertzMindlinLaw,
-                                             HertzMindlinEpsdLaw>;
+              using Law = typename LD::LawType;
               if (pair_active[q]) detail::rotate_state<Law>(L.pair_state[q], periodic, k);
             }
             pair_image[q] = static_cast<std::int8_t>(pair_image[q] + k);
@@ -689,7 +691,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const std::int8_t* __restrict img = kPeriodic ? s.pair_image.data() : nullptr;
   const detail::Periodic per = s.periodic;
 
-#pragma omp parallel for schedule(static) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
+#pragma omp parallel for schedule(static, kChunk) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i], mi = mass[i];
@@ -784,7 +786,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   WallHit hits[detail::kMaxHitsPerWall];
   (void)new_key;
   (void)new_state;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, kChunk)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 F = g * mass[i] + fo[i], T = to[i];
     for (std::uint32_t k = cs[i]; k < cs[i + 1]; ++k) {

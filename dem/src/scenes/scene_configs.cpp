@@ -22,6 +22,12 @@ std::string mm(double m) {
   return o.str();
 }
 
+std::string fmt_deg(double d) {
+  std::ostringstream o;
+  o << d << " deg";
+  return o.str();
+}
+
 std::uint64_t read_seed(core::Section& root) {
   return static_cast<std::uint64_t>(root.integer_or("seed", 1, 0, std::int64_t{1} << 62, "random seed of the insertion"));
 }
@@ -228,12 +234,13 @@ ChargingConfig parse_charging_config(core::Section& root) {
   if (c.side == "periodic") {
     if (c.sector_deg >= 360.0) fur.fail("side", "\"periodic\" needs a sector below 360 deg (sector_deg)");
     // Near the axis a thin sector is narrower than a contact: particles there would touch their own images.
-    const double cut = 2.2 * c.material.max_radius();
+    // The engine's cut-off: 2 r_max + skin, the skin being half the smallest radius (its default).
+    const double cut = 2.0 * c.material.max_radius() + 0.5 * c.material.min_radius();
     const double r_need = cut / std::sin(std::min(c.sector_deg, 90.0) * kDeg);
     if (c.inner_radius_m < r_need)
-      fur.fail("inner_radius_mm", "with side = \"periodic\" and sector_deg = " + std::to_string(c.sector_deg) +
+      fur.fail("inner_radius_mm", "with side = \"periodic\" and sector_deg = " + fmt_deg(c.sector_deg) +
                                       " it must be at least " + mm(r_need) +
-                                      " (the sector must be wider than two of the largest particles there)");
+                                      " (the sector must be wider than the neighbour cut-off 2 r_max + skin there)");
   }
   fur.finish();
   auto ch = root.table_or_empty("chute", "rotating chute");
