@@ -143,6 +143,7 @@ struct Simulation::Impl {
   std::vector<std::int8_t> pair_image;
   std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step (periodic only)
   std::vector<Vec3> pair_f, pair_tj;  // per pair: force on i and torque on j (the i sums go to p.f / p.t)
+  std::vector<std::int64_t> part;  // particle ranges of the threads (balanced by pair counts), size threads + 1
   bool list_valid = false;
   bool needs_rebuild = true;
   std::int64_t rebuild_count = 0;

@@ -122,10 +122,21 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
 // Below this many particles the loops run on one thread (a parallel region costs more than it saves). The
 // results do not depend on it: every reduction is order-independent (max) or health-only.
 constexpr std::int64_t kParallelMin = 1024;
-// Chunk of the static round-robin schedule of the particle loops: the work per particle varies by orders of
-// magnitude between a dense heap and a falling stream, and particles are in cell order, so contiguous halves
-// would be unbalanced. A fixed chunk keeps every reduction in a fixed order for a given thread count.
-constexpr int kChunk = 128;
+// The particle loops split the particles into one contiguous range per thread, with equal work rather than
+// equal counts (Simulation::Impl::part, from the pair counts at the last rebuild): in cell order a dense heap
+// and a falling stream would otherwise land on different threads. Contiguous ranges keep a particle's
+// partners mostly on its own core (interleaved chunks of 128 made 2 threads no faster than 1: measured).
+// This range of thread t when the team has the planned size, else an equal split.
+inline void my_range(const std::vector<std::int64_t>& part, std::int64_t n, std::int64_t& lo, std::int64_t& hi) {
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  if (static_cast<int>(part.size()) == nt + 1 && part.back() == n) {
+    lo = part[static_cast<std::size_t>(t)];
+    hi = part[static_cast<std::size_t>(t) + 1];
+  } else {
+    lo = n * t / nt;
+    hi = n * (t + 1) / nt;
+  }
+}
 
 inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
@@ -401,9 +412,15 @@ void Simulation::Impl::rebuild(bool from_ref) {
   // Blocks of rows, many per thread and dealt out round-robin: the particles are in cell order, so a dense
   // heap and a sparse falling column would otherwise land on different threads.
   const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
-  const int nblocks = nthreads > 1 ? 16 * nthreads : 1;
+  const int nblocks = nthreads;
+  // Blocks: the work partition of the previous list when it fits, else equal counts.
+  std::vector<std::int64_t> bounds(static_cast<std::size_t>(nblocks) + 1);
+  for (int t = 0; t <= nblocks; ++t)
+    bounds[static_cast<std::size_t>(t)] = (static_cast<int>(part.size()) == nblocks + 1 && part.back() == ni)
+                                               ? part[static_cast<std::size_t>(t)]
+                                               : ni * t / nblocks;
   std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nblocks));
-  auto block = [&](int t) { return static_cast<std::int64_t>(static_cast<double>(ni) * t / nblocks); };
+  auto block = [&](int t) { return bounds[static_cast<std::size_t>(t)]; };
 #pragma omp parallel for schedule(static, 1) num_threads(nthreads)
   for (int t = 0; t < nblocks; ++t) {
     auto& out = found[static_cast<std::size_t>(t)];
@@ -447,7 +464,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
           using Law = typename LD::LawType;
           L.pair_state.assign(np, State{});
           if (!L.carried.empty()) {
-#pragma omp parallel for schedule(static, kChunk) if (ni > kParallelMin)
+#pragma omp parallel for schedule(static) if (ni > kParallelMin)
             for (std::int64_t i = 0; i < ni; ++i)
               for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
                 const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
@@ -468,6 +485,19 @@ void Simulation::Impl::rebuild(bool from_ref) {
         }
       },
       law);
+  // Work partition for the particle loops: equal shares of (1 + row + column length) per thread.
+  {
+    const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
+    part.assign(static_cast<std::size_t>(T) + 1, ni);
+    part[0] = 0;
+    const double total = static_cast<double>(n) + 2.0 * static_cast<double>(row_start[n]);
+    double acc = 0.0;
+    int t = 1;
+    for (std::size_t i = 0; i < n && t < T; ++i) {
+      acc += 1.0 + (row_start[i + 1] - row_start[i]) + (col_start[i + 1] - col_start[i]);
+      while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
+    }
+  }
   list_valid = true;
   needs_rebuild = false;
 }
@@ -691,8 +721,12 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const std::int8_t* __restrict img = kPeriodic ? s.pair_image.data() : nullptr;
   const detail::Periodic per = s.periodic;
 
-#pragma omp parallel for schedule(static, kChunk) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
+  const int team = static_cast<int>(s.part.size()) - 1 > 0 ? static_cast<int>(s.part.size()) - 1 : 1;
+#pragma omp parallel num_threads(team) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
+  {
+  std::int64_t i_lo = 0, i_hi = n;
+  my_range(s.part, n, i_lo, i_hi);
+  for (std::int64_t i = i_lo; i < i_hi; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i], mi = mass[i];
     const MaterialId ma = mat[i];
@@ -756,6 +790,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     frow[i] = Fi;
     trow[i] = Ti;
   }
+  }
 
   // Per particle: gather pair forces in a fixed order, add walls and gravity, second half kick.
   const Vec3 g = s.settings.gravity;
@@ -777,7 +812,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
 
-#pragma omp parallel reduction(+ : wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
+#pragma omp parallel num_threads(team) reduction(+ : wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   {
   // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
   // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
@@ -786,8 +821,9 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   WallHit hits[detail::kMaxHitsPerWall];
   (void)new_key;
   (void)new_state;
-#pragma omp for schedule(static, kChunk)
-  for (std::int64_t i = 0; i < n; ++i) {
+  std::int64_t i_lo = 0, i_hi = n;
+  my_range(s.part, n, i_lo, i_hi);
+  for (std::int64_t i = i_lo; i < i_hi; ++i) {
     Vec3 F = g * mass[i] + fo[i], T = to[i];
     for (std::uint32_t k = cs[i]; k < cs[i + 1]; ++k) {
       const std::uint32_t q = cp[k];
