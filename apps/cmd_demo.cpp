@@ -87,9 +87,10 @@ int run_demo(const DemoOptions& o) {
   steps.push_back({"quick DEM charging run", common("charging", {"simulate", cfg("charging"), "--out",
                                                                   (out / "charging.h5").string()}),
                    out / "charging.h5"});
+  // --skip-nonfinite: the first circle or two of a quick run may have no measurable outer flank (NaN angle).
   steps.push_back({"refit the angle laws (Eq. 9)", common("", {"refit", (out / "charging.h5").string(), "--out",
                                                                (out / "coeffs.toml").string(), "--report",
-                                                               (out / "refit.h5").string()}),
+                                                               (out / "refit.h5").string(), "--skip-nonfinite"}),
                    out / "refit.h5"});
   steps.push_back({"self-adaption growth model with the refitted laws",
                    common("growth", {"growth", cfg("growth"), "--set", "angles.law_file=" + (out / "coeffs.toml").string(),

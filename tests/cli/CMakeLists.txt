@@ -1,1 +1,2 @@
 stockline_test(test_cli SOURCES test_cli.cpp LIBS stockline::core LABELS unit)
+stockline_test(test_demo SOURCES test_demo.cpp LIBS stockline::core nlohmann_json::nlohmann_json LABELS physics)
