@@ -75,9 +75,11 @@ struct Periodic {
       sn[k + 2] = std::sin(k * a);
     }
   }
-  // Rotate v by k alpha about z (|k| <= 2).
+  // Rotate v by k alpha about z (|k| <= 2 from the table; a larger k, which a contact pair cannot reach while
+  // the sector is wider than the cut-off, is computed rather than read out of bounds).
   Vec3 rot(int k, const Vec3& v) const {
-    const double c = cs[k + 2], s = sn[k + 2];
+    const bool table = k >= -2 && k <= 2;
+    const double c = table ? cs[k + 2] : std::cos(k * angle), s = table ? sn[k + 2] : std::sin(k * angle);
     return {c * v.x - s * v.y, s * v.x + c * v.y, v.z};
   }
 };
