@@ -10,46 +10,11 @@ using namespace stockline::growth;
 
 namespace {
 
-// The shipped scaled-furnace case (configs/growth/wu2024-scaled-furnace.toml) with the laws inline.
-const char* kConfig = R"(kind = "growth"
-[furnace]
-throat_radius_mm = 276.5
-pivot_height_mm = 259.3
-stock_line_depth_mm = 120.0
-[material]
-bulk_density_kg_per_m3 = 600.0
-phi0_deg = 34.5
-[chute]
-length_mm = 259.3
-speed_rpm = 8.0
-friction = 0.5
-[trajectory]
-speed_spread = 0.15
-[angles]
-coefficients = "surfaces"
-[angles.law]
-length_scale = 15.0
-[angles.law.surfaces.a_in]
-terms = ["phi0^2", "phi0", "theta_ch", "1"]
-coefficients = [0.27, -18.13, -1.61, 310.36]
-[angles.law.surfaces.b_in]
-terms = ["phi0^2", "phi0", "theta_ch", "1"]
-coefficients = [-0.26, 19.45, 1.23, -323.76]
-[angles.law.surfaces.a_out]
-terms = ["phi0^2", "phi0", "1"]
-coefficients = [0.15, -11.63, 203.28]
-[angles.law.surfaces.b_out]
-terms = ["phi0^2", "phi0", "1"]
-coefficients = [-0.12, 9.4, -143.47]
-[charging]
-[[charging.rings]]
-chute_angle_deg = 35.0
-circles = 15
-mass_per_circle_kg = 0.25
-)";
+// The shipped scaled-furnace case, read from the source tree (its laws: configs/published/wu2024.toml).
+const char* kConfig = STOCKLINE_SOURCE_DIR "/configs/growth/wu2024-scaled-furnace.toml";
 
 GrowthSetup setup(std::size_t nodes) {
-  core::Config c = core::Config::parse(kConfig, "bench.toml");
+  core::Config c = core::Config::load_file(kConfig);
   core::Section root = c.root();
   root.choice("kind", {"growth"}, "kind");
   GrowthSetup g = parse_growth_config(root).setup;
