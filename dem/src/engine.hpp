@@ -62,6 +62,17 @@ inline void state_from(typename Law::State& s, const double* in) {
 
 using LawVariant = std::variant<LawData<HertzLaw>, LawData<HertzMindlinLaw>, LawData<HertzMindlinEpsdLaw>>;
 
+// Calls f(L) with the law data when its law keeps contact history; for the Hertz-only law (no history) the
+// call compiles away. Inside f, std::decay_t<decltype(L)>::LawType and ::State name the law.
+template <class F>
+inline void with_history(LawVariant& v, F&& f) {
+  std::visit(
+      [&](auto& L) {
+        if constexpr (!std::is_empty_v<typename std::decay_t<decltype(L)>::State>) f(L);
+      },
+      v);
+}
+
 // Angular periodicity about the z axis (SimulationSettings::periodic_sector_rad).
 struct Periodic {
   bool on = false;

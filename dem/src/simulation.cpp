@@ -199,15 +199,10 @@ void Simulation::Impl::init() {
     case ContactModel::kHertzMindlin: law.emplace<LawData<HertzMindlinLaw>>(); break;
     case ContactModel::kHertzMindlinEpsd: law.emplace<LawData<HertzMindlinEpsdLaw>>(); break;
   }
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        if constexpr (!std::is_empty_v<typename LD::State>) {
-          L.wall_key.assign(p.size() * kWallSlots, 0);
-          L.wall_state.assign(p.size() * kWallSlots, {});
-        }
-      },
-      law);
+  detail::with_history(law, [&](auto& L) {
+    L.wall_key.assign(p.size() * kWallSlots, 0);
+    L.wall_state.assign(p.size() * kWallSlots, {});
+  });
   for (std::size_t k = 0; k < sources.size(); ++k) {
     auto& s = sources[k];
     s.state.rng.seed(splitmix64(settings.seed ^ splitmix64(k + 1)));
@@ -218,34 +213,30 @@ void Simulation::Impl::init() {
 }
 
 void Simulation::Impl::snapshot_history() {
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        using State = typename LD::State;
-        if constexpr (!std::is_empty_v<State>) {
-          using Law = typename LD::LawType;
-          if (!list_valid) return;
-          const std::size_t n = row_start.empty() ? 0 : row_start.size() - 1;
-          for (std::size_t i = 0; i < n; ++i)
-            for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
-              if (!pair_active[q]) continue;
-              const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
-              State s = L.pair_state[q];
-              if (a < b) {
-                L.carried.push_back({{a, b}, s});
-              } else {
-                // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
-                // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
-                detail::negate<Law>(s);
-                if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, -pair_image[q]);
-                L.carried.push_back({{b, a}, s});
-              }
-            }
-          std::sort(L.carried.begin(), L.carried.end(),
-                    [](const auto& u, const auto& v) { return u.first < v.first; });
+  detail::with_history(law, [&](auto& L) {
+    using LD = std::decay_t<decltype(L)>;
+    using State = typename LD::State;
+    using Law = typename LD::LawType;
+    if (!list_valid) return;
+    const std::size_t n = row_start.empty() ? 0 : row_start.size() - 1;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+        if (!pair_active[q]) continue;
+        const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
+        State s = L.pair_state[q];
+        if (a < b) {
+          L.carried.push_back({{a, b}, s});
+        } else {
+          // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
+          // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
+          detail::negate<Law>(s);
+          if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, -pair_image[q]);
+          L.carried.push_back({{b, a}, s});
         }
-      },
-      law);
+      }
+    std::sort(L.carried.begin(), L.carried.end(),
+              [](const auto& u, const auto& v) { return u.first < v.first; });
+  });
   list_valid = false;
 }
 
@@ -258,23 +249,19 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
     for (std::size_t k = 0; k < order.size(); ++k) b[k] = x_ref[order[k]];
     x_ref.swap(b);
   }
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        if constexpr (!std::is_empty_v<typename LD::State>) {
-          if (L.wall_key.size() != n_old * kWallSlots) return;
-          std::vector<std::uint64_t> k2(order.size() * kWallSlots);
-          std::vector<typename LD::State> s2(order.size() * kWallSlots);
-          for (std::size_t k = 0; k < order.size(); ++k)
-            for (int s = 0; s < kWallSlots; ++s) {
-              k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
-              s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
-            }
-          L.wall_key.swap(k2);
-          L.wall_state.swap(s2);
-        }
-      },
-      law);
+  detail::with_history(law, [&](auto& L) {
+    using LD = std::decay_t<decltype(L)>;
+    if (L.wall_key.size() != n_old * kWallSlots) return;
+    std::vector<std::uint64_t> k2(order.size() * kWallSlots);
+    std::vector<typename LD::State> s2(order.size() * kWallSlots);
+    for (std::size_t k = 0; k < order.size(); ++k)
+      for (int s = 0; s < kWallSlots; ++s) {
+        k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
+        s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
+      }
+    L.wall_key.swap(k2);
+    L.wall_state.swap(s2);
+  });
   needs_rebuild = true;
 }
 
@@ -338,15 +325,10 @@ void Simulation::Impl::rebuild(bool from_ref) {
   }
   const std::size_t n = p.size();
   // Wall slots follow the particle count (new particles start without wall history).
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        if constexpr (!std::is_empty_v<typename LD::State>) {
-          L.wall_key.resize(n * kWallSlots, 0);
-          L.wall_state.resize(n * kWallSlots);
-        }
-      },
-      law);
+  detail::with_history(law, [&](auto& L) {
+    L.wall_key.resize(n * kWallSlots, 0);
+    L.wall_state.resize(n * kWallSlots);
+  });
   if (!from_ref) {
     build_grid(p.x);
     if (settings.resort_every > 0 && rebuild_count % settings.resort_every == 0 && n > 1) {
@@ -456,35 +438,31 @@ void Simulation::Impl::rebuild(bool from_ref) {
   pair_f.resize(np);
   pair_tj.resize(np);
   // Carry contact history over by stable ids.
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        using State = typename LD::State;
-        if constexpr (!std::is_empty_v<State>) {
-          using Law = typename LD::LawType;
-          L.pair_state.assign(np, State{});
-          if (!L.carried.empty()) {
+  detail::with_history(law, [&](auto& L) {
+    using LD = std::decay_t<decltype(L)>;
+    using State = typename LD::State;
+    using Law = typename LD::LawType;
+    L.pair_state.assign(np, State{});
+    if (!L.carried.empty()) {
 #pragma omp parallel for schedule(static) if (ni > kParallelMin)
-            for (std::int64_t i = 0; i < ni; ++i)
-              for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
-                const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
-                const PairKey key = a < b ? PairKey{a, b} : PairKey{b, a};
-                auto it = std::lower_bound(L.carried.begin(), L.carried.end(), key,
-                                           [](const auto& u, const PairKey& k) { return u.first < k; });
-                if (it == L.carried.end() || !(it->first == key)) continue;
-                State s = it->second;
-                if (a > b) {
-                  detail::negate<Law>(s);
-                  if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, pair_image[q]);
-                }
-                L.pair_state[q] = s;
-                pair_active[q] = 1;
-              }
-            L.carried.clear();
+      for (std::int64_t i = 0; i < ni; ++i)
+        for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+          const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
+          const PairKey key = a < b ? PairKey{a, b} : PairKey{b, a};
+          auto it = std::lower_bound(L.carried.begin(), L.carried.end(), key,
+                                     [](const auto& u, const PairKey& k) { return u.first < k; });
+          if (it == L.carried.end() || !(it->first == key)) continue;
+          State s = it->second;
+          if (a > b) {
+            detail::negate<Law>(s);
+            if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, pair_image[q]);
           }
+          L.pair_state[q] = s;
+          pair_active[q] = 1;
         }
-      },
-      law);
+      L.carried.clear();
+    }
+  });
   // Work partition for the particle loops: equal shares of (1 + row + column length) per thread.
   {
     const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
@@ -619,35 +597,29 @@ void Simulation::Impl::wrap_periodic() {
     if (x_ref.size() == n) x_ref[i] = periodic.rot(k, x_ref[i]);
   }
   if (!any) return;
-  std::visit(
-      [&](auto& L) {
-        using LD = std::decay_t<decltype(L)>;
-        using State = typename LD::State;
-        if constexpr (!std::is_empty_v<State>) {
-          using Law = typename LD::LawType;
-          for (std::size_t i = 0; i < n; ++i) {
-            if (!wrapped[i]) continue;
-            if (L.wall_key.size() == n * kWallSlots)
-              for (int sl = 0; sl < kWallSlots; ++sl)
-                if (L.wall_key[i * kWallSlots + sl]) detail::rotate_state<Law>(L.wall_state[i * kWallSlots + sl], periodic, wrapped[i]);
-          }
-        }
-        if (!list_valid || row_start.size() != n + 1) return;
-        for (std::size_t i = 0; i < n; ++i) {
-          const int k = wrapped[i];
-          if (!k) continue;
-          for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
-            if constexpr (!std::is_empty_v<State>) {
-              using Law = typename LD::LawType;
-              if (pair_active[q]) detail::rotate_state<Law>(L.pair_state[q], periodic, k);
-            }
-            pair_image[q] = static_cast<std::int8_t>(pair_image[q] + k);
-          }
-          for (std::uint32_t c = col_start[i]; c < col_start[i + 1]; ++c)
-            pair_image[col_pair[c]] = static_cast<std::int8_t>(pair_image[col_pair[c]] - k);
-        }
-      },
-      law);
+  const bool list_ok = list_valid && row_start.size() == n + 1;
+  detail::with_history(law, [&](auto& L) {
+    using Law = typename std::decay_t<decltype(L)>::LawType;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int k = wrapped[i];
+      if (!k) continue;
+      if (L.wall_key.size() == n * kWallSlots)
+        for (int sl = 0; sl < kWallSlots; ++sl)
+          if (L.wall_key[i * kWallSlots + sl]) detail::rotate_state<Law>(L.wall_state[i * kWallSlots + sl], periodic, k);
+      if (list_ok)
+        for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
+          if (pair_active[q]) detail::rotate_state<Law>(L.pair_state[q], periodic, k);
+    }
+  });
+  if (list_ok)
+    for (std::size_t i = 0; i < n; ++i) {
+      const int k = wrapped[i];
+      if (!k) continue;
+      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
+        pair_image[q] = static_cast<std::int8_t>(pair_image[q] + k);
+      for (std::uint32_t c = col_start[i]; c < col_start[i + 1]; ++c)
+        pair_image[col_pair[c]] = static_cast<std::int8_t>(pair_image[col_pair[c]] - k);
+    }
   needs_rebuild = true;
 }
 
