@@ -1,5 +1,8 @@
-// Cost of each contact effect on the same settled packing (docs/benchmarks-dem.md):
-//   Hertz only | + Mindlin tangential | + EPSD rolling | + walls (5 planes) | + mesh floor (800 triangles).
+// Cost of each effect on the same settled packing of ~4000 coke particles (docs/benchmarks-dem.md).
+//   Contact laws, all in the same box (floor + 4 side planes, gravity): Hertz only | + Mindlin tangential |
+//   + EPSD rolling. The box's contacts are the same in the three rows, so their differences are the laws'.
+//   Walls, with Hertz-Mindlin + EPSD: floor only (the 4 side planes off) | mesh floor of 800 triangles
+//   instead of the plane floor | no walls and no gravity (the packing's contacts, nothing else).
 // Counters: particle_steps/s (items_per_second), bytes per particle, contacts per particle.
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -38,7 +41,13 @@ const Packing& packing() {
     sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
     add_box(sim, a, true);
     sim.fill_region(BoxRegion{{-kL, -kL, 0}, {kL, kL, 0.06}}, SizeDistribution::coke_table2(), a, 4000, 7);
-    sim.run(0.12);
+    // Settle until the kinetic energy per unit mass is below 1e-4 J/kg (a packing at rest, ~2 contacts per
+    // particle), at most 2 s of simulated time.
+    const double mass = sim.particles().total_mass();
+    for (double t = 0.1; t <= 2.0; t += 0.1) {
+      sim.run(t);
+      if (sim.kinetic_energy() / mass < 1e-4) break;
+    }
     Packing p;
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
       p.particles.push_back({sim.particles().x[i], sim.particles().v[i], sim.particles().w[i], sim.particles().radius[i], 0});
@@ -47,7 +56,7 @@ const Packing& packing() {
   return pk;
 }
 
-enum Walls { kNoWalls, kPlanes, kMesh };
+enum Walls { kNoWalls, kFloorOnly, kPlanes, kMesh };
 
 void run(benchmark::State& state, ContactModel model, Walls walls) {
   const Packing& pk = packing();
@@ -58,7 +67,7 @@ void run(benchmark::State& state, ContactModel model, Walls walls) {
   Simulation sim(s);
   const MaterialId a = sim.add_material({"coke", 5e6, 0.22, 1000});
   sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
-  if (walls == kPlanes) add_box(sim, a, true);
+  if (walls == kPlanes || walls == kFloorOnly) add_box(sim, a, walls == kPlanes);
   if (walls == kMesh) {
     auto m = std::make_shared<TriangleMesh>();
     const int n = 20;
@@ -70,6 +79,10 @@ void run(benchmark::State& state, ContactModel model, Walls walls) {
         m->add_triangle(p, p + Vec3{h, h, 0}, p + Vec3{0, h, 0});
       }
     sim.add_wall({std::shared_ptr<const TriangleMesh>(m), Motion::fixed(), a, "mesh floor"});
+    sim.add_wall({PlaneWall{{-kL, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
+    sim.add_wall({PlaneWall{{kL, 0, 0}, {-1, 0, 0}}, Motion::fixed(), a, "x+"});
+    sim.add_wall({PlaneWall{{0, -kL, 0}, {0, 1, 0}}, Motion::fixed(), a, "y-"});
+    sim.add_wall({PlaneWall{{0, kL, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
   }
   for (const auto& p : pk.particles) sim.add_particle(p);
   sim.initialise();
@@ -84,10 +97,11 @@ void run(benchmark::State& state, ContactModel model, Walls walls) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(run, hertz_no_walls, ContactModel::kHertz, kNoWalls)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_no_walls, ContactModel::kHertzMindlin, kNoWalls)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_no_walls, ContactModel::kHertzMindlinEpsd, kNoWalls)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_planes, ContactModel::kHertzMindlinEpsd, kPlanes)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_mesh_floor, ContactModel::kHertzMindlinEpsd, kMesh)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_box, ContactModel::kHertz, kPlanes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_box, ContactModel::kHertzMindlin, kPlanes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_box, ContactModel::kHertzMindlinEpsd, kPlanes)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_floor_only, ContactModel::kHertzMindlinEpsd, kFloorOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_mesh_floor_box, ContactModel::kHertzMindlinEpsd, kMesh)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_no_walls_no_gravity, ContactModel::kHertzMindlinEpsd, kNoWalls)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

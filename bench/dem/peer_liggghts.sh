@@ -3,7 +3,8 @@
 # bench), same model (Hertz + Mindlin history + EPSD, limitForce on, formula damping), same dt and steps.
 #   bench/dem/peer_liggghts.sh [BUILD_DIR] [PARTICLES] [STEPS]
 # BUILD_DIR holds bench/dem/bench_dem_heap (default build/release). Results: a table on stdout and the
-# raw logs under $OUT_DIR (default /tmp/stockline-peer).
+# raw logs under $OUT_DIR (default /tmp/stockline-peer). CORES (default "1 2") picks the core counts, e.g.
+# CORES=2 for a long settled-heap run; the first count listed also writes the shared data file.
 set -euo pipefail
 BUILD=${1:-build/release}
 N=${2:-20000}
@@ -16,10 +17,12 @@ if ! command -v liggghts >/dev/null; then
   apt-get install -y --no-install-recommends liggghts
 fi
 # Our runs first (the first one also writes the shared data file).
+CORES=${CORES:-1 2}
+FIRST=${CORES%% *}
 declare -A RATE ANGLE
-for T in 1 2; do
+for T in $CORES; do
   extra=()
-  if [ "$T" = 1 ]; then extra=(--write-data "$OUT_DIR/heap.data"); fi
+  if [ "$T" = "$FIRST" ]; then extra=(--write-data "$OUT_DIR/heap.data"); fi
   line=$("$BENCH" --particles "$N" --steps "$STEPS" --threads "$T" --dump "$OUT_DIR/ours_$T.dump" "${extra[@]}")
   echo "ours T=$T: $line" | tee "$OUT_DIR/ours_$T.log"
   RATE[ours_$T]=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' <<<"$line")
@@ -57,7 +60,7 @@ run 1
 run $((STEPS - 1))
 write_dump all custom heap_liggghts_\${np}.dump id radius x y z modify sort id
 EOS
-for NP in 1 2; do
+for NP in $CORES; do
   (cd "$OUT_DIR" && mpirun --allow-run-as-root -np "$NP" liggghts -var np "$NP" -in in.heap > "liggghts_$NP.log" 2>&1)
   loop=$(grep "^Loop time" "$OUT_DIR/liggghts_$NP.log" | tail -1)
   secs=$(awk '{print $4}' <<<"$loop")
@@ -68,7 +71,7 @@ done
 echo
 echo "| cores | LIGGGHTS 3.8 (particle-steps/s) | stockline (particle-steps/s) | ratio | repose LIGGGHTS | repose stockline |"
 echo "|---|---|---|---|---|---|"
-for C in 1 2; do
+for C in $CORES; do
   ratio=$(/usr/bin/python3 -c "print(f'{${RATE[ours_$C]} / ${RATE[lig_$C]}:.2f}')")
   printf "| %s | %.3g | %.3g | %s | %s | %s |\n" "$C" "${RATE[lig_$C]}" "${RATE[ours_$C]}" "$ratio" \
     "$(sed 's/ foot.*//' <<<"${ANGLE[lig_$C]}")" "$(sed 's/ foot.*//' <<<"${ANGLE[ours_$C]}")"

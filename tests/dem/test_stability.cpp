@@ -12,14 +12,31 @@ using stockline::dem::test::sphere_mass;
 
 namespace {
 
+// At rest: kinetic energy per unit mass below 1e-5 J/kg (rms speed ~4.5 mm/s). Measured at the end of
+// the settling times below: 4.9e-7 (G = 1 GPa, 0.3 s) and 2.8e-6 J/kg (step at 0.9 of the bound, 0.6 s).
+constexpr double kKeRest = 1e-5;
+
 struct Box5 {
   MaterialId mat;
 };
 
-// Particles dropped into a box of planes; returns the simulation after `settle_s`.
+// Mechanical energy bookkeeping of a run that starts at rest without overlaps: the contacts only
+// dissipate, so kinetic + potential energy can never rise above its initial value (the elastic energy
+// stored in the contacts is >= 0). `gain` is the largest rise seen, relative to the initial value.
+struct EnergyWatch {
+  double e0 = 0.0;
+  double gain = 0.0;
+  void sample(const Simulation& s) {
+    const double e = s.kinetic_energy() + s.potential_energy();
+    gain = std::max(gain, (e - e0) / std::abs(e0));
+  }
+};
+
+// Particles dropped into a box of planes; returns the simulation after `settle_s`. With `watch`, the
+// mechanical energy is sampled every 0.5 ms of simulated time.
 Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& sizes, double settle_s,
                       double dt_fraction = 0.2, double dt_s = 0.0, double half_width = 0.01,
-                      double height_factor = 8.0) {
+                      double height_factor = 8.0, EnergyWatch* watch = nullptr) {
   SimulationSettings s;
   s.dt_fraction = dt_fraction;
   s.dt_s = dt_s;
@@ -35,7 +52,12 @@ Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& s
   sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
   const std::size_t got = sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, height_factor * L}}, sizes, a, count, 17);
   EXPECT_EQ(got, count);
-  const RunSummary r = sim.run(settle_s);
+  if (watch) watch->e0 = sim.kinetic_energy() + sim.potential_energy();
+  const RunSummary r = watch ? sim.run(settle_s, 5e-4, [&](const Simulation& q) {
+    watch->sample(q);
+    return true;
+  })
+                             : sim.run(settle_s);
   EXPECT_TRUE(r.ok()) << r.message;
   return sim;
 }
@@ -45,6 +67,8 @@ double max_speed(const Simulation& sim) {
   for (const auto& x : sim.particles().v) v = std::max(v, norm(x));
   return v;
 }
+
+double ke_per_mass(const Simulation& sim) { return sim.kinetic_energy() / sim.particles().total_mass(); }
 
 bool all_finite(const Simulation& sim) {
   for (std::size_t i = 0; i < sim.particles().size(); ++i) {
@@ -56,21 +80,26 @@ bool all_finite(const Simulation& sim) {
 
 }  // namespace
 
-// Real coke stiffness (G = 1 GPa) with the automatic step: a pile settles without NaN, overlap < 1 %.
+// Real coke stiffness (G = 1 GPa) with the automatic step: a pile settles without NaN, overlap < 1 %, its
+// mechanical energy never rises above the initial value, and it comes to rest.
 TEST(DemStability, StiffCokeAutomaticStep) {
-  Simulation sim = settle_box(1e9, 150, SizeDistribution::coke_table2(), 0.2, 0.2, 0.0, 0.008);
+  EnergyWatch ew;
+  Simulation sim = settle_box(1e9, 150, SizeDistribution::coke_table2(), 0.3, 0.2, 0.0, 0.008, 8.0, &ew);
   EXPECT_TRUE(all_finite(sim));
   EXPECT_LT(sim.max_overlap_ratio(), 0.01);
-  EXPECT_LT(max_speed(sim), 0.2);  // no explosion (the pile is still settling at 0.2 s)
+  EXPECT_LT(ew.gain, 1e-9);
+  EXPECT_LT(ke_per_mass(sim), kKeRest);
 }
 
 // A step at 0.9 of the stable bound stays stable.
 TEST(DemStability, StepAtNinetyPercentOfBound) {
   const auto ts = compute_time_step({{"m", 5e6, 0.22, 1000}}, {0}, 0.6e-3, 3.0, 0.2, 0.0, false);
-  Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.35, 0.2, 0.9 * ts.bound_s);
+  EnergyWatch ew;
+  Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.6, 0.2, 0.9 * ts.bound_s, 0.01, 8.0, &ew);
   EXPECT_TRUE(all_finite(sim));
-  EXPECT_LT(sim.max_overlap_ratio(), 0.05);
-  EXPECT_LT(max_speed(sim), 0.5);  // stable (no explosion); not necessarily at rest yet
+  EXPECT_LT(sim.max_overlap_ratio(), 0.02);  // soft coke (G = 5 MPa) under its own weight: 1.6 % static
+  EXPECT_LT(ew.gain, 1e-9);
+  EXPECT_LT(ke_per_mass(sim), kKeRest);
 }
 
 // Size ratio 10: small and large spheres settle together (real coke stiffness, a low drop: a 3 mm sphere
@@ -79,10 +108,13 @@ TEST(DemStability, SizeRatioTen) {
   SizeDistribution d;
   d.radii_m = {0.3e-3, 3e-3};
   d.mass_fractions = {0.5, 0.5};
-  Simulation sim = settle_box(1e9, 300, d, 0.15, 0.2, 0.0, 0.012, 4.0);
+  EnergyWatch ew;
+  Simulation sim = settle_box(1e9, 300, d, 0.15, 0.2, 0.0, 0.012, 4.0, &ew);
   EXPECT_TRUE(all_finite(sim));
-  EXPECT_LT(sim.max_overlap_ratio(), 0.05);
-  EXPECT_LT(max_speed(sim), 0.5);
+  EXPECT_LT(sim.max_overlap_ratio(), 0.01);
+  EXPECT_LT(ew.gain, 1e-9);
+  // Not asserted: rest. The 0.3 mm spheres at 1 GPa force a very small step, and the pile still moves
+  // at 0.4 s (3.7e-3 J/kg after 100 s of test time), so the test stops at 0.15 s with the energy bound.
 }
 
 // Impact at 10 m/s (G = 1 GPa): finite, and the peak overlap is the Hertz analytic one (~3 % of r here).
