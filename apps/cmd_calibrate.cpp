@@ -84,7 +84,7 @@ void register_calibrate(CLI::App& app) {
       } else {
         std::cout << calibrate::to_text(s, *p.objective, p.settings) << "history: " << out << "\n";
       }
-      if (s.status == "not_identifiable") {
+      if (s.status == "not_identifiable" || s.status == "out_of_reach") {
         std::cerr << "calibration stopped: " << s.message << "\n";
         return static_cast<int>(core::ExitCode::kBadInput);
       }

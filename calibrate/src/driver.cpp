@@ -360,7 +360,22 @@ Summary Driver::run(const Hooks& hooks) {
   const double R = static_cast<double>(s_.seeds.size());
   out.pooled_sd_deg = pooled_sd(noise_evals);
   out.noise_floor_deg = 2.0 * out.pooled_sd_deg / std::sqrt(R);
-  if (!all_identifiable) {
+  // Identifiable but out of reach: the whole scanned range misses the target by more than the noise floor
+  // (one calibrated parameter; with several, the one-at-a-time lines do not bound what combinations reach;
+  // a scan point that failed leaves part of the range unmeasured, so nothing is concluded then).
+  double reach_lo = 0.0, reach_hi = 0.0, reach_gap = 0.0;
+  if (s_.scan && all_identifiable && n == 1 && !out.scan.empty() && out.scan[0].assessed && out.scan[0].failed_points == 0) {
+    const auto& l = out.scan[0];
+    reach_lo = *std::min_element(l.angle_deg.begin(), l.angle_deg.end());
+    reach_hi = *std::max_element(l.angle_deg.begin(), l.angle_deg.end());
+    reach_gap = s_.target_deg < reach_lo ? reach_lo - s_.target_deg : std::max(0.0, s_.target_deg - reach_hi);
+  }
+  const bool out_of_reach = reach_gap > out.noise_floor_deg;
+  auto brackets = [&](const ScanLine& l) {
+    return l.assessed && *std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
+           *std::max_element(l.angle_deg.begin(), l.angle_deg.end()) >= s_.target_deg;
+  };
+  if (!all_identifiable || out_of_reach) {
     std::set<std::size_t> free_idx;
     for (const auto& f : s_.free) free_idx.insert(f.index);
     double best_ratio = 0.0;
@@ -369,8 +384,19 @@ Summary Driver::run(const Hooks& hooks) {
       out.scan.push_back(scan_line(c, specs[c].default_lower, specs[c].default_upper, 2, kPhaseCandidates, false));
       const auto& l = out.scan.back();
       log("candidate scan: " + describe(l));
-      const double ratio = l.noise_deg > 0 ? l.effect_deg / l.noise_deg : (l.effect_deg > 0 ? 1e300 : 0.0);
+      double ratio = l.noise_deg > 0 ? l.effect_deg / l.noise_deg : (l.effect_deg > 0 ? 1e300 : 0.0);
+      // Out of reach: a candidate only helps if its own line reaches the target; those that do rank first.
+      if (out_of_reach && brackets(l)) ratio += 1e301;
       if (l.identifiable && ratio > best_ratio) best_ratio = ratio, out.suggestion = l.name;
+    }
+    if (out_of_reach) {
+      const auto& l = out.scan.front();
+      report << l.name << " is identifiable (the angle changes by " << fixed(l.effect_deg, 2) << " deg across ["
+             << fmt(l.lower) << ", " << fmt(l.upper) << "], noise " << fixed(l.noise_deg, 2)
+             << " deg), but the target " << fmt(s_.target_deg) << " deg is out of its reach: the scan spans "
+             << fixed(reach_lo, 2) << "-" << fixed(reach_hi, 2) << " deg, " << fixed(reach_gap, 2)
+             << " deg short, more than the noise floor of " << fixed(out.noise_floor_deg, 2)
+             << " deg. Optimising it would end on a bound. ";
     }
     for (const auto& l : out.scan) {
       if (!l.calibrated || l.identifiable) continue;
@@ -384,16 +410,21 @@ Summary Driver::run(const Hooks& hooks) {
     }
     if (!out.suggestion.empty()) {
       for (const auto& l : out.scan)
-        if (l.name == out.suggestion)
-          report << "The parameter this test does identify is " << l.name << ": across [" << fmt(l.lower) << ", "
-                 << fmt(l.upper) << "] it changes the angle by " << fixed(l.effect_deg, 2) << " deg (noise "
-                 << fixed(l.noise_deg, 2) << " deg); calibrate it instead (calibrate = [\"" << l.name << "\"]). ";
+        if (l.name == out.suggestion) {
+          report << (out_of_reach ? "The candidate that moves the angle most towards the target is "
+                                  : "The parameter this test does identify is ")
+                 << l.name << ": across [" << fmt(l.lower) << ", " << fmt(l.upper) << "] it changes the angle by "
+                 << fixed(l.effect_deg, 2) << " deg (noise " << fixed(l.noise_deg, 2) << " deg)";
+          if (out_of_reach)
+            report << (brackets(l) ? " and its line reaches the target" : ", though its line does not reach the target either");
+          report << "; calibrate it instead (calibrate = [\"" << l.name << "\"]). ";
+        }
     } else if (!s_.candidates.empty()) {
-      report << "None of the other candidate parameters scanned is identifiable either. ";
+      report << "None of the other candidate parameters scanned is identifiable" << (out_of_reach ? "" : " either") << ". ";
     }
     if (!s_.force) {
       report << "Stopped before optimising; rerun with --force to optimise anyway.";
-      out.status = "not_identifiable";
+      out.status = out_of_reach && all_identifiable ? "out_of_reach" : "not_identifiable";
       out.message = report.str();
     } else {
       report << "--force given: optimising anyway; expect the result to be set by the noise.";
@@ -401,7 +432,7 @@ Summary Driver::run(const Hooks& hooks) {
     }
   }
 
-  if (out.status != "not_identifiable") {
+  if (out.status != "not_identifiable" && out.status != "out_of_reach") {
     // ---- 2. start point ----------------------------------------------------------------------------
     std::vector<double> xs = x0;
     if (s_.scan && s_.start_from_scan && n == 1 && !out.scan.empty() && out.scan[0].assessed) {

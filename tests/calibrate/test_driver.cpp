@@ -1,6 +1,8 @@
 // The calibration driver on the noisy analytic objective (no DEM).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -248,6 +250,43 @@ TEST(CalibrateDriver, NotIdentifiableStopsAndNamesTheParameterThatIs) {
   const Summary s2 = Driver(*f.objective, f.settings, h2, prov()).run();
   EXPECT_NE(s2.status, "not_identifiable");
   EXPECT_NE(s2.message.find("--force"), std::string::npos) << s2.message;
+}
+
+// Identifiable but out of reach: eta_r in [0.05, 0.25] gives 23.4-26.3 deg (noise-free), so a 30 deg target
+// is ~3.7 deg beyond the scan, far more than the noise floor. The run stops after the scans and names mu_r,
+// whose line from the start point (25.3 deg at eta_r = 0.2) spans ~19.9-31.2 deg and so reaches 30.
+TEST(CalibrateDriver, TargetOutOfReachStopsAndNamesTheParameterThatReachesIt) {
+  const std::vector<std::string> sets{"target_angle_deg=30.0", "parameter.eta_r.lower=0.05",
+                                      "parameter.eta_r.upper=0.25", "parameter.eta_r.start=0.2"};
+  auto p = problem("", sets);
+  const fs::path h = tmpdir() / "reach.h5";
+  fs::remove(h);
+  Driver d(*p.objective, p.settings, h, prov());
+  const Summary s = d.run();
+  EXPECT_EQ(s.status, "out_of_reach") << s.message;
+  EXPECT_EQ(s.suggestion, "mu_r") << s.message;
+  ASSERT_FALSE(s.scan.empty());
+  EXPECT_TRUE(s.scan[0].identifiable);
+  EXPECT_LT(*std::max_element(s.scan[0].angle_deg.begin(), s.scan[0].angle_deg.end()), 30.0 - s.noise_floor_deg);
+  EXPECT_NE(s.message.find("out of its reach"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("reaches the target"), std::string::npos) << s.message;
+  for (const auto& e : d.history().evaluations()) EXPECT_NE(e.phase, kPhaseOptimise);
+
+  // In reach (the default bounds): no such stop.
+  auto q = problem("", {"target_angle_deg=30.0"});
+  const fs::path h1 = tmpdir() / "reach_ok.h5";
+  fs::remove(h1);
+  EXPECT_EQ(Driver(*q.objective, q.settings, h1, prov()).run().status, "converged");
+
+  // --force optimises anyway; the optimum then sits on the upper bound and the target is not reached.
+  auto f = problem("", sets);
+  f.settings.force = true;
+  const fs::path h2 = tmpdir() / "reach_force.h5";
+  fs::remove(h2);
+  const Summary s2 = Driver(*f.objective, f.settings, h2, prov()).run();
+  EXPECT_EQ(s2.status, "not_reached") << s2.message;
+  ASSERT_EQ(s2.value.size(), 1u);
+  EXPECT_GT(s2.value[0], 0.2);
 }
 
 TEST(CalibrateDriver, IdentifiableParameterIsNotFlagged) {

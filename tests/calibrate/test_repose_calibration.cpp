@@ -1,6 +1,6 @@
 // A real calibration of the coke-coke rolling damping on the DEM repose test.
 //  - SmallHeap (default run, label physics): configs/calibration/repose-small.toml, a few evaluations.
-//  - SeedCoke (label slow): configs/calibration/repose-coke.toml, the seed's coke on the full scene.
+//  - SeedCoke (label slow): configs/calibration/repose-coke.toml, the seed's coke on a 120 mm heap.
 // What is checked: the scan's verdict follows from the recorded replicate angles (recomputed here), every
 // evaluation used the common seeds except the re-check, the outcome is consistent (identifiable -> a
 // calibrated value with a finite uncertainty, within the bounds; not identifiable -> stopped, another
@@ -92,8 +92,8 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
 }  // namespace
 
 #ifdef STOCKLINE_CALIBRATE_SLOW
-// Label slow: the seed's coke on the full repose scene (hours on 2 cores).
-TEST(ReposeCalibration, SeedCokeFullScene) { calibrate_and_check("configs/calibration/repose-coke.toml", ""); }
+// Label slow: the seed's coke on a 120 mm heap (about an hour on 2 cores).
+TEST(ReposeCalibration, SeedCoke120mmHeap) { calibrate_and_check("configs/calibration/repose-coke.toml", ""); }
 #else
 TEST(ReposeCalibration, SmallHeap) { calibrate_and_check("configs/calibration/repose-small.toml", ""); }
 #endif

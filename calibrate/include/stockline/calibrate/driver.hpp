@@ -86,11 +86,13 @@ struct ScanLine {
 
 struct Summary {
   std::string status;   // "converged" (best within the noise floor of the target), "not_reached",
-                        // "not_identifiable" (stopped after the scan), "failed" (no usable evaluation)
+                        // "not_identifiable" (stopped after the scan), "out_of_reach" (identifiable, but
+                        // the scan misses the target by more than the noise floor; stopped after the
+                        // candidate scan), "failed" (no usable evaluation)
   std::string message;  // plain-language account (also printed)
   std::string nlopt_result;
   std::vector<ScanLine> scan;
-  std::string suggestion;  // an identifiable candidate, when the calibrated one is not
+  std::string suggestion;  // an identifiable candidate, when the calibrated one is not (or is out of reach)
   double pooled_sd_deg = 0.0;    // pooled replicate standard deviation of the scan evaluations
   double noise_floor_deg = 0.0;  // 2 x pooled_sd / sqrt(R): "within the noise" means |mean - target| <= this
   // Best point (among common-seed evaluations).
