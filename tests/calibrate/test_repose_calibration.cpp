@@ -39,7 +39,8 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
   std::cerr << r.output << "\n";
   const std::string status = j["status"];
   ASSERT_NE(status, "failed") << r.output;
-  EXPECT_EQ(r.code, status == "not_identifiable" ? 2 : 0) << r.output;
+  const bool stopped = status == "not_identifiable" || status == "out_of_reach";
+  EXPECT_EQ(r.code, stopped ? 2 : 0) << r.output;
 
   // The scan verdict, recomputed from the history's replicate angles.
   const History hist = History::load(h);
@@ -65,9 +66,16 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
   EXPECT_NEAR(scan0["noise_deg"].get<double>(), se_max, 1e-9);
   EXPECT_EQ(scan0["identifiable"].get<bool>(), amax - amin >= 2.0 * se_max && amax > amin);
 
-  if (status == "not_identifiable") {
+  if (stopped) {
     for (const auto& e : hist.evaluations()) EXPECT_NE(e.phase, kPhaseOptimise);
-    EXPECT_NE(j["message"].get<std::string>().find("not identifiable"), std::string::npos);
+    EXPECT_NE(j["message"].get<std::string>().find(status == "out_of_reach" ? "out of its reach" : "not identifiable"),
+              std::string::npos);
+    if (status == "out_of_reach") {  // recomputed: the scanned angles all miss the target by more than the floor
+      double miss = 1e9;
+      for (const auto& e : hist.evaluations())
+        if (e.phase == kPhaseScan && e.ok()) miss = std::min(miss, std::abs(e.mean_deg() - j["target_angle_deg"].get<double>()));
+      EXPECT_GT(miss, j["noise_floor_deg"].get<double>()) << r.output;
+    }
   } else {
     const auto& p = j["parameters"][0];
     EXPECT_GE(p["value"].get<double>(), p["lower"].get<double>());
