@@ -237,3 +237,27 @@ TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
   EXPECT_EQ(e.code, 2);
   EXPECT_NE(e.output.find("not a trajectory-test result"), std::string::npos) << e.output;
 }
+
+// The lifted-cylinder pour (configs/scenes/repose-coke-cylinder-quick.toml with 20 g): the cylinder is
+// filled, lifted and removed, and the material slumps into a heap wider than the cylinder, resting on the
+// base, with a coke-like angle (40 g, 5 seeds: docs/scenes.md).
+TEST(Scenes, LiftedCylinderPourSlumpsIntoAHeap) {
+  const fs::path d = scratch("cylinder");
+  auto r = run_stockline("simulate " + std::string(STOCKLINE_SOURCE_DIR) +
+                         "/configs/scenes/repose-coke-cylinder-quick.toml --set pour.mass_kg=0.02 --threads 1 -q --out " +
+                         (d / "c.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  H5Reader h(d / "c.h5");
+  EXPECT_EQ(h.attr_string("/", "status"), "ok");
+  // The column has slumped: the free surface holds material well outside the cylinder's 25 mm radius (a
+  // cylinder left in place keeps every particle within it).
+  const auto sr = h.doubles("/surface/r"), sz = h.doubles("/surface/z");
+  double r_out = 0;
+  for (std::size_t k = 0; k < sr.size(); ++k)
+    if (std::isfinite(sz[k]) && sz[k] > 0) r_out = std::max(r_out, sr[k]);
+  EXPECT_GT(r_out, 0.030);
+  EXPECT_GT(h.scalar("/mass_on_base"), 0.8 * 0.02);
+  const double a = h.scalar("/angle");
+  EXPECT_GT(a, 15.0);
+  EXPECT_LT(a, 40.0);
+}
