@@ -31,6 +31,7 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
   j["kind"] = kind;
   j["out"] = out.string();
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  sc::set_progress_label(out.stem().string());
   auto snaps_for = [&](int n) {
     snap_base = n > 0 ? out.parent_path() / (out.stem().string() + "_particles") : std::filesystem::path();
     sc::set_snapshot_base(snap_base);
@@ -95,6 +96,7 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
     j["wall_time_s"] = r.wall_time_s;
   }
   sc::set_snapshot_base({});
+  sc::set_progress_label({});
   j["status"] = status;
   if (!message.empty()) j["message"] = message;
   if (!snap_base.empty()) j["snapshots"] = snap_base.string() + ".xdmf";

@@ -1,8 +1,11 @@
 #include "scene_engine.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <fstream>
 
+#include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
 
 namespace stockline::dem::scenes::detail {
@@ -71,7 +74,49 @@ Snapshot snapshot(const Simulation& sim) {
   return s;
 }
 
+std::string& progress_label_storage() {
+  static std::string l;
+  return l;
+}
+
 namespace {
+std::string& progress_label_ref() { return progress_label_storage(); }
+
+double ke_per_mass(const Simulation& s);
+
+// Throttled progress line of a stage (see set_progress_label).
+class StageProgress {
+ public:
+  StageProgress(const char* stage, double until_s, double threshold) : stage_(stage), until_(until_s), threshold_(threshold) {}
+  void operator()(const Simulation& s) {
+    if (progress_label_ref().empty() || !core::Progress::enabled()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < 10.0) return;
+    last_ = now;
+    std::fprintf(stderr, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg", progress_label_ref().c_str(),
+                 stage_, s.time(), until_, s.particles().size(), ke_per_mass(s));
+    if (threshold_ > 0) std::fprintf(stderr, " (settled below %.1e)", threshold_);
+    std::fprintf(stderr, ", %.0f s in this stage\n", std::chrono::duration<double>(now - start_).count());
+  }
+
+ private:
+  const char* stage_;
+  double until_, threshold_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
+};
+
+double ke_per_mass(const Simulation& s) {
+  // Translational kinetic energy only: EPSD does not resist twisting, so a particle may keep spinning
+  // about its contact normal on a heap that has come to rest.
+  const ParticleStore& p = s.particles();
+  double mass = 0, ke = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    mass += p.mass[k];
+    ke += 0.5 * p.mass[k] * norm2(p.v[k]);
+  }
+  return mass > 0 ? ke / mass : 0.0;
+}
+
 double remaining_wall(const RunControl& rc, std::chrono::steady_clock::time_point t0) {
   if (rc.max_wall_s <= 0) return 0.0;
   return std::max(1e-3, rc.max_wall_s - seconds_since(t0));
@@ -80,17 +125,11 @@ double remaining_wall(const RunControl& rc, std::chrono::steady_clock::time_poin
 
 RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, double until_s,
                   std::chrono::steady_clock::time_point wall_start) {
+  StageProgress progress("settling", until_s, rc.settle_ke_per_mass);
   auto cb = [&](const Simulation& s) {
     if (s.time() < not_before_s) return true;
-    // Translational kinetic energy only: EPSD does not resist twisting, so a particle may keep spinning
-    // about its contact normal on a heap that has come to rest.
-    const ParticleStore& p = s.particles();
-    double mass = 0, ke = 0;
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      mass += p.mass[k];
-      ke += 0.5 * p.mass[k] * norm2(p.v[k]);
-    }
-    return mass > 0 && ke / mass >= rc.settle_ke_per_mass;
+    progress(s);
+    return s.particles().total_mass() > 0 && ke_per_mass(s) >= rc.settle_ke_per_mass;
   };
   RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
   if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
@@ -103,7 +142,11 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
 
 RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
                        std::chrono::steady_clock::time_point wall_start) {
-  auto cb = [](const Simulation& s) { return !s.sources_done(); };
+  StageProgress progress("inserting", until_s, 0.0);
+  auto cb = [&](const Simulation& s) {
+    progress(s);
+    return !s.sources_done();
+  };
   RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
   if (r.ok() && !sim.sources_done()) {
     r.status = dem::RunStatus::kTimeout;
@@ -174,5 +217,6 @@ std::filesystem::path& base_ref() {
 }
 }  // namespace
 void set_snapshot_base(const std::filesystem::path& base) { base_ref() = base; }
+void set_progress_label(const std::string& label) { detail::progress_label_storage() = label; }
 const std::filesystem::path& snapshot_base() { return base_ref(); }
 }  // namespace stockline::dem::scenes

@@ -35,4 +35,11 @@ RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls fi
 void set_snapshot_base(const std::filesystem::path& base);
 const std::filesystem::path& snapshot_base();
 
+// Progress lines on stderr inside a scene's stages (pouring, settling), about every 10 s of wall time:
+// simulated time against the stage's limit, particles, kinetic energy per unit mass against the settling
+// threshold. Set by `stockline simulate` (label: the result's name); empty (the default, e.g. inside a
+// calibration's parallel replicates): silent. Lines appear only while core::Progress is enabled (not
+// --quiet). Not thread-safe; one scene at a time.
+void set_progress_label(const std::string& label);
+
 }  // namespace stockline::dem::scenes
