@@ -30,7 +30,7 @@ for T in $CORES; do
   ANGLE[ours_$T]=$(/usr/bin/python3 "$HERE/repose_angle.py" "$OUT_DIR/ours_$T.dump")
 done
 TOP=$(awk 'NF==7 && $1+0>0 {if ($7>m) m=$7} END {print m+0.01}' "$OUT_DIR/heap.data")
-sed -i "s/^-0.002 0.6 zlo zhi/-0.002 $TOP zlo zhi/; s/^-0.2 0.2 xlo xhi/-0.12 0.12 xlo xhi/; s/^-0.2 0.2 ylo yhi/-0.12 0.12 ylo yhi/" "$OUT_DIR/heap.data"
+sed -i "s/^-0.002 0.6 zlo zhi/-0.002 $TOP zlo zhi/; s/^-0.2 0.2 xlo xhi/-0.3 0.3 xlo xhi/; s/^-0.2 0.2 ylo yhi/-0.3 0.3 ylo yhi/" "$OUT_DIR/heap.data"
 cat > "$OUT_DIR/in.heap" <<EOS
 atom_style granular
 atom_modify map array

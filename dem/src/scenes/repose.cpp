@@ -102,6 +102,8 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   Snapshot on;
   const double z_cut = cfg.pour == "funnel" ? cfg.pour_height_m : std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.x.size(); ++k)
+    if (p.z[k] >= z_cut) res.mass_held_kg += p.m[k];
+  for (std::size_t k = 0; k < p.x.size(); ++k)
     if (p.z[k] > -p.r[k] && p.z[k] < z_cut && std::hypot(p.x[k], p.y[k]) < R + p.r[k]) {
       on.x.push_back(p.x[k]), on.y.push_back(p.y[k]), on.z.push_back(p.z[k]);
       on.r.push_back(p.r[k]), on.m.push_back(p.m[k]);
@@ -127,8 +129,15 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
     res.surface_sector.push_back(pt.sector);
     res.heap_height_m = std::max(res.heap_height_m, pt.z);
   }
-  if (m.valid_sectors == 0) {
-    res.status = RunStatus::kDiverged;
+  if (res.mass_held_kg > 0.05 * cfg.mass_kg) {
+    // A blocked funnel (an arch over the outlet, e.g. at high sliding friction) leaves a small heap whose
+    // angle says nothing about the material: not a measurement.
+    res.status = RunStatus::kUnmeasurable;
+    res.status_message = "funnel blocked: " + std::to_string(res.mass_held_kg) + " kg of the " + std::to_string(cfg.mass_kg) +
+                         " kg poured still rest in or on the funnel (above its outlet) after settling; widen "
+                         "pour.funnel.outlet_diameter_mm";
+  } else if (m.valid_sectors == 0) {
+    res.status = RunStatus::kUnmeasurable;
     res.status_message = "no heap to measure: fewer than 3 surface points on the flank in every sector";
   }
   res.wall_time_s = seconds_since(wall_t0);
@@ -155,6 +164,7 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
   w.write("/surface/sector", r.surface_sector, "1", "sector index of each surface point");
   w.write_scalar("/base_diameter", c.base_diameter_m, "m", "diameter of the base disk");
   w.write_scalar("/mass_on_base", r.mass_on_base_kg, "kg", "mass resting on the base at the end");
+  w.write_scalar("/mass_held", r.mass_held_kg, "kg", "funnel pour: mass left at or above the funnel outlet");
   w.write_scalar("/particles_on_base", static_cast<double>(r.particles_on_base), "1", "particles on the base");
   w.write_scalar("/particles_inserted", static_cast<double>(r.particles_inserted), "1", "particles inserted");
   w.write_scalar("/simulated_time", r.simulated_time_s, "s", "simulated time");

@@ -8,6 +8,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kEscaped: return "escaped";
     case RunStatus::kTimeout: return "timeout";
+    case RunStatus::kUnmeasurable: return "unmeasurable";
   }
   return "unknown";
 }

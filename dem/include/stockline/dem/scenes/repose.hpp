@@ -76,6 +76,8 @@ struct ReposeResult {
   std::int64_t particles_inserted = 0;
   std::int64_t particles_on_base = 0;
   double mass_on_base_kg = 0.0;
+  double mass_held_kg = 0.0;          // funnel pour: mass left at or above the funnel outlet (in or on the
+                                      // funnel); above 5 % of pour.mass_kg the run is kUnmeasurable (blocked)
   double simulated_time_s = 0.0;
   double wall_time_s = 0.0;
   double dt_s = 0.0;

@@ -10,7 +10,9 @@ namespace stockline::dem::scenes {
 
 // Outcome of a scene run, copied from the engine's RunSummary (architecture.md): a failed physical run is
 // a status, never an exception.
-enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout };
+// kUnmeasurable: the simulation ran, but the scene's measurement is not valid (e.g. no heap to fit, or a
+// repose funnel that blocked and still holds the material).
+enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout, kUnmeasurable };
 const char* to_string(RunStatus s);
 
 // `[run]` table of every scene config.
