@@ -36,14 +36,14 @@ struct EnergyWatch {
 // mechanical energy is sampled every 0.5 ms of simulated time.
 Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& sizes, double settle_s,
                       double dt_fraction = 0.2, double dt_s = 0.0, double half_width = 0.01,
-                      double height_factor = 8.0, EnergyWatch* watch = nullptr) {
+                      double height_factor = 8.0, EnergyWatch* watch = nullptr, double mu_s = 0.57) {
   SimulationSettings s;
   s.dt_fraction = dt_fraction;
   s.dt_s = dt_s;
   s.seed = 3;
   Simulation sim(s);
   const MaterialId a = sim.add_material({"m", g_mod, 0.22, 1000});
-  sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
+  sim.set_interaction(a, a, {0.18, mu_s, 0.35, 0.32});
   const double L = half_width;
   sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
   sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
@@ -98,6 +98,18 @@ TEST(DemStability, StepAtNinetyPercentOfBound) {
   Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.6, 0.2, 0.9 * ts.bound_s, 0.01, 8.0, &ew);
   EXPECT_TRUE(all_finite(sim));
   EXPECT_LT(sim.max_overlap_ratio(), 0.02);  // soft coke (G = 5 MPa) under its own weight: 1.6 % static
+  EXPECT_LT(ew.gain, 1e-9);
+  EXPECT_LT(ke_per_mass(sim), kKeRest);
+}
+
+// High sliding friction (mu_s = 1): the pile settles and stays at rest, with the health checks on. Before
+// the tangential spring stored only its elastic part, the capped elastic + viscous force was written back
+// into the spring at every slip; at mu_s = 1 that stored energy came back when contacts stuck again and
+// this pile failed the energy-growth check at 0.11 s (and kept popping at 1e-4..1e-2 J/kg without it).
+TEST(DemStability, HighFrictionPackingComesToRest) {
+  EnergyWatch ew;
+  Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.6, 0.3, 0.0, 0.01, 8.0, &ew, 1.0);
+  EXPECT_TRUE(all_finite(sim));
   EXPECT_LT(ew.gain, 1e-9);
   EXPECT_LT(ke_per_mass(sim), kKeRest);
 }

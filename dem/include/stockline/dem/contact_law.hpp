@@ -71,7 +71,8 @@ struct ContactOutput {
   Vec3 torque_i;  // N m
   Vec3 torque_j;  // N m
   double normal_force = 0.0;  // |F_n| after the clamp, N
-  double elastic_energy = 0.0;  // Hertz elastic energy (8/15) Y* sqrt(R*) d^2.5, J (always computed; cheap)
+  double elastic_energy = 0.0;  // stored in the contact, J: Hertz (8/15) Y* sqrt(R*) d^2.5, plus the tangential
+                                // spring 1/2 k_t |delta|^2 and the rolling spring 1/2 |M_k|^2 / k_r when present
 };
 
 template <class Tangential, class Rolling>
@@ -116,16 +117,26 @@ struct ContactLaw {
         d = dp2 > 0.0 ? dp * std::sqrt(d2 / dp2) : Vec3{};
       }
       d += v_t * dt;
-      Vec3 ft = -(d * s_t) - v_t * gamma_t;
-      const double ft_mag2 = norm2(ft);
+      // Coulomb limit on the elastic part (as LIGGGHTS' tangential history model does): when the spring
+      // force exceeds mu_s |F_n| the contact slides, the spring is cut back to carry exactly the limit and
+      // the force is the limit; otherwise the viscous term is added, and the sum is capped at the limit
+      // without touching the spring. The spring thus only ever stores elastic energy. (Capping the sum and
+      // resetting the spring to it stored the viscous part as elastic energy, which the spring gave back
+      // when the contact stuck again: at mu_s ~ 1 settled packings kept popping;
+      // tests/dem/test_stability.cpp, HighFrictionPackingComesToRest.)
       const double ft_max = p.mu_s * out.normal_force;
-      if (ft_mag2 > ft_max * ft_max) {
-        // Sliding: Coulomb limit, the spring is reset to carry exactly the limit force.
-        const double ft_mag = std::sqrt(ft_mag2);
-        ft *= ft_max / ft_mag;
+      Vec3 ft = -(d * s_t);
+      const double fe2 = norm2(ft);
+      if (fe2 > ft_max * ft_max) {
+        ft *= ft_max / std::sqrt(fe2);
         d = -(ft * (1.0 / s_t));
+      } else {
+        ft -= v_t * gamma_t;
+        const double f2 = norm2(ft);
+        if (f2 > ft_max * ft_max) ft *= ft_max / std::sqrt(f2);
       }
       out.force += ft;
+      out.elastic_energy += 0.5 * s_t * norm2(d);  // the tangential spring's share, J
       const Vec3 cn = cross(n, ft);
       out.torque_i = -(cn * in.arm_i);
       out.torque_j = -(cn * in.arm_j);
@@ -151,6 +162,7 @@ struct ContactLaw {
         if (mk2 > 0.0) m_k *= m_max / std::sqrt(mk2);
         damp_factor = c.rolling_f;
       }
+      if (k_r > 0.0) out.elastic_energy += 0.5 * norm2(m_k) / k_r;  // the rolling spring's share, J
       const double c_r = p.eta_r * 2.0 * std::sqrt(in.inertia_r * k_r);
       const Vec3 m = m_k - w_rel * (damp_factor * c_r);
       out.torque_i += m;
