@@ -225,8 +225,16 @@ TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
   auto b = run_stockline(base + (d / "rec.h5").string() + " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
                          (d / "t.h5").string() + "\"");
   ASSERT_EQ(b.code, 0) << b.output;
-  const double ca = H5Reader(d / "model.h5").scalar("/circles/001/landing_r_centroid");
-  const double cb = H5Reader(d / "rec.h5").scalar("/circles/001/landing_r_centroid");
+  // The mass-weighted mean radius of the circle's material. (Not the centroid, the maximum of the radial
+  // distribution: with ~25 particles in this tiny circle the histogram has ties between bins 30 mm apart.)
+  auto mean_radius = [](const fs::path& f) {
+    H5Reader h(f);
+    const auto m = h.doubles("/circles/001/mass_fraction"), r = h.doubles("/radial_bins_r");
+    double s = 0, w = 0;
+    for (std::size_t k = 0; k < m.size(); ++k) s += m[k] * r[k], w += m[k];
+    return s / w;
+  };
+  const double ca = mean_radius(d / "model.h5"), cb = mean_radius(d / "rec.h5");
   EXPECT_NEAR(cb, ca, 0.03 * ca);  // a 40 deg chute lands ~18 % farther out (docs/scenes.md: 185 mm at 35 deg, 253 mm at 45 deg)
   // Refused: recorded without a file, and a file that is not a trajectory result.
   auto c = run_stockline(base + (d / "x.h5").string() + " --set feed.exit_velocity=\"recorded\"");
