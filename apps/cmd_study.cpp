@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "common.hpp"
 #include "study_accuracy.hpp"
@@ -81,9 +82,13 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
     if (case_index && static_cast<std::size_t>(*case_index) != i) continue;
     if (!case_index && static_cast<int>(i % static_cast<std::size_t>(ranks.size)) != ranks.rank) continue;
     const auto out = dem::scenes::sweep_output(sweep, i, out_dir);
-    if (!o.quiet)
-      std::cerr << "[sweep " << sweep.name << "] case " << i << " (" << sweep.cases[i].filename().string() << ") on rank "
-                << ranks.rank << " -> " << out.string() << "\n";
+    if (!o.quiet) {
+      // One write per line: under mpirun the ranks share stderr, and piecewise writes interleave.
+      std::ostringstream line;
+      line << "[sweep " << sweep.name << "] case " << i << " (" << sweep.cases[i].filename().string() << ") on rank "
+           << ranks.rank << " -> " << out.string() << "\n";
+      std::cerr << line.str() << std::flush;
+    }
     nlohmann::json j;
     try {
       core::Config cfg = core::Config::load_file(sweep.cases[i]);

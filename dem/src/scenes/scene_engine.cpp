@@ -93,10 +93,14 @@ class StageProgress {
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last_).count() < 10.0) return;
     last_ = now;
-    std::fprintf(stderr, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg", progress_label_ref().c_str(),
-                 stage_, s.time(), until_, s.particles().size(), ke_per_mass(s));
-    if (threshold_ > 0) std::fprintf(stderr, " (settled below %.1e)", threshold_);
-    std::fprintf(stderr, ", %.0f s in this stage\n", std::chrono::duration<double>(now - start_).count());
+    // One write per line (ranks of a sweep share stderr under mpirun).
+    char thr[48] = "";
+    if (threshold_ > 0) std::snprintf(thr, sizeof thr, " (settled below %.1e)", threshold_);
+    char line[512];
+    std::snprintf(line, sizeof line, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg%s, %.0f s in this stage\n",
+                  progress_label_ref().c_str(), stage_, s.time(), until_, s.particles().size(), ke_per_mass(s), thr,
+                  std::chrono::duration<double>(now - start_).count());
+    std::fputs(line, stderr);
   }
 
  private:
