@@ -371,8 +371,9 @@ Summary Driver::run(const Hooks& hooks) {
     reach_gap = s_.target_deg < reach_lo ? reach_lo - s_.target_deg : std::max(0.0, s_.target_deg - reach_hi);
   }
   const bool out_of_reach = reach_gap > out.noise_floor_deg;
+  // Whether a scan line's angles straddle the target (also used for the not_reached message below).
   auto brackets = [&](const ScanLine& l) {
-    return l.assessed && *std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
+    return !l.angle_deg.empty() && *std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
            *std::max_element(l.angle_deg.begin(), l.angle_deg.end()) >= s_.target_deg;
   };
   if (!all_identifiable || out_of_reach) {
@@ -618,10 +619,7 @@ Summary Driver::run(const Hooks& hooks) {
     if (!reached) {
       m << "The target " << fmt(s_.target_deg) << " deg was NOT reached within the noise floor";
       bool bracketed = false;
-      for (const auto& l : out.scan)
-        if (l.calibrated && !l.angle_deg.empty())
-          bracketed = bracketed || (*std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
-                                    *std::max_element(l.angle_deg.begin(), l.angle_deg.end()) >= s_.target_deg);
+      for (const auto& l : out.scan) bracketed = bracketed || (l.calibrated && brackets(l));
       if (s_.scan && !bracketed)
         m << ": the scan never straddled it, so it is likely out of reach within the bounds of this test";
       else

@@ -102,9 +102,9 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   Snapshot on;
   const double z_cut = cfg.pour == "funnel" ? cfg.pour_height_m : std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.x.size(); ++k)
-    if (p.z[k] >= z_cut) res.mass_held_kg += p.m[k];
-  for (std::size_t k = 0; k < p.x.size(); ++k)
-    if (p.z[k] > -p.r[k] && p.z[k] < z_cut && std::hypot(p.x[k], p.y[k]) < R + p.r[k]) {
+    if (p.z[k] >= z_cut) {
+      res.mass_held_kg += p.m[k];
+    } else if (p.z[k] > -p.r[k] && std::hypot(p.x[k], p.y[k]) < R + p.r[k]) {
       on.x.push_back(p.x[k]), on.y.push_back(p.y[k]), on.z.push_back(p.z[k]);
       on.r.push_back(p.r[k]), on.m.push_back(p.m[k]);
     }

@@ -80,35 +80,6 @@ std::string& progress_label_storage() {
 }
 
 namespace {
-std::string& progress_label_ref() { return progress_label_storage(); }
-
-double ke_per_mass(const Simulation& s);
-
-// Throttled progress line of a stage (see set_progress_label).
-class StageProgress {
- public:
-  StageProgress(const char* stage, double until_s, double threshold) : stage_(stage), until_(until_s), threshold_(threshold) {}
-  void operator()(const Simulation& s) {
-    if (progress_label_ref().empty() || !core::Progress::enabled()) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_).count() < 10.0) return;
-    last_ = now;
-    // One write per line (ranks of a sweep share stderr under mpirun).
-    char thr[48] = "";
-    if (threshold_ > 0) std::snprintf(thr, sizeof thr, " (settled below %.1e)", threshold_);
-    char line[512];
-    std::snprintf(line, sizeof line, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg%s, %.0f s in this stage\n",
-                  progress_label_ref().c_str(), stage_, s.time(), until_, s.particles().size(), ke_per_mass(s), thr,
-                  std::chrono::duration<double>(now - start_).count());
-    std::fputs(line, stderr);
-  }
-
- private:
-  const char* stage_;
-  double until_, threshold_;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
-};
-
 double ke_per_mass(const Simulation& s) {
   // Translational kinetic energy only: EPSD does not resist twisting, so a particle may keep spinning
   // about its contact normal on a heap that has come to rest.
@@ -120,6 +91,32 @@ double ke_per_mass(const Simulation& s) {
   }
   return mass > 0 ? ke / mass : 0.0;
 }
+
+// Throttled progress line of a stage (see set_progress_label).
+class StageProgress {
+ public:
+  StageProgress(const char* stage, double until_s, double threshold) : stage_(stage), until_(until_s), threshold_(threshold) {}
+  void operator()(const Simulation& s) {
+    const std::string& label = progress_label_storage();
+    if (label.empty() || !core::Progress::enabled()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < 10.0) return;
+    last_ = now;
+    // One write per line (ranks of a sweep share stderr under mpirun).
+    char thr[48] = "";
+    if (threshold_ > 0) std::snprintf(thr, sizeof thr, " (settled below %.1e)", threshold_);
+    char line[512];
+    std::snprintf(line, sizeof line, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg%s, %.0f s in this stage\n",
+                  label.c_str(), stage_, s.time(), until_, s.particles().size(), ke_per_mass(s), thr,
+                  std::chrono::duration<double>(now - start_).count());
+    std::fputs(line, stderr);
+  }
+
+ private:
+  const char* stage_;
+  double until_, threshold_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
+};
 
 double remaining_wall(const RunControl& rc, std::chrono::steady_clock::time_point t0) {
   if (rc.max_wall_s <= 0) return 0.0;
@@ -133,7 +130,8 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
   auto cb = [&](const Simulation& s) {
     if (s.time() < not_before_s) return true;
     progress(s);
-    return s.particles().total_mass() > 0 && ke_per_mass(s) >= rc.settle_ke_per_mass;
+    // An empty scene has nothing to settle (ke_per_mass is then 0; the check stays explicit for a 0 threshold).
+    return s.particles().size() > 0 && ke_per_mass(s) >= rc.settle_ke_per_mass;
   };
   RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
   if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
