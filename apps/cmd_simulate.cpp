@@ -51,6 +51,10 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
     j["angle_deg"] = nan_safe(r.angle_deg);
     j["spread_deg"] = nan_safe(r.spread_deg);
     j["residual_m"] = nan_safe(r.residual_m);
+    j["cone_angle_deg"] = nan_safe(r.cone_angle_deg);
+    j["heap_radius_m"] = r.heap_radius_m;
+    j["heap_height_m"] = r.heap_height_m;
+    j["mass_on_base_kg"] = r.mass_on_base_kg;
     j["sector_angles_deg"] = nlohmann::json::array();
     for (double a : r.sector_angles_deg) j["sector_angles_deg"].push_back(nan_safe(a));
     j["particles_on_base"] = r.particles_on_base;

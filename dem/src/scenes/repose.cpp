@@ -129,6 +129,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
     res.surface_sector.push_back(pt.sector);
     res.heap_height_m = std::max(res.heap_height_m, pt.z);
   }
+  res.cone_angle_deg = std::atan2(res.heap_height_m, res.heap_radius_m) * 180.0 / std::numbers::pi;
   if (res.mass_held_kg > 0.05 * cfg.mass_kg) {
     // A blocked funnel (an arch over the outlet, e.g. at high sliding friction) leaves a small heap whose
     // angle says nothing about the material: not a measurement.
@@ -157,6 +158,7 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
   w.write_scalar("/residual", r.residual_m, "m", "pooled rms vertical residual of the sector line fits");
   w.write_scalar("/heap_radius", r.heap_radius_m, "m", "heap foot radius (flank window is a fraction of it)");
   w.write_scalar("/heap_height", r.heap_height_m, "m", "highest surface point above the base");
+  w.write_scalar("/cone_angle", r.cone_angle_deg, "deg", "atan(heap_height / heap_radius): apex-to-foot cone angle");
   w.write_scalar("/flank_from", c.flank_from * r.heap_radius_m, "m", "inner end of the fitted flank");
   w.write_scalar("/flank_to", c.flank_to * r.heap_radius_m, "m", "outer end of the fitted flank");
   w.write("/surface/r", r.surface_r_m, "m", "free-surface points: radius of the top particle of each bin");

@@ -71,6 +71,8 @@ struct ReposeResult {
   double spread_deg = 0.0;            // standard deviation of the sector angles, deg
   double heap_radius_m = 0.0;         // radius of the heap foot used to place the flank window, m
   double heap_height_m = 0.0;         // apex height above the base, m
+  double cone_angle_deg = 0.0;        // atan(heap_height / heap_radius): the angle of the cone through apex and
+                                      // foot, a measure that needs no flank window, deg
   std::vector<double> surface_r_m, surface_z_m;  // fitted surface points (r, z), m
   std::vector<std::int64_t> surface_sector;      // sector of each surface point
   std::int64_t particles_inserted = 0;
