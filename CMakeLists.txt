@@ -13,6 +13,7 @@ option(STOCKLINE_WERROR "Treat warnings as errors" OFF)
 option(STOCKLINE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(STOCKLINE_BUILD_TESTS "Build the CTest suites" ON)
 option(STOCKLINE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(STOCKLINE_NATIVE "Compile dem/ for the building machine's CPU (-march=native: its SIMD width for the contact batch); turn off for a binary that must run on other CPUs" ON)
 
 # ---- dependencies: Debian packages only (scripts/install-deps.sh installs them) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -48,6 +49,12 @@ endif()
 if(STOCKLINE_SANITIZE)
   target_compile_options(stockline_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(stockline_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+# STOCKLINE_NATIVE applies to dem/ only (dem/CMakeLists.txt): its force kernel is what gains from the SIMD
+# width, and Eigen under -march=native trips GCC 12's -Wmaybe-uninitialized elsewhere.
+if(STOCKLINE_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native STOCKLINE_HAVE_MARCH_NATIVE)
 endif()
 add_library(stockline::warnings ALIAS stockline_warnings)
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -83,12 +84,6 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
                            std::to_string(seed);
   r.result = work / (stem + ".h5");
   const fs::path meta = work / (stem + ".json");
-  if (fs::exists(r.result) && fs::exists(meta)) {
-    nlohmann::json j = nlohmann::json::parse(std::ifstream(meta));
-    r.wall_s = j.at("wall_s").get<double>();
-    r.exit_code = j.at("exit_code").get<int>();
-    return r;
-  }
   std::vector<std::string> args = {s.command, s.base_config.string(), "--out", r.result.string(), "--quiet",
                                    "--json", "--threads", std::to_string(s.threads)};
   if (!s.seed_key.empty()) {
@@ -98,6 +93,25 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
   for (const auto& o : s.settings[k].sets) {
     args.push_back("--set");
     args.push_back(o);
+  }
+  // What the run depends on: its arguments, the base config's text and the program. A kept run is reused
+  // only when all three match, so a study resumed after a rebuild or a config edit does not mix old and
+  // new results.
+  std::stringstream text;
+  text << std::ifstream(s.base_config).rdbuf();
+  const nlohmann::json key = {{"args", args},
+                              {"base_config_hash", std::to_string(std::hash<std::string>{}(text.str()))},
+                              {"version", core::version()},
+                              {"git_revision", core::git_revision()}};
+  if (fs::exists(r.result) && fs::exists(meta)) {
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(meta), nullptr, false);
+    if (!j.is_discarded() && j.contains("key") && j["key"] == key) {
+      r.wall_s = j.at("wall_s").get<double>();
+      r.exit_code = j.at("exit_code").get<int>();
+      return r;
+    }
+    std::cerr << "study " << s.name << ": kept run " << stem
+              << " came from other arguments, config text or program version; running it again\n";
   }
   ChildResult c = run_self(args, work / (stem + ".log"));
   // The run's own `wall_s` / `wall_time_s` (its computation, without process start-up and file writing) when it reports
@@ -111,7 +125,7 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
   }
   r.exit_code = c.exit_code;
   if (c.exit_code == 0 || c.exit_code == 3) {
-    nlohmann::json j = {{"wall_s", r.wall_s}, {"exit_code", r.exit_code}};
+    nlohmann::json j = {{"wall_s", r.wall_s}, {"exit_code", r.exit_code}, {"key", key}};
     const fs::path tmp = meta.string() + ".tmp";
     std::ofstream(tmp) << j.dump();
     fs::rename(tmp, meta);

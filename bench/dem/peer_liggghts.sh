@@ -5,6 +5,9 @@
 # BUILD_DIR holds bench/dem/bench_dem_heap (default build/release). Results: a table on stdout and the
 # raw logs under $OUT_DIR (default /tmp/stockline-peer). CORES (default "1 2") picks the core counts, e.g.
 # CORES=2 for a long settled-heap run; the first count listed also writes the shared data file.
+# RESTART=FILE (a checkpoint from `bench_dem_heap --checkpoint-out FILE`, e.g. after 120 000 steps) times the
+# settled heap alone: both codes start from that state (LIGGGHTS from its positions and velocities, without
+# the contact history) and run STEPS steps.
 set -euo pipefail
 BUILD=${1:-build/release}
 N=${2:-20000}
@@ -23,13 +26,14 @@ declare -A RATE ANGLE
 for T in $CORES; do
   extra=()
   if [ "$T" = "$FIRST" ]; then extra=(--write-data "$OUT_DIR/heap.data"); fi
+  if [ -n "${RESTART:-}" ]; then extra+=(--restart "$RESTART"); fi
   line=$("$BENCH" --particles "$N" --steps "$STEPS" --threads "$T" --dump "$OUT_DIR/ours_$T.dump" "${extra[@]}")
   echo "ours T=$T: $line" | tee "$OUT_DIR/ours_$T.log"
   RATE[ours_$T]=$(sed -n 's/.*particle_steps_per_s=\([^ ]*\).*/\1/p' <<<"$line")
   DT=$(sed -n 's/.*dt_s=\([^ ]*\).*/\1/p' <<<"$line")
   ANGLE[ours_$T]=$(/usr/bin/python3 "$HERE/repose_angle.py" "$OUT_DIR/ours_$T.dump")
 done
-TOP=$(awk 'NF==7 && $1+0>0 {if ($7>m) m=$7} END {print m+0.01}' "$OUT_DIR/heap.data")
+TOP=$(awk '/^Atoms/ {a=1} /^Velocities/ {a=0} a && NF==7 && $1+0>0 {if ($7>m) m=$7} END {print m+0.01}' "$OUT_DIR/heap.data")
 sed -i "s/^-0.002 0.6 zlo zhi/-0.002 $TOP zlo zhi/; s/^-0.2 0.2 xlo xhi/-0.3 0.3 xlo xhi/; s/^-0.2 0.2 ylo yhi/-0.3 0.3 ylo yhi/" "$OUT_DIR/heap.data"
 cat > "$OUT_DIR/in.heap" <<EOS
 atom_style granular

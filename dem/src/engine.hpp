@@ -155,8 +155,14 @@ struct Simulation::Impl {
   detail::Periodic periodic;
   std::vector<std::int8_t> pair_image;
   std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step (periodic only)
-  std::vector<Vec3> pair_f, pair_tj;  // per pair: force on i and torque on j (the i sums go to p.f / p.t)
   std::vector<std::int64_t> part;  // particle ranges of the threads (balanced by pair counts), size threads + 1
+  // Pairs whose second particle lies beyond the range of the thread that owns the row (cross pairs): the
+  // row's thread cannot add their j-side force to p.f without a race, so it writes it to a slot, and the
+  // owner of j adds its slots after the pair loop, in slot order. Every other pair adds its j-side force
+  // directly. xrow_start (n + 1): the first slot of each row; xcol_start (n + 1) / xcol_slot: for each
+  // particle, the slots where it is the second particle. One thread: no cross pairs and no slots.
+  std::vector<std::uint32_t> xrow_start, xcol_start, xcol_slot;
+  std::vector<Vec3> pair_f, pair_tj;  // per cross slot: force on i and torque on j
   bool list_valid = false;
   bool needs_rebuild = true;
   std::int64_t rebuild_count = 0;

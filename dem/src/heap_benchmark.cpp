@@ -18,6 +18,9 @@ Simulation make_heap_simulation(const HeapBenchConfig& cfg) {
   s.dt_s = cfg.dt_s;
   s.seed = cfg.seed;
   s.health.every_steps = 1000;
+  // The step and skin from the size distribution (what the poured column gives), so a restart from a
+  // checkpoint, which has no particles when the scene is built, gets the same.
+  s.r_min_m = SizeDistribution::coke_table2().min_radius();
   Simulation sim(s);
   const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
   const MaterialId wall = sim.add_material({"wall", 5e6, 0.22, 1000});
@@ -71,6 +74,12 @@ void write_liggghts_data(const std::filesystem::path& file, const Simulation& si
   for (std::size_t i = 0; i < p.size(); ++i)
     o << i + 1 << " 1 " << 2 * p.radius[i] << " " << sim.materials()[p.material[i]].density_kg_per_m3 << " "
       << p.x[i].x << " " << p.x[i].y << " " << p.x[i].z << "\n";
+  // Velocities (atom_style sphere/granular: id vx vy vz wx wy wz), so a restart from a settled state
+  // starts LIGGGHTS from the same motion (contact history is not carried over).
+  o << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    o << i + 1 << " " << p.v[i].x << " " << p.v[i].y << " " << p.v[i].z << " " << p.w[i].x << " " << p.w[i].y << " "
+      << p.w[i].z << "\n";
 }
 
 void write_particle_dump(const std::filesystem::path& file, const Simulation& sim) {

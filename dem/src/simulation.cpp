@@ -126,18 +126,6 @@ constexpr std::int64_t kParallelMin = 1024;
 // equal counts (Simulation::Impl::part, from the pair counts at the last rebuild): in cell order a dense heap
 // and a falling stream would otherwise land on different threads. Contiguous ranges keep a particle's
 // partners mostly on its own core (interleaved chunks of 128 made 2 threads no faster than 1: measured).
-// This range of thread t when the team has the planned size, else an equal split.
-inline void my_range(const std::vector<std::int64_t>& part, std::int64_t n, std::int64_t& lo, std::int64_t& hi) {
-  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-  if (static_cast<int>(part.size()) == nt + 1 && part.back() == n) {
-    lo = part[static_cast<std::size_t>(t)];
-    hi = part[static_cast<std::size_t>(t) + 1];
-  } else {
-    lo = n * t / nt;
-    hi = n * (t + 1) / nt;
-  }
-}
-
 inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
 }
@@ -435,8 +423,6 @@ void Simulation::Impl::rebuild(bool from_ref) {
     for (std::size_t q = 0; q < np; ++q) col_pair[fill[nbr[q]]++] = static_cast<std::uint32_t>(q);
   }
   pair_active.assign(np, 0);
-  pair_f.resize(np);
-  pair_tj.resize(np);
   // Carry contact history over by stable ids.
   detail::with_history(law, [&](auto& L) {
     using LD = std::decay_t<decltype(L)>;
@@ -475,6 +461,37 @@ void Simulation::Impl::rebuild(bool from_ref) {
       acc += 1.0 + (row_start[i + 1] - row_start[i]) + (col_start[i + 1] - col_start[i]);
       while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
     }
+  }
+  // Cross pairs of that partition (rows sorted by j > i: those with j at or beyond the end of i's range).
+  {
+    xrow_start.assign(n + 1, 0);
+    xcol_start.assign(n + 1, 0);
+    std::uint32_t slots = 0;
+    std::size_t t = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      while (static_cast<std::int64_t>(i) >= part[t + 1]) ++t;
+      const auto hi = static_cast<std::uint32_t>(part[t + 1]);
+      xrow_start[i] = slots;
+      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
+        if (nbr[q] >= hi) {
+          ++slots;
+          ++xcol_start[nbr[q] + 1];
+        }
+    }
+    xrow_start[n] = slots;
+    for (std::size_t i = 0; i < n; ++i) xcol_start[i + 1] += xcol_start[i];
+    xcol_slot.resize(slots);
+    std::vector<std::uint32_t> fill(xcol_start.begin(), xcol_start.end() - 1);
+    t = 0;
+    std::uint32_t s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      while (static_cast<std::int64_t>(i) >= part[t + 1]) ++t;
+      const auto hi = static_cast<std::uint32_t>(part[t + 1]);
+      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
+        if (nbr[q] >= hi) xcol_slot[fill[nbr[q]]++] = s++;
+    }
+    pair_f.resize(slots);
+    pair_tj.resize(slots);
   }
   list_valid = true;
   needs_rebuild = false;
@@ -663,6 +680,82 @@ void Simulation::Impl::update_walls(double t) {
 
 namespace {
 
+// Particle-particle contacts of a thread's rows, collected so that the law runs over many contacts in one
+// vectorisable loop (structure of arrays), then scattered in collection order (so the sums do not depend on
+// the batch size or on timing). Measured on the settled 20 000-particle heap (docs/benchmarks-dem.md): the
+// per-contact law is a chain of square roots and divisions, which one contact at a time leaves mostly idle.
+constexpr int kBatch = 64;
+
+struct alignas(64) ContactBatch {
+  int m = 0;
+  // where each contact goes
+  std::uint32_t q[kBatch], i[kBatch], j[kBatch], slot[kBatch];
+  std::int8_t img[kBatch];
+  bool local[kBatch];
+  // geometry and kinematics (j's image already rotated in)
+  alignas(64) double dx[kBatch], dy[kBatch], dz[kBatch], dist2[kBatch];
+  alignas(64) double ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];
+  alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
+  alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
+  // pair parameters
+  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
+  // history (read and written in place)
+  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
+  // results
+  alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch];
+  alignas(64) double tjx[kBatch], tjy[kBatch], tjz[kBatch], e_el[kBatch], ratio[kBatch];
+};
+
+// The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by lane.
+// Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
+template <class Law>
+[[gnu::noinline]] void evaluate_batch(ContactBatch& b, const LawConstants& lc, double dt) {
+  const int m = b.m;
+#pragma omp simd
+  for (int k = 0; k < m; ++k) {
+    const double dist = std::sqrt(b.dist2[k]);
+    const bool apart = dist > 0.0;
+    const double inv = 1.0 / std::max(dist, kTiny);
+    ContactInput in;
+    // Coincident centres (d = 0) get a fixed direction, +z; otherwise the + 0.0 leaves n_z as it is.
+    in.n = Vec3{b.dx[k] * inv, b.dy[k] * inv, b.dz[k] * inv + (apart ? 0.0 : 1.0)};
+    const double ri = b.ri[k], rj = b.rj[k], mi = b.mi[k], mj = b.mj[k];
+    const double rsum = ri + rj;
+    in.overlap = rsum - dist;
+    in.r_eff = ri * rj / rsum;
+    in.m_eff = mi * mj / (mi + mj);
+    in.arm_i = ri - 0.5 * in.overlap;
+    in.arm_j = rj - 0.5 * in.overlap;
+    in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
+    in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
+    in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
+    if constexpr (Law::kRolling) {
+      const double a = 1.4 * mi * ri * ri, c = 1.4 * mj * rj * rj;
+      in.inertia_r = a * c / (a + c);
+    }
+    PairParams pp;
+    pp.y_star = b.y_star[k];
+    pp.g_star = b.g_star[k];
+    pp.damp_c = b.damp_c[k];
+    pp.mu_s = b.mu_s[k];
+    pp.mu_r = b.mu_r[k];
+    pp.eta_r = b.eta_r[k];
+    typename Law::State st{};
+    if constexpr (Law::kTangential) st.tan.spring = {b.sx[k], b.sy[k], b.sz[k]};
+    if constexpr (Law::kRolling) st.roll.spring_torque = {b.mx[k], b.my[k], b.mz[k]};
+    ContactOutput out;
+    Law::evaluate(pp, lc, in, dt, st, out);
+    b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
+    b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
+    b.tjx[k] = out.torque_j.x, b.tjy[k] = out.torque_j.y, b.tjz[k] = out.torque_j.z;
+    b.e_el[k] = out.elastic_energy;
+    b.ratio[k] = in.overlap / std::min(ri, rj);
+    if constexpr (Law::kTangential) b.sx[k] = st.tan.spring.x, b.sy[k] = st.tan.spring.y, b.sz[k] = st.tan.spring.z;
+    if constexpr (Law::kRolling)
+      b.mx[k] = st.roll.spring_torque.x, b.my[k] = st.roll.spring_torque.y, b.mz[k] = st.roll.spring_torque.z;
+  }
+}
+
 template <class Law, bool kPeriodic>
 void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
   using State = typename Law::State;
@@ -681,94 +774,17 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   const MaterialId* __restrict mat = p.material.data();
   const std::uint32_t* __restrict rs = s.row_start.data();
   const std::uint32_t* __restrict nb = s.nbr.data();
+  const std::uint32_t* __restrict xrs = s.xrow_start.data();
   std::uint8_t* __restrict act = s.pair_active.data();
   Vec3* __restrict pf = s.pair_f.data();
   Vec3* __restrict ptj = s.pair_tj.data();
-  // The row sums (forces and torques on i from its own row) go to p.f / p.t, which the first half kick of
-  // this step has already used; the second loop adds the column terms, walls and gravity.
-  Vec3* __restrict frow = p.f.data();
-  Vec3* __restrict trow = p.t.data();
+  // p.f / p.t are rebuilt here: the first half kick of this step has already used them.
+  Vec3* __restrict fo = p.f.data();
+  Vec3* __restrict to = p.t.data();
   State* __restrict pst = nullptr;
   if constexpr (kState) pst = L.pair_state.data();
   const std::int8_t* __restrict img = kPeriodic ? s.pair_image.data() : nullptr;
   const detail::Periodic per = s.periodic;
-
-  const int team = static_cast<int>(s.part.size()) - 1 > 0 ? static_cast<int>(s.part.size()) - 1 : 1;
-#pragma omp parallel num_threads(team) reduction(+ : contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
-  {
-  std::int64_t i_lo = 0, i_hi = n;
-  my_range(s.part, n, i_lo, i_hi);
-  for (std::int64_t i = i_lo; i < i_hi; ++i) {
-    const Vec3 xi = x[i], vi = v[i], wi = w[i];
-    const double ri = rad[i], mi = mass[i];
-    const MaterialId ma = mat[i];
-    Vec3 Fi{}, Ti{};
-    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
-      const std::uint32_t j = nb[q];
-      Vec3 xj = x[j];
-      int k = 0;
-      if constexpr (kPeriodic) {
-        k = img[q];
-        if (k) xj = per.rot(k, xj);
-      }
-      const Vec3 d = xi - xj;
-      const double rsum = ri + rad[j];
-      const double dist2 = norm2(d);
-      if (dist2 >= rsum * rsum) {
-        if constexpr (kState) {
-          if (act[q]) pst[q] = State{};
-        }
-        act[q] = 0;
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      ContactInput in;
-      in.n = dist > 0.0 ? d * (1.0 / dist) : Vec3{0.0, 0.0, 1.0};  // coincident centres: a fixed direction
-      in.overlap = rsum - dist;
-      const double rj = rad[j], mj = mass[j];
-      in.r_eff = ri * rj / rsum;
-      in.m_eff = mi * mj / (mi + mj);
-      in.arm_i = ri - 0.5 * in.overlap;
-      in.arm_j = rj - 0.5 * in.overlap;
-      in.v_rel = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
-      in.w_i = wi;
-      in.w_j = kPeriodic && k ? per.rot(k, w[j]) : w[j];
-      if constexpr (Law::kRolling) {
-        const double a = 1.4 * mi * ri * ri, b = 1.4 * mj * rj * rj;
-        in.inertia_r = a * b / (a + b);
-      }
-      ContactOutput out;
-      State dummy{};
-      State& st = [&]() -> State& {
-        if constexpr (kState) return pst[q];
-        else return dummy;
-      }();
-      Law::evaluate(table(ma, mat[j]), lc, in, dt_hist, st, out);
-      if (kPeriodic && k) {
-        // j's image got -force and torque_j; the particle itself gets them rotated back.
-        pf[q] = per.rot(-k, out.force);
-        ptj[q] = per.rot(-k, out.torque_j);
-      } else {
-        pf[q] = out.force;
-        ptj[q] = out.torque_j;
-      }
-      Fi += out.force;
-      Ti += out.torque_i;
-      act[q] = 1;
-      ++contacts;
-      e_el += out.elastic_energy;
-      max_ratio = std::max(max_ratio, in.overlap / std::min(ri, rj));
-    }
-    frow[i] = Fi;
-    trow[i] = Ti;
-  }
-  }
-
-  // Per particle: gather pair forces in a fixed order, add walls and gravity, second half kick.
-  const Vec3 g = s.settings.gravity;
-  const double h = 0.5 * s.dt;
-  const std::uint32_t* __restrict cs = s.col_start.data();
-  const std::uint32_t* __restrict cp = s.col_pair.data();
   const auto nwalls = s.walls.size();
   const WallRuntime* walls = s.walls.data();
   std::uint64_t* wkey = nullptr;
@@ -777,15 +793,30 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     wkey = L.wall_key.data();
     wst = L.wall_state.data();
   }
-  Vec3* __restrict fo = p.f.data();
-  Vec3* __restrict to = p.t.data();
-  Vec3* __restrict vo = p.v.data();
-  Vec3* __restrict wo = p.w.data();
-  const double* __restrict im = p.inv_mass.data();
-  const double* __restrict ii = p.inv_inertia.data();
 
-#pragma omp parallel num_threads(team) reduction(+ : wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
+  const int team = static_cast<int>(s.part.size()) - 1 > 0 ? static_cast<int>(s.part.size()) - 1 : 1;
+  const bool part_fits = static_cast<int>(s.part.size()) == team + 1 && s.part.back() == n &&
+                         s.xrow_start.size() == static_cast<std::size_t>(n) + 1;
+  // Set when the runtime gave the region fewer threads than the partition has ranges: one thread then does
+  // every particle, with no cross pairs (and the gather below is skipped).
+  bool serial = false;
+
+  // Pass 1, per particle of this thread's range in order: its wall contacts, then its row of pairs. The
+  // i-side sums stay in registers; the j-side force goes straight to p.f[j] when j is in this range (it is
+  // summed there in row order, so the result does not depend on timing), else to the pair's cross slot.
+#pragma omp parallel num_threads(team) reduction(+ : contacts, wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   {
+  const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+  std::int64_t i_lo = 0, i_hi = 0;
+  if (part_fits && nt == team) {
+    i_lo = s.part[static_cast<std::size_t>(tid)];
+    i_hi = s.part[static_cast<std::size_t>(tid) + 1];
+  } else if (tid == 0) {
+    i_lo = 0, i_hi = n;
+    serial = true;
+  }
+  const auto hi = static_cast<std::uint32_t>(i_hi);
+  for (std::int64_t i = i_lo; i < i_hi; ++i) fo[i] = Vec3{}, to[i] = Vec3{};
   // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
   // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
   std::uint64_t new_key[kWallSlots];
@@ -793,26 +824,52 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   WallHit hits[detail::kMaxHitsPerWall];
   (void)new_key;
   (void)new_state;
-  std::int64_t i_lo = 0, i_hi = n;
-  my_range(s.part, n, i_lo, i_hi);
-  for (std::int64_t i = i_lo; i < i_hi; ++i) {
-    Vec3 F = g * mass[i] + fo[i], T = to[i];
-    for (std::uint32_t k = cs[i]; k < cs[i + 1]; ++k) {
-      const std::uint32_t q = cp[k];
-      if (act[q]) {
-        F -= pf[q];
-        T += ptj[q];
+  ContactBatch B;
+  // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
+  // p.f[j] when j is in this range, else to the pair's cross slot.
+  auto flush = [&]() {
+    evaluate_batch<Law>(B, lc, dt_hist);
+    for (int c = 0; c < B.m; ++c) {
+      const std::uint32_t ii = B.i[c], jj = B.j[c];
+      const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+      fo[ii] += f;
+      to[ii] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
+      // j (or its image, which got -force and torque_j) receives them rotated back to the particle.
+      Vec3 fj = f, tj{B.tjx[c], B.tjy[c], B.tjz[c]};
+      if constexpr (kPeriodic) {
+        if (const int k = B.img[c]) {
+          fj = per.rot(-k, fj);
+          tj = per.rot(-k, tj);
+        }
       }
+      if (B.local[c]) {
+        fo[jj] -= fj;
+        to[jj] += tj;
+      } else {
+        pf[B.slot[c]] = fj;
+        ptj[B.slot[c]] = tj;
+      }
+      if constexpr (Law::kTangential) pst[B.q[c]].tan.spring = {B.sx[c], B.sy[c], B.sz[c]};
+      if constexpr (Law::kRolling) pst[B.q[c]].roll.spring_torque = {B.mx[c], B.my[c], B.mz[c]};
+      e_el += B.e_el[c];
+      max_ratio = std::max(max_ratio, B.ratio[c]);
     }
+    contacts += static_cast<std::size_t>(B.m);
+    B.m = 0;
+  };
+  for (std::int64_t i = i_lo; i < i_hi; ++i) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = rad[i], mi = mass[i];
+    const MaterialId ma = mat[i];
+    Vec3 Fi{}, Ti{};
     if (nwalls) {
-      const double ri = rad[i], mi = mass[i];
       int nslots = 0;
       // Slots are packed from 0, so an empty first slot means no wall history to look up or clear.
       const bool had_history = kState && wkey[i * kWallSlots] != 0;
-      for (std::size_t wi = 0; wi < nwalls; ++wi) {
-        const WallRuntime& wr = walls[wi];
+      for (std::size_t wn = 0; wn < nwalls; ++wn) {
+        const WallRuntime& wr = walls[wn];
         if (!wr.enabled) continue;
-        const Vec3 xb = wr.identity ? x[i] : wr.rot_t * (x[i] - wr.pose.shift);
+        const Vec3 xb = wr.identity ? xi : wr.rot_t * (xi - wr.pose.shift);
         int nh = 0;
         switch (wr.kind) {
           case WallRuntime::Kind::kPlane: nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits); break;
@@ -837,25 +894,25 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
           in.arm_j = 0.0;
           Vec3 vw = wr.velocity;
           if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
-          in.v_rel = v[i] - vw;
-          in.w_i = w[i];
+          in.v_rel = vi - vw;
+          in.w_i = wi;
           in.w_j = wr.omega;
           if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
           ContactOutput out;
           State st{};
           std::uint64_t key = 0;
           if constexpr (kState) {
-            key = wall_key(static_cast<std::uint32_t>(wi), hit.feature);
+            key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
             if (had_history)
               for (int sl = 0; sl < kWallSlots; ++sl)
-              if (wkey[i * kWallSlots + sl] == key) {
-                st = wst[i * kWallSlots + sl];
-                break;
-              }
+                if (wkey[i * kWallSlots + sl] == key) {
+                  st = wst[i * kWallSlots + sl];
+                  break;
+                }
           }
-          Law::evaluate(table(mat[i], wr.spec.material), lc, in, dt_hist, st, out);
-          F += out.force;
-          T += out.torque_i;
+          Law::evaluate(table(ma, wr.spec.material), lc, in, dt_hist, st, out);
+          Fi += out.force;
+          Ti += out.torque_i;
           ++wall_contacts;
           e_el += out.elastic_energy;
           max_ratio = std::max(max_ratio, hit.overlap / ri);
@@ -876,13 +933,89 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
           }
       }
     }
+    fo[i] += Fi;
+    to[i] += Ti;
+    std::uint32_t slot = serial ? 0u : xrs[i];
+    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
+      const std::uint32_t j = nb[q];
+      const bool local = j < hi;
+      Vec3 xj = x[j];
+      int k = 0;
+      if constexpr (kPeriodic) {
+        k = img[q];
+        if (k) xj = per.rot(k, xj);
+      }
+      const Vec3 d = xi - xj;
+      const double rj = rad[j];
+      const double rsum = ri + rj;
+      const double dist2 = norm2(d);
+      if (dist2 >= rsum * rsum) {
+        if constexpr (kState) {
+          if (act[q]) pst[q] = State{};
+        }
+        act[q] = 0;
+        if (!local) {
+          pf[slot] = Vec3{};
+          ptj[slot] = Vec3{};
+          ++slot;
+        }
+        continue;
+      }
+      const int c = B.m++;
+      B.q[c] = q, B.i[c] = static_cast<std::uint32_t>(i), B.j[c] = j;
+      B.img[c] = static_cast<std::int8_t>(k);
+      B.local[c] = local;
+      B.slot[c] = local ? 0u : slot++;
+      B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2;
+      B.ri[c] = ri, B.rj[c] = rj, B.mi[c] = mi, B.mj[c] = mass[j];
+      const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
+      const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
+      B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
+      B.wix[c] = wi.x, B.wiy[c] = wi.y, B.wiz[c] = wi.z;
+      B.wjx[c] = wj.x, B.wjy[c] = wj.y, B.wjz[c] = wj.z;
+      const PairParams& pp = table(ma, mat[j]);
+      B.y_star[c] = pp.y_star, B.g_star[c] = pp.g_star, B.damp_c[c] = pp.damp_c;
+      B.mu_s[c] = pp.mu_s, B.mu_r[c] = pp.mu_r, B.eta_r[c] = pp.eta_r;
+      if constexpr (Law::kTangential) {
+        const Vec3& sp = pst[q].tan.spring;
+        B.sx[c] = sp.x, B.sy[c] = sp.y, B.sz[c] = sp.z;
+      }
+      if constexpr (Law::kRolling) {
+        const Vec3& mk = pst[q].roll.spring_torque;
+        B.mx[c] = mk.x, B.my[c] = mk.y, B.mz[c] = mk.z;
+      }
+      act[q] = 1;
+      if (B.m == kBatch) flush();
+    }
+  }
+  flush();
+  }
+
+  // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
+  // second half kick.
+  const Vec3 g = s.settings.gravity;
+  const double h = 0.5 * s.dt;
+  const std::uint32_t* __restrict xcs = s.xcol_start.data();
+  const std::uint32_t* __restrict xsl = s.xcol_slot.data();
+  const bool gather = !serial && part_fits;
+  Vec3* __restrict vo = p.v.data();
+  Vec3* __restrict wo = p.w.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+#pragma omp parallel for schedule(static) num_threads(team) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 F = fo[i] + g * mass[i], T = to[i];
+    if (gather)
+      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+        F -= pf[xsl[k]];
+        T += ptj[xsl[k]];
+      }
     fo[i] = F;
     to[i] = T;
     if (kick) {
       vo[i] += F * (h * im[i]);
       wo[i] += T * (h * ii[i]);
     }
-  }
   }
   s.contacts = contacts;
   s.wall_contacts = wall_contacts;
@@ -1322,7 +1455,8 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t m = b(s.p.x) + b(s.p.v) + b(s.p.w) + b(s.p.f) + b(s.p.t) + b(s.p.radius) + b(s.p.mass) +
                   b(s.p.inv_mass) + b(s.p.inv_inertia) + b(s.p.material) + b(s.p.flags) + b(s.p.id) + b(s.x_ref);
   m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) +
-       b(s.pair_tj) + b(s.cell_of) + b(s.cell_start) + b(s.cell_items);
+       b(s.pair_tj) + b(s.xrow_start) + b(s.xcol_start) + b(s.xcol_slot) + b(s.cell_of) + b(s.cell_start) +
+       b(s.cell_items);
   std::visit([&](const auto& L) { m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state); }, s.law);
   return m;
 }

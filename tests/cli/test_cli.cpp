@@ -1,8 +1,11 @@
-// The stockline binary: subcommands, exit codes, and check-config on bad files and on every shipped config.
+// The stockline binary: subcommands, exit codes, check-config on bad files and on every shipped config, and
+// the resume rule of `study accuracy`.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <unistd.h>
 
 #include "run_cli.hpp"
 
@@ -68,4 +71,73 @@ TEST(Cli, EveryShippedConfigIsValid) {
     EXPECT_EQ(r.code, 0) << e.path() << ":\n" << r.output;
   }
   RecordProperty("configs_checked", n);
+}
+
+// `study accuracy` on the growth model (milliseconds per run): the table comes out with the coarse setting's
+// error above zero, a resumed study reuses its kept runs, and a kept run made from another config text is
+// run again instead of being mixed into the new study.
+TEST(Cli, AccuracyStudyResumesOnlyRunsOfTheSameSetup) {
+  const fs::path d = fs::temp_directory_path() / ("stockline_study_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    // The shipped scaled-furnace case, with its law file named by absolute path so the copy can live here.
+    const fs::path growth = fs::path(STOCKLINE_SOURCE_DIR) / "configs/growth";
+    std::stringstream text;
+    text << std::ifstream(growth / "wu2024-scaled-furnace.toml").rdbuf();
+    std::string t = text.str();
+    const std::string rel = "\"../published/wu2024.toml\"";
+    const auto at = t.find(rel);
+    ASSERT_NE(at, std::string::npos);
+    std::ofstream(d / "base.toml") << t.substr(0, at) << '"' << (growth / "../published/wu2024.toml").string() << '"'
+                                   << t.substr(at + rel.size());
+  }
+  std::ofstream(d / "study.toml") << R"(kind = "accuracy-study"
+name = "tiny"
+base_config = "base.toml"
+command = "growth"
+metric = "stock-lines"
+seed_key = ""
+seeds = [0]
+[[settings]]
+knob = "reference"
+label = "1000 nodes"
+set = ["stock_line.nodes=1000"]
+reference = true
+[[settings]]
+knob = "nodes"
+label = "40"
+set = ["stock_line.nodes=40"]
+)";
+  const std::string cmd = "study accuracy " + (d / "study.toml").string() + " --out " + (d / "tiny.h5").string();
+  auto first = run_stockline(cmd);
+  ASSERT_EQ(first.code, 0) << first.output;
+  EXPECT_TRUE(fs::exists(d / "tiny.h5"));
+  EXPECT_NE(first.output.find("40"), std::string::npos) << first.output;
+  // The coarse row's error (column 5 of its table line) is above zero: 40 nodes misplace volume.
+  {
+    std::istringstream in(first.output);
+    std::string line;
+    double err = -1.0;
+    while (std::getline(in, line))
+      if (line.rfind("nodes", 0) == 0) {
+        std::istringstream f(line);
+        std::string knob, value;
+        double wall = 0, speedup = 0;
+        f >> knob >> value >> wall >> speedup >> err;
+      }
+    EXPECT_GT(err, 0.0) << first.output;
+  }
+  const fs::path kept = d / "tiny.h5.runs" / "setting1_40_seed0.json";
+  ASSERT_TRUE(fs::exists(kept));
+  const auto stamp = fs::last_write_time(kept);
+  auto again = run_stockline(cmd);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(again.output.find("running it again"), std::string::npos) << again.output;
+  EXPECT_EQ(fs::last_write_time(kept), stamp);
+  std::ofstream(d / "base.toml", std::ios::app) << "\n# edited\n";
+  auto edited = run_stockline(cmd);
+  ASSERT_EQ(edited.code, 0) << edited.output;
+  EXPECT_NE(edited.output.find("running it again"), std::string::npos) << edited.output;
+  fs::remove_all(d);
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <cmath>
+#include <unistd.h>
 
 #include "dem_test_util.hpp"
 #include "stockline/core/errors.hpp"
@@ -65,7 +66,7 @@ TEST(DemEngine, SameSeedSameThreadsBitwiseIdentical) {
   b.run(0.06);
   ASSERT_GT(a.particles().size(), 100u);
   EXPECT_TRUE(identical(a.particles(), b.particles()));
-  // The accumulation order does not depend on the thread count either.
+  // Below 1 024 particles the loops run on one thread, so this scene is the same at any thread count.
   omp_set_num_threads(1);
   Simulation c(scene_settings());
   build_scene(c);
@@ -79,6 +80,59 @@ TEST(DemEngine, SameSeedSameThreadsBitwiseIdentical) {
   d.run(0.06);
   EXPECT_FALSE(identical(a.particles(), d.particles()));
   omp_set_num_threads(2);
+}
+
+// A packing large enough for the parallel force loop (3 000 particles, 2 threads): the same run twice is
+// bitwise identical, and against 1 thread from the same state it differs only by rounding (the pairs across
+// the two threads' ranges are summed after the others, so the order of the sums differs): every position
+// within 1e-9 m after 300 steps of a dense packing. A lost or doubled cross-range force would move
+// particles by far more.
+TEST(DemEngine, ParallelForceLoopIsDeterministicAndAgreesWithOneThread) {
+  auto scene = [] {
+    SimulationSettings s;
+    s.seed = 9;
+    s.r_min_m = 1.5e-3;  // the step and skin without particles (the restarted scene starts empty)
+    Simulation sim(s);
+    const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
+    sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
+    sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), coke, "floor"});
+    const double L = 0.03;
+    sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), coke, "x-"});
+    sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), coke, "x+"});
+    sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), coke, "y-"});
+    sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), coke, "y+"});
+    return sim;
+  };
+  const fs::path file = fs::temp_directory_path() / ("stockline_parallel_" + std::to_string(::getpid()) + ".h5");
+  {
+    omp_set_num_threads(2);
+    Simulation sim = scene();
+    const std::size_t got =
+        sim.fill_region(BoxRegion{{-0.03, -0.03, 0}, {0.03, 0.03, 0.06}}, SizeDistribution::mono(1.5e-3), 0, 3000, 4);
+    ASSERT_EQ(got, 3000u);
+    sim.run(0.08);  // fall and pack (contacts everywhere)
+    sim.write_checkpoint(file);
+  }
+  auto continue_with = [&](int threads) {
+    omp_set_num_threads(threads);
+    Simulation sim = scene();
+    sim.read_checkpoint(file);
+    for (int k = 0; k < 300; ++k) sim.step();
+    EXPECT_GT(sim.contact_count(), 3000u);
+    return sim;
+  };
+  const Simulation a = continue_with(2), b = continue_with(2), c = continue_with(1);
+  omp_set_num_threads(2);
+  fs::remove(file);
+  EXPECT_TRUE(identical(a.particles(), b.particles()));
+  ASSERT_EQ(a.particles().size(), c.particles().size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    worst = std::max(worst, norm(a.particles().x[i] - c.particles().x[i]));
+  EXPECT_LT(worst, 1e-9);
+  std::ostringstream w;
+  w << std::scientific << worst;
+  RecordProperty("max_position_difference_m_1_vs_2_threads", w.str());
 }
 
 TEST(DemEngine, CheckpointRestartContinuesBitwise) {

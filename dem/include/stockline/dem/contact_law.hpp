@@ -11,6 +11,7 @@
 //
 // Twisting (torsion about n) is not resisted, as in LIGGGHTS' epsd: the n-component of the relative
 // angular velocity is removed before the rolling spring sees it (docs/physics.md).
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -75,6 +76,10 @@ struct ContactOutput {
                                 // spring 1/2 k_t |delta|^2 and the rolling spring 1/2 |M_k|^2 / k_r when present
 };
 
+// Guard for the denominators of values a select then discards (it keeps them finite); far below any
+// physical value here (squared spring lengths ~1e-12 m2).
+inline constexpr double kTiny = 1e-300;
+
 template <class Tangential, class Rolling>
 struct ContactLaw {
   using TangentialPolicy = Tangential;
@@ -85,6 +90,8 @@ struct ContactLaw {
   static constexpr bool kHasState = !std::is_empty_v<State>;
 
   // Evaluate one contact with overlap > 0. `state` is the contact's history (updated in place).
+  // Written without branches (every choice is a select between values computed on both sides), so that the
+  // engine's batch loop over contacts vectorises; each lane gives the same result as the branching form.
   [[gnu::always_inline]] static inline void evaluate(const PairParams& p, const LawConstants& c, const ContactInput& in, double dt,
                               State& state, ContactOutput& out) {
     const Vec3& n = in.n;
@@ -95,7 +102,7 @@ struct ContactLaw {
     const double gamma_n = p.damp_c * std::sqrt(s_n * in.m_eff);
     const double v_n = dot(in.v_rel, n);
     double fn = k_n * in.overlap - gamma_n * v_n;
-    if (c.limit_force && fn < 0.0) fn = 0.0;
+    fn = (c.limit_force & (fn < 0.0)) ? 0.0 : fn;
     out.normal_force = std::abs(fn);
     out.elastic_energy = 0.4 * k_n * in.overlap * in.overlap;  // (8/15) Y* sqrt(R*) d^(5/2)
     out.force = n * fn;
@@ -109,12 +116,14 @@ struct ContactLaw {
       const double s_t = 8.0 * p.g_star * sqrt_rd;  // k_t = S_t
       const double gamma_t = p.damp_c * std::sqrt(s_t * in.m_eff);
       Vec3& d = state.tan.spring;
-      // Keep the spring in the current tangent plane, with its length preserved.
-      const double d2 = norm2(d);
-      if (d2 > 0.0) {
-        Vec3 dp = d - n * dot(d, n);
+      // Keep the spring in the current tangent plane, with its length preserved (a spring along n, or none,
+      // becomes zero).
+      {
+        const double d2 = norm2(d);
+        const Vec3 dp = d - n * dot(d, n);
         const double dp2 = norm2(dp);
-        d = dp2 > 0.0 ? dp * std::sqrt(d2 / dp2) : Vec3{};
+        const double scale = std::sqrt(d2 / std::max(dp2, kTiny));  // computed on both sides of the select
+        d = dp * (dp2 > 0.0 ? scale : 0.0);
       }
       d += v_t * dt;
       // Coulomb limit on the elastic part (as LIGGGHTS' tangential history model does): when the spring
@@ -125,16 +134,17 @@ struct ContactLaw {
       // when the contact stuck again: at mu_s ~ 1 settled packings kept popping;
       // tests/dem/test_stability.cpp, HighFrictionPackingComesToRest.)
       const double ft_max = p.mu_s * out.normal_force;
-      Vec3 ft = -(d * s_t);
-      const double fe2 = norm2(ft);
-      if (fe2 > ft_max * ft_max) {
-        ft *= ft_max / std::sqrt(fe2);
-        d = -(ft * (1.0 / s_t));
-      } else {
-        ft -= v_t * gamma_t;
-        const double f2 = norm2(ft);
-        if (f2 > ft_max * ft_max) ft *= ft_max / std::sqrt(f2);
-      }
+      const double fm2 = ft_max * ft_max;
+      const Vec3 fe = -(d * s_t);
+      const double fe2 = norm2(fe);
+      const bool slide = fe2 > fm2;
+      const Vec3 f_slide = fe * (ft_max / std::sqrt(std::max(fe2, kTiny)));
+      Vec3 f_stick = fe - v_t * gamma_t;
+      const double f2 = norm2(f_stick);
+      const double cap = ft_max / std::sqrt(std::max(f2, kTiny));
+      f_stick *= f2 > fm2 ? cap : 1.0;
+      const Vec3 ft = select(slide, f_slide, f_stick);
+      d = select(slide, -(f_slide * (1.0 / s_t)), d);
       out.force += ft;
       out.elastic_energy += 0.5 * s_t * norm2(d);  // the tangential spring's share, J
       const Vec3 cn = cross(n, ft);
@@ -148,21 +158,24 @@ struct ContactLaw {
       const double r_r = in.r_eff;
       const double k_r = 2.25 * k_n * p.mu_r * p.mu_r * r_r * r_r;
       Vec3& m_k = state.roll.spring_torque;
-      const double m2 = norm2(m_k);
-      if (m2 > 0.0) {
-        Vec3 mp = m_k - n * dot(m_k, n);
+      {
+        const double m2 = norm2(m_k);
+        const Vec3 mp = m_k - n * dot(m_k, n);
         const double mp2 = norm2(mp);
-        m_k = mp2 > 0.0 ? mp * std::sqrt(m2 / mp2) : Vec3{};
+        const double scale = std::sqrt(m2 / std::max(mp2, kTiny));
+        m_k = mp * (mp2 > 0.0 ? scale : 0.0);
       }
       m_k -= w_rel * (k_r * dt);
       const double m_max = p.mu_r * r_r * out.normal_force;
       const double mk2 = norm2(m_k);
-      double damp_factor = 1.0;
-      if (mk2 >= m_max * m_max) {
-        if (mk2 > 0.0) m_k *= m_max / std::sqrt(mk2);
-        damp_factor = c.rolling_f;
-      }
-      if (k_r > 0.0) out.elastic_energy += 0.5 * norm2(m_k) / k_r;  // the rolling spring's share, J
+      // Fully mobilised: the spring torque is cut back to the limit and the damping takes the factor f.
+      const bool full = mk2 >= m_max * m_max;
+      const double cut = m_max / std::sqrt(std::max(mk2, kTiny));
+      m_k *= (full & (mk2 > 0.0)) ? cut : 1.0;
+      const double f_full = c.rolling_f;  // loaded outside the select (a load inside it stops the vectoriser)
+      const double damp_factor = full ? f_full : 1.0;
+      const double e_r = 0.5 * norm2(m_k) / std::max(k_r, kTiny);
+      out.elastic_energy += k_r > 0.0 ? e_r : 0.0;  // the rolling spring's share, J
       const double c_r = p.eta_r * 2.0 * std::sqrt(in.inertia_r * k_r);
       const Vec3 m = m_k - w_rel * (damp_factor * c_r);
       out.torque_i += m;
