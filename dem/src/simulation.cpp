@@ -119,13 +119,22 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
   return d.radii_m.back();
 }
 
-// Below this many particles the loops run on one thread (a parallel region costs more than it saves). The
-// results do not depend on it: every reduction is order-independent (max) or health-only.
+// Below this many particles the loops run on one thread (a parallel region costs more than it saves), so
+// such a run gives the one-thread result at any thread count.
 constexpr std::int64_t kParallelMin = 1024;
-// The particle loops split the particles into one contiguous range per thread, with equal work rather than
-// equal counts (Simulation::Impl::part, from the pair counts at the last rebuild): in cell order a dense heap
-// and a falling stream would otherwise land on different threads. Contiguous ranges keep a particle's
-// partners mostly on its own core (interleaved chunks of 128 made 2 threads no faster than 1: measured).
+
+// CSR transpose of a list of particle indices: for each particle p < n, the positions k where second[k] == p,
+// in increasing k (start: n + 1 offsets into items).
+void transpose(const std::vector<std::uint32_t>& second, std::size_t n, std::vector<std::uint32_t>& start,
+               std::vector<std::uint32_t>& items) {
+  start.assign(n + 1, 0);
+  for (const std::uint32_t p : second) ++start[p + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  items.resize(second.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < second.size(); ++k) items[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+}
+
 inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
 }
@@ -414,14 +423,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
     np = row_start[n];
   }
   // Transpose: for each j, the pairs where it is the second particle, in pair order.
-  col_start.assign(n + 1, 0);
-  for (std::size_t q = 0; q < np; ++q) ++col_start[nbr[q] + 1];
-  for (std::size_t i = 0; i < n; ++i) col_start[i + 1] += col_start[i];
-  col_pair.resize(np);
-  {
-    std::vector<std::uint32_t> fill(col_start.begin(), col_start.end() - 1);
-    for (std::size_t q = 0; q < np; ++q) col_pair[fill[nbr[q]]++] = static_cast<std::uint32_t>(q);
-  }
+  transpose(nbr, n, col_start, col_pair);
   pair_active.assign(np, 0);
   // Carry contact history over by stable ids.
   detail::with_history(law, [&](auto& L) {
@@ -449,7 +451,10 @@ void Simulation::Impl::rebuild(bool from_ref) {
       L.carried.clear();
     }
   });
-  // Work partition for the particle loops: equal shares of (1 + row + column length) per thread.
+  // Work partition for the particle loops: one contiguous range per thread, with equal shares of
+  // (1 + row + column length) rather than equal counts: in cell order a dense heap and a falling stream
+  // would otherwise land on different threads. Contiguous ranges keep a particle's partners mostly on its
+  // own core (interleaved chunks of 128 made 2 threads no faster than 1: measured).
   {
     const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
     part.assign(static_cast<std::size_t>(T) + 1, ni);
@@ -462,36 +467,23 @@ void Simulation::Impl::rebuild(bool from_ref) {
       while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
     }
   }
-  // Cross pairs of that partition (rows sorted by j > i: those with j at or beyond the end of i's range).
+  // Cross pairs of that partition (rows sorted by j > i: those with j at or beyond the end of i's range),
+  // numbered in pair order, and for each particle the slots where it is the second particle.
   {
     xrow_start.assign(n + 1, 0);
-    xcol_start.assign(n + 1, 0);
-    std::uint32_t slots = 0;
+    std::vector<std::uint32_t> partner;  // second particle of each slot
     std::size_t t = 0;
     for (std::size_t i = 0; i < n; ++i) {
       while (static_cast<std::int64_t>(i) >= part[t + 1]) ++t;
       const auto hi = static_cast<std::uint32_t>(part[t + 1]);
-      xrow_start[i] = slots;
+      xrow_start[i] = static_cast<std::uint32_t>(partner.size());
       for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
-        if (nbr[q] >= hi) {
-          ++slots;
-          ++xcol_start[nbr[q] + 1];
-        }
+        if (nbr[q] >= hi) partner.push_back(nbr[q]);
     }
-    xrow_start[n] = slots;
-    for (std::size_t i = 0; i < n; ++i) xcol_start[i + 1] += xcol_start[i];
-    xcol_slot.resize(slots);
-    std::vector<std::uint32_t> fill(xcol_start.begin(), xcol_start.end() - 1);
-    t = 0;
-    std::uint32_t s = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      while (static_cast<std::int64_t>(i) >= part[t + 1]) ++t;
-      const auto hi = static_cast<std::uint32_t>(part[t + 1]);
-      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
-        if (nbr[q] >= hi) xcol_slot[fill[nbr[q]]++] = s++;
-    }
-    pair_f.resize(slots);
-    pair_tj.resize(slots);
+    xrow_start[n] = static_cast<std::uint32_t>(partner.size());
+    transpose(partner, n, xcol_start, xcol_slot);
+    pair_f.resize(partner.size());
+    pair_tj.resize(partner.size());
   }
   list_valid = true;
   needs_rebuild = false;
