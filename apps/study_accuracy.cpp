@@ -75,8 +75,18 @@ std::string slug(const std::string& s) {
   return out;
 }
 
-// Run (or reuse) one setting x seed.
-RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, const fs::path& work) {
+// What every run of a study depends on besides its own arguments: the base config's text and the program.
+nlohmann::json study_fingerprint(const AccuracyStudy& s) {
+  std::stringstream text;
+  text << std::ifstream(s.base_config).rdbuf();
+  return {{"base_config_hash", std::to_string(std::hash<std::string>{}(text.str()))},
+          {"version", core::version()},
+          {"git_revision", core::git_revision()}};
+}
+
+// Run (or reuse) one setting x seed. `fingerprint`: study_fingerprint(s).
+RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, const fs::path& work,
+                  const nlohmann::json& fingerprint) {
   RunRecord r;
   r.setting = k;
   r.seed = seed;
@@ -97,12 +107,8 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
   // What the run depends on: its arguments, the base config's text and the program. A kept run is reused
   // only when all three match, so a study resumed after a rebuild or a config edit does not mix old and
   // new results.
-  std::stringstream text;
-  text << std::ifstream(s.base_config).rdbuf();
-  const nlohmann::json key = {{"args", args},
-                              {"base_config_hash", std::to_string(std::hash<std::string>{}(text.str()))},
-                              {"version", core::version()},
-                              {"git_revision", core::git_revision()}};
+  nlohmann::json key = fingerprint;
+  key["args"] = args;
   if (fs::exists(r.result) && fs::exists(meta)) {
     nlohmann::json j = nlohmann::json::parse(std::ifstream(meta), nullptr, false);
     if (!j.is_discarded() && j.contains("key") && j["key"] == key) {
@@ -185,11 +191,12 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
 
   const std::size_t ref = static_cast<std::size_t>(
       std::find_if(s.settings.begin(), s.settings.end(), [](const auto& a) { return a.reference; }) - s.settings.begin());
+  const nlohmann::json fingerprint = study_fingerprint(s);
   std::vector<RunRecord> runs;
   core::Progress prog("study " + s.name, static_cast<double>(s.settings.size() * s.seeds.size()), "runs", 0.0);
   for (std::size_t k = 0; k < s.settings.size(); ++k) {
     for (auto seed : s.seeds) {
-      runs.push_back(run_one(s, k, seed, work));
+      runs.push_back(run_one(s, k, seed, work, fingerprint));
       prog.update(static_cast<double>(runs.size()),
                   s.settings[k].knob + "=" + s.settings[k].label + " seed " + std::to_string(seed) + ": " +
                       std::to_string(runs.back().wall_s) + " s, exit " + std::to_string(runs.back().exit_code),
