@@ -26,4 +26,15 @@ inline SimulationSettings quiet_settings(ContactModel m, double dt) {
   return s;
 }
 
+// An open box of planes: the floor z = 0 and four side walls at x, y = +-half_width (added in that order,
+// so the wall indices are floor 0, x- 1, x+ 2, y- 3, y+ 4).
+inline void add_box_walls(Simulation& sim, double half_width, MaterialId m) {
+  const double L = half_width;
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), m, "floor"});
+  sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), m, "x-"});
+  sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), m, "x+"});
+  sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), m, "y-"});
+  sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), m, "y+"});
+}
+
 }  // namespace stockline::dem::test

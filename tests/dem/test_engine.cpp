@@ -95,12 +95,7 @@ TEST(DemEngine, ParallelForceLoopIsDeterministicAndAgreesWithOneThread) {
     Simulation sim(s);
     const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
     sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
-    sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), coke, "floor"});
-    const double L = 0.03;
-    sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), coke, "x-"});
-    sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), coke, "x+"});
-    sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), coke, "y-"});
-    sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), coke, "y+"});
+    stockline::dem::test::add_box_walls(sim, 0.03, coke);
     return sim;
   };
   const fs::path file = fs::temp_directory_path() / ("stockline_parallel_" + std::to_string(::getpid()) + ".h5");

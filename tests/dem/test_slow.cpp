@@ -1,6 +1,7 @@
 // Long stability cases (label slow).
 #include <gtest/gtest.h>
 
+#include "dem_test_util.hpp"
 #include "stockline/dem/simulation.hpp"
 
 using namespace stockline::dem;
@@ -12,11 +13,7 @@ TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
   const MaterialId a = sim.add_material({"coke", 5e6, 0.22, 1000});
   sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
   const double L = 0.025;
-  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
-  sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
-  sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), a, "x+"});
-  sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), a, "y-"});
-  sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
+  stockline::dem::test::add_box_walls(sim, L, a);
   ASSERT_EQ(sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 0.12}}, SizeDistribution::coke_table2(), a, 5000, 1), 5000u);
   ASSERT_TRUE(sim.run(0.5).ok());
   const double overlap_settled = sim.max_overlap_ratio();

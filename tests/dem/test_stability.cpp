@@ -7,6 +7,7 @@
 #include "stockline/dem/simulation.hpp"
 
 using namespace stockline::dem;
+using stockline::dem::test::add_box_walls;
 using stockline::dem::test::hertz_max_overlap;
 using stockline::dem::test::sphere_mass;
 
@@ -47,11 +48,7 @@ Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& s
   const MaterialId a = sim.add_material({"m", g_mod, 0.22, 1000});
   sim.set_interaction(a, a, {0.18, mu_s, 0.35, 0.32});
   const double L = half_width;
-  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
-  sim.add_wall({PlaneWall{{-L, 0, 0}, {1, 0, 0}}, Motion::fixed(), a, "x-"});
-  sim.add_wall({PlaneWall{{L, 0, 0}, {-1, 0, 0}}, Motion::fixed(), a, "x+"});
-  sim.add_wall({PlaneWall{{0, -L, 0}, {0, 1, 0}}, Motion::fixed(), a, "y-"});
-  sim.add_wall({PlaneWall{{0, L, 0}, {0, -1, 0}}, Motion::fixed(), a, "y+"});
+  add_box_walls(sim, L, a);
   const std::size_t got = sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, height_factor * L}}, sizes, a, count, 17);
   EXPECT_EQ(got, count);
   if (watch) watch->e0 = sim.kinetic_energy() + sim.potential_energy();
