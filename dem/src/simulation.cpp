@@ -698,6 +698,60 @@ struct alignas(64) ContactBatch {
   alignas(64) double tjx[kBatch], tjy[kBatch], tjz[kBatch], e_el[kBatch], ratio[kBatch];
 };
 
+// Wall contacts of a thread's particles, batched the same way (a heap on a floor has a wall contact for a
+// large share of its particles: evaluated one at a time they were about a quarter of the step, measured on
+// the settled 20 000-particle heap, docs/benchmarks-dem.md). The history slot each contact's new state goes
+// to is fixed when it is collected.
+struct alignas(64) WallBatch {
+  int m = 0;
+  std::uint32_t i[kBatch];
+  std::int32_t slot[kBatch];  // index into the wall-history arrays, -1: not kept (all slots taken)
+  alignas(64) double nx[kBatch], ny[kBatch], nz[kBatch], overlap[kBatch], ri[kBatch], mi[kBatch];
+  alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
+  alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
+  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
+  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
+  alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch], e_el[kBatch];
+};
+
+template <class Law>
+[[gnu::noinline]] void evaluate_wall_batch(WallBatch& b, const LawConstants& lc, double dt) {
+  const int m = b.m;
+#pragma omp simd
+  for (int k = 0; k < m; ++k) {
+    ContactInput in;
+    const double ri = b.ri[k], mi = b.mi[k];
+    in.n = Vec3{b.nx[k], b.ny[k], b.nz[k]};
+    in.overlap = b.overlap[k];
+    in.r_eff = ri;
+    in.m_eff = mi;
+    in.arm_i = ri - in.overlap;
+    in.arm_j = 0.0;
+    in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
+    in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
+    in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
+    if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
+    PairParams pp;
+    pp.y_star = b.y_star[k];
+    pp.g_star = b.g_star[k];
+    pp.damp_c = b.damp_c[k];
+    pp.mu_s = b.mu_s[k];
+    pp.mu_r = b.mu_r[k];
+    pp.eta_r = b.eta_r[k];
+    typename Law::State st{};
+    if constexpr (Law::kTangential) st.tan.spring = {b.sx[k], b.sy[k], b.sz[k]};
+    if constexpr (Law::kRolling) st.roll.spring_torque = {b.mx[k], b.my[k], b.mz[k]};
+    ContactOutput out;
+    Law::evaluate(pp, lc, in, dt, st, out);
+    b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
+    b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
+    b.e_el[k] = out.elastic_energy;
+    if constexpr (Law::kTangential) b.sx[k] = st.tan.spring.x, b.sy[k] = st.tan.spring.y, b.sz[k] = st.tan.spring.z;
+    if constexpr (Law::kRolling)
+      b.mx[k] = st.roll.spring_torque.x, b.my[k] = st.roll.spring_torque.y, b.mz[k] = st.roll.spring_torque.z;
+  }
+}
+
 // The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by lane.
 // Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
 template <class Law>
@@ -811,12 +865,32 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   for (std::int64_t i = i_lo; i < i_hi; ++i) fo[i] = Vec3{}, to[i] = Vec3{};
   // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
   // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
-  std::uint64_t new_key[kWallSlots];
-  State new_state[kWallSlots];
+  std::uint64_t old_key[kWallSlots];
+  State old_state[kWallSlots];
   WallHit hits[detail::kMaxHitsPerWall];
-  (void)new_key;
-  (void)new_state;
+  (void)old_key;
+  (void)old_state;
   ContactBatch B;
+  WallBatch W;
+  // The wall contacts likewise: force and torque to p.f[i], the new history to the slot chosen at collection.
+  auto flush_walls = [&]() {
+    evaluate_wall_batch<Law>(W, lc, dt_hist);
+    for (int c = 0; c < W.m; ++c) {
+      const std::uint32_t ii = W.i[c];
+      fo[ii] += Vec3{W.fx[c], W.fy[c], W.fz[c]};
+      to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
+      e_el += W.e_el[c];
+      if constexpr (kState) {
+        if (W.slot[c] >= 0) {
+          State& st = wst[W.slot[c]];
+          if constexpr (Law::kTangential) st.tan.spring = {W.sx[c], W.sy[c], W.sz[c]};
+          if constexpr (Law::kRolling) st.roll.spring_torque = {W.mx[c], W.my[c], W.mz[c]};
+        }
+      }
+    }
+    wall_contacts += static_cast<std::size_t>(W.m);
+    W.m = 0;
+  };
   // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
   // p.f[j] when j is in this range, else to the pair's cross slot.
   auto flush = [&]() {
@@ -853,11 +927,19 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i], mi = mass[i];
     const MaterialId ma = mat[i];
-    Vec3 Fi{}, Ti{};
     if (nwalls) {
       int nslots = 0;
-      // Slots are packed from 0, so an empty first slot means no wall history to look up or clear.
+      // Slots are packed from 0, so an empty first slot means no wall history to look up or clear. The old
+      // history is copied out first: a flush during this particle's contacts writes its new slots.
       const bool had_history = kState && wkey[i * kWallSlots] != 0;
+      int old_n = 0;
+      if constexpr (kState) {
+        if (had_history)
+          for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n) {
+            old_key[old_n] = wkey[i * kWallSlots + old_n];
+            old_state[old_n] = wst[i * kWallSlots + old_n];
+          }
+      }
       for (std::size_t wn = 0; wn < nwalls; ++wn) {
         const WallRuntime& wr = walls[wn];
         if (!wr.enabled) continue;
@@ -869,64 +951,58 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
           case WallRuntime::Kind::kFrustum: nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits); break;
           case WallRuntime::Kind::kMesh: nh = wr.accel->hits(xb, ri, hits); break;
         }
+        if (nh == 0) continue;
+        const PairParams& pp = table(ma, wr.spec.material);
         for (int k = 0; k < nh; ++k) {
           const WallHit& hit = hits[k];
-          ContactInput in;
-          Vec3 qw = hit.q;
-          if (wr.identity) {
-            in.n = hit.n;
-          } else {
-            in.n = wr.pose.rot * hit.n;
+          Vec3 nw = hit.n, qw = hit.q;
+          if (!wr.identity) {
+            nw = wr.pose.rot * hit.n;
             qw = wr.pose.to_world(hit.q);
           }
-          in.overlap = hit.overlap;
-          in.r_eff = ri;
-          in.m_eff = mi;
-          in.arm_i = ri - hit.overlap;
-          in.arm_j = 0.0;
           Vec3 vw = wr.velocity;
           if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
-          in.v_rel = vi - vw;
-          in.w_i = wi;
-          in.w_j = wr.omega;
-          if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
-          ContactOutput out;
-          State st{};
-          std::uint64_t key = 0;
-          if constexpr (kState) {
-            key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
-            if (had_history)
-              for (int sl = 0; sl < kWallSlots; ++sl)
-                if (wkey[i * kWallSlots + sl] == key) {
-                  st = wst[i * kWallSlots + sl];
-                  break;
-                }
-          }
-          Law::evaluate(table(ma, wr.spec.material), lc, in, dt_hist, st, out);
-          Fi += out.force;
-          Ti += out.torque_i;
-          ++wall_contacts;
-          e_el += out.elastic_energy;
+          const Vec3 vr = vi - vw;
+          const int c = W.m++;
+          W.i[c] = static_cast<std::uint32_t>(i);
+          W.nx[c] = nw.x, W.ny[c] = nw.y, W.nz[c] = nw.z, W.overlap[c] = hit.overlap;
+          W.ri[c] = ri, W.mi[c] = mi;
+          W.vx[c] = vr.x, W.vy[c] = vr.y, W.vz[c] = vr.z;
+          W.wix[c] = wi.x, W.wiy[c] = wi.y, W.wiz[c] = wi.z;
+          W.wjx[c] = wr.omega.x, W.wjy[c] = wr.omega.y, W.wjz[c] = wr.omega.z;
+          W.y_star[c] = pp.y_star, W.g_star[c] = pp.g_star, W.damp_c[c] = pp.damp_c;
+          W.mu_s[c] = pp.mu_s, W.mu_r[c] = pp.mu_r, W.eta_r[c] = pp.eta_r;
           max_ratio = std::max(max_ratio, hit.overlap / ri);
           if constexpr (kState) {
+            const std::uint64_t key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
+            State st{};
+            for (int sl = 0; sl < old_n; ++sl)
+              if (old_key[sl] == key) {
+                st = old_state[sl];
+                break;
+              }
+            if constexpr (Law::kTangential) W.sx[c] = st.tan.spring.x, W.sy[c] = st.tan.spring.y, W.sz[c] = st.tan.spring.z;
+            if constexpr (Law::kRolling)
+              W.mx[c] = st.roll.spring_torque.x, W.my[c] = st.roll.spring_torque.y, W.mz[c] = st.roll.spring_torque.z;
             if (nslots < kWallSlots) {
-              new_key[nslots] = key;
-              new_state[nslots] = st;
+              wkey[i * kWallSlots + nslots] = key;
+              W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
               ++nslots;
+            } else {
+              W.slot[c] = -1;
             }
           }
+          if (W.m == kBatch) flush_walls();
         }
       }
       if constexpr (kState) {
-        if (had_history || nslots > 0)
-          for (int sl = 0; sl < kWallSlots; ++sl) {
-            wkey[i * kWallSlots + sl] = sl < nslots ? new_key[sl] : 0;
-            wst[i * kWallSlots + sl] = sl < nslots ? new_state[sl] : State{};
-          }
+        // Slots no longer in contact are emptied (the new ones get their state at the flush).
+        for (int sl = nslots; sl < old_n; ++sl) {
+          wkey[i * kWallSlots + sl] = 0;
+          wst[i * kWallSlots + sl] = State{};
+        }
       }
     }
-    fo[i] += Fi;
-    to[i] += Ti;
     std::uint32_t slot = serial ? 0u : xrs[i];
     for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
       const std::uint32_t j = nb[q];
@@ -981,6 +1057,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     }
   }
   flush();
+  flush_walls();
   }
 
   // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
