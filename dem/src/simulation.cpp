@@ -673,10 +673,12 @@ void Simulation::Impl::update_walls(double t) {
 namespace {
 
 // Particle-particle contacts of a thread's rows, collected so that the law runs over many contacts in one
-// vectorisable loop (structure of arrays), then scattered in collection order (so the sums do not depend on
-// the batch size or on timing). Measured on the settled 20 000-particle heap (docs/benchmarks-dem.md): the
+// vectorisable loop (structure of arrays), then scattered in collection order. A particle's force is summed
+// in the order of the flushes of this batch and of the wall batch below, which the batch size fixes: the sums
+// do not depend on timing (but a different kBatch changes them at round-off). Measured on the settled 20 000-particle heap (docs/benchmarks-dem.md): the
 // per-contact law is a chain of square roots and divisions, which one contact at a time leaves mostly idle.
 constexpr int kBatch = 64;
+constexpr int kWallPrefetch = 8;  // particles ahead whose wall history is prefetched
 
 struct alignas(64) ContactBatch {
   int m = 0;
@@ -873,7 +875,17 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   ContactBatch B;
   WallBatch W;
   // The wall contacts likewise: force and torque to p.f[i], the new history to the slot chosen at collection.
+  // The particle whose wall contacts are being collected: its old history is read in place, and copied out
+  // only when a flush in the middle of its contacts is about to write its new slots over it.
+  int old_n = 0;
+  const State* old_src = nullptr;
   auto flush_walls = [&]() {
+    if constexpr (kState) {
+      if (old_n > 0 && old_src != old_state) {
+        std::copy(old_src, old_src + old_n, old_state);
+        old_src = old_state;
+      }
+    }
     evaluate_wall_batch<Law>(W, lc, dt_hist);
     for (int c = 0; c < W.m; ++c) {
       const std::uint32_t ii = W.i[c];
@@ -930,15 +942,17 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     if (nwalls) {
       int nslots = 0;
       // Slots are packed from 0, so an empty first slot means no wall history to look up or clear. The old
-      // history is copied out first: a flush during this particle's contacts writes its new slots.
-      const bool had_history = kState && wkey[i * kWallSlots] != 0;
-      int old_n = 0;
+      // keys are copied out, since the new ones are written as the contacts are collected.
+      old_n = 0;
       if constexpr (kState) {
-        if (had_history)
-          for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n) {
-            old_key[old_n] = wkey[i * kWallSlots + old_n];
-            old_state[old_n] = wst[i * kWallSlots + old_n];
-          }
+        // The wall history of a later particle is fetched ahead: read in place, it was the largest single
+        // stall of the step on the settled heap (the array is 4 slots of state per particle, and the
+        // particles with history are scattered through it).
+        if (i + kWallPrefetch < i_hi && wkey[(i + kWallPrefetch) * kWallSlots] != 0)
+          __builtin_prefetch(wst + (i + kWallPrefetch) * kWallSlots);
+        old_src = wst + i * kWallSlots;
+        if (wkey[i * kWallSlots] != 0)
+          for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n) old_key[old_n] = wkey[i * kWallSlots + old_n];
       }
       for (std::size_t wn = 0; wn < nwalls; ++wn) {
         const WallRuntime& wr = walls[wn];
@@ -978,7 +992,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
             State st{};
             for (int sl = 0; sl < old_n; ++sl)
               if (old_key[sl] == key) {
-                st = old_state[sl];
+                st = old_src[sl];
                 break;
               }
             if constexpr (Law::kTangential) W.sx[c] = st.tan.spring.x, W.sy[c] = st.tan.spring.y, W.sz[c] = st.tan.spring.z;
@@ -1001,59 +1015,72 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
           wkey[i * kWallSlots + sl] = 0;
           wst[i * kWallSlots + sl] = State{};
         }
+        old_n = 0;
       }
     }
     std::uint32_t slot = serial ? 0u : xrs[i];
-    for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q) {
-      const std::uint32_t j = nb[q];
-      const bool local = j < hi;
-      Vec3 xj = x[j];
-      int k = 0;
-      if constexpr (kPeriodic) {
-        k = img[q];
-        if (k) xj = per.rot(k, xj);
-      }
-      const Vec3 d = xi - xj;
-      const double rj = rad[j];
-      const double rsum = ri + rj;
-      const double dist2 = norm2(d);
-      if (dist2 >= rsum * rsum) {
-        if constexpr (kState) {
-          if (act[q]) pst[q] = State{};
+    // The row in chunks that fit the batch. First the distance test over the chunk, written without a branch
+    // on its outcome (in a settled packing about half the listed pairs touch, so that branch is a coin toss):
+    // every pair's geometry goes into the next lane, and the lane is kept only if the pair touches. Then the
+    // kept lanes are filled in.
+    for (std::uint32_t q = rs[i], qe = rs[i + 1]; q < qe;) {
+      if (B.m == kBatch) flush();
+      const std::uint32_t q_end = std::min<std::uint32_t>(qe, q + static_cast<std::uint32_t>(kBatch - B.m));
+      const int c0 = B.m;
+      int c = c0;
+      for (; q < q_end; ++q) {
+        const std::uint32_t j = nb[q];
+        const bool local = j < hi;
+        Vec3 xj = x[j];
+        int k = 0;
+        if constexpr (kPeriodic) {
+          k = img[q];
+          if (k) xj = per.rot(k, xj);
         }
-        act[q] = 0;
-        if (!local) {
+        const Vec3 d = xi - xj;
+        const double rj = rad[j];
+        const double rsum = ri + rj;
+        const double dist2 = norm2(d);
+        const bool touch = dist2 < rsum * rsum;
+        B.q[c] = q, B.j[c] = j;
+        B.img[c] = static_cast<std::int8_t>(k);
+        B.local[c] = local;
+        B.slot[c] = slot;
+        B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2, B.rj[c] = rj;
+        if constexpr (kState) {
+          if (act[q] & !touch) pst[q] = State{};
+        }
+        act[q] = touch;
+        if (!local & !touch) {
           pf[slot] = Vec3{};
           ptj[slot] = Vec3{};
-          ++slot;
         }
-        continue;
+        slot += !local;
+        c += touch;
       }
-      const int c = B.m++;
-      B.q[c] = q, B.i[c] = static_cast<std::uint32_t>(i), B.j[c] = j;
-      B.img[c] = static_cast<std::int8_t>(k);
-      B.local[c] = local;
-      B.slot[c] = local ? 0u : slot++;
-      B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2;
-      B.ri[c] = ri, B.rj[c] = rj, B.mi[c] = mi, B.mj[c] = mass[j];
-      const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
-      const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
-      B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
-      B.wix[c] = wi.x, B.wiy[c] = wi.y, B.wiz[c] = wi.z;
-      B.wjx[c] = wj.x, B.wjy[c] = wj.y, B.wjz[c] = wj.z;
-      const PairParams& pp = table(ma, mat[j]);
-      B.y_star[c] = pp.y_star, B.g_star[c] = pp.g_star, B.damp_c[c] = pp.damp_c;
-      B.mu_s[c] = pp.mu_s, B.mu_r[c] = pp.mu_r, B.eta_r[c] = pp.eta_r;
-      if constexpr (Law::kTangential) {
-        const Vec3& sp = pst[q].tan.spring;
-        B.sx[c] = sp.x, B.sy[c] = sp.y, B.sz[c] = sp.z;
+      for (int l = c0; l < c; ++l) {
+        const std::uint32_t j = B.j[l], qq = B.q[l];
+        B.i[l] = static_cast<std::uint32_t>(i);
+        B.ri[l] = ri, B.mi[l] = mi, B.mj[l] = mass[j];
+        const int k = B.img[l];
+        const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
+        const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
+        B.vx[l] = vr.x, B.vy[l] = vr.y, B.vz[l] = vr.z;
+        B.wix[l] = wi.x, B.wiy[l] = wi.y, B.wiz[l] = wi.z;
+        B.wjx[l] = wj.x, B.wjy[l] = wj.y, B.wjz[l] = wj.z;
+        const PairParams& pp = table(ma, mat[j]);
+        B.y_star[l] = pp.y_star, B.g_star[l] = pp.g_star, B.damp_c[l] = pp.damp_c;
+        B.mu_s[l] = pp.mu_s, B.mu_r[l] = pp.mu_r, B.eta_r[l] = pp.eta_r;
+        if constexpr (Law::kTangential) {
+          const Vec3& sp = pst[qq].tan.spring;
+          B.sx[l] = sp.x, B.sy[l] = sp.y, B.sz[l] = sp.z;
+        }
+        if constexpr (Law::kRolling) {
+          const Vec3& mk = pst[qq].roll.spring_torque;
+          B.mx[l] = mk.x, B.my[l] = mk.y, B.mz[l] = mk.z;
+        }
       }
-      if constexpr (Law::kRolling) {
-        const Vec3& mk = pst[q].roll.spring_torque;
-        B.mx[c] = mk.x, B.my[c] = mk.y, B.mz[c] = mk.z;
-      }
-      act[q] = 1;
-      if (B.m == kBatch) flush();
+      B.m = c;
     }
   }
   flush();
