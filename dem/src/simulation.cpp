@@ -678,7 +678,6 @@ namespace {
 // do not depend on timing (but a different kBatch changes them at round-off). Measured on the settled 20 000-particle heap (docs/benchmarks-dem.md): the
 // per-contact law is a chain of square roots and divisions, which one contact at a time leaves mostly idle.
 constexpr int kBatch = 64;
-constexpr int kWallPrefetch = 8;  // particles ahead whose wall history is prefetched
 
 struct alignas(64) ContactBatch {
   int m = 0;
@@ -945,11 +944,6 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       // keys are copied out, since the new ones are written as the contacts are collected.
       old_n = 0;
       if constexpr (kState) {
-        // The wall history of a later particle is fetched ahead: read in place, it was the largest single
-        // stall of the step on the settled heap (the array is 4 slots of state per particle, and the
-        // particles with history are scattered through it).
-        if (i + kWallPrefetch < i_hi && wkey[(i + kWallPrefetch) * kWallSlots] != 0)
-          __builtin_prefetch(wst + (i + kWallPrefetch) * kWallSlots);
         old_src = wst + i * kWallSlots;
         if (wkey[i * kWallSlots] != 0)
           for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n) old_key[old_n] = wkey[i * kWallSlots + old_n];
