@@ -122,6 +122,7 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
 // Below this many particles the loops run on one thread (a parallel region costs more than it saves), so
 // such a run gives the one-thread result at any thread count.
 constexpr std::int64_t kParallelMin = 1024;
+constexpr double kParticleWeight = 0.25;  // partition weight of a particle's own work, in listed pairs (see rebuild)
 
 // CSR transpose of a list of particle indices: for each particle p < n, the positions k where second[k] == p,
 // in increasing k (start: n + 1 offsets into items).
@@ -451,19 +452,32 @@ void Simulation::Impl::rebuild(bool from_ref) {
       L.carried.clear();
     }
   });
-  // Work partition for the particle loops: one contiguous range per thread, with equal shares of
-  // (1 + row + column length) rather than equal counts: in cell order a dense heap and a falling stream
-  // would otherwise land on different threads. Contiguous ranges keep a particle's partners mostly on its
+  // Work partition for the particle loops: one contiguous range per thread, with equal shares of work
+  // rather than equal counts: in cell order a dense heap and a falling stream would otherwise land on
+  // different threads. Contiguous ranges keep a particle's partners mostly on its
   // own core (interleaved chunks of 128 made 2 threads no faster than 1: measured).
   {
     const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
     part.assign(static_cast<std::size_t>(T) + 1, ni);
     part[0] = 0;
-    const double total = static_cast<double>(n) + 2.0 * static_cast<double>(row_start[n]);
+    // The work of a particle in the force pass is its row (the partner's share is scattered by the row's
+    // owner) and its wall contacts; a particle with wall history (in contact at the last step) counts one
+    // listed pair more. On a heap the particles on the floor come first in cell order: left out, they
+    // all fell to thread 0. The weights were set from the per-thread busy time on the settled heap, 2 threads
+    // (docs/benchmarks-dem.md, session 5).
+    std::vector<double> weight(n);
+    for (std::size_t i = 0; i < n; ++i) weight[i] = kParticleWeight + (row_start[i + 1] - row_start[i]);
+    detail::with_history(law, [&](auto& L) {
+      if (L.wall_key.size() == n * kWallSlots)
+        for (std::size_t i = 0; i < n; ++i)
+          if (L.wall_key[i * kWallSlots] != 0) weight[i] += 1.0;
+    });
+    double total = 0.0;
+    for (double wgt : weight) total += wgt;
     double acc = 0.0;
     int t = 1;
     for (std::size_t i = 0; i < n && t < T; ++i) {
-      acc += 1.0 + (row_start[i + 1] - row_start[i]) + (col_start[i + 1] - col_start[i]);
+      acc += weight[i];
       while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
     }
   }
