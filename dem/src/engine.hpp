@@ -168,6 +168,7 @@ struct Simulation::Impl {
   std::int64_t rebuild_count = 0;
   // cell grid of the last build
   std::vector<std::uint32_t> cell_of, cell_start, cell_items;
+  std::vector<std::uint32_t> index_of_id;  // particle index by stable id, for carrying the history (see rebuild)
   int nx = 1, ny = 1, nz = 1;
   Vec3 grid_lo;          // lower corner of cell (0,0,0), m
   double grid_h = 1.0;   // cell edge, m

@@ -232,8 +232,6 @@ void Simulation::Impl::snapshot_history() {
           L.carried.push_back({{b, a}, s});
         }
       }
-    std::sort(L.carried.begin(), L.carried.end(),
-              [](const auto& u, const auto& v) { return u.first < v.first; });
   });
   list_valid = false;
 }
@@ -389,6 +387,55 @@ void Simulation::Impl::rebuild(bool from_ref) {
       }
     }
   };
+  // Right after a re-sort each cell holds a contiguous, increasing run of indices: the partners j > i of a
+  // cell are then a sub-range, and visiting the cells in increasing order gives a sorted row. The distance
+  // test appends without a branch on its outcome (about one candidate in ten is kept).
+  bool contiguous = true;
+  for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
+  auto visit_row_contiguous = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const Vec3 xi = pos[i];
+    const double ri = p.radius[i] + skin;
+    const double cut = ri + grid_rmax;
+    const Vec3 a = xi - glo;
+    const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
+    const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((a.y - cut) / h)));
+    const int y1 = std::min(ny - 1, static_cast<int>(std::floor((a.y + cut) / h)));
+    const int z0 = std::max(0, static_cast<int>(std::floor((a.z - cut) / h)));
+    const int z1 = std::min(nz - 1, static_cast<int>(std::floor((a.z + cut) / h)));
+    const double cut2 = cut * cut;
+    auto gap = [h](double c, int k) {
+      const double lo = k * h, hi = lo + h;
+      return c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+    };
+    const auto first = static_cast<std::uint32_t>(i) + 1;
+    const Vec3* __restrict xs = pos.data();
+    const double* __restrict rs = p.radius.data();
+    for (int z = z0; z <= z1; ++z) {
+      const double gz = gap(a.z, z), gz2 = gz * gz;
+      if (gz2 > cut2) continue;
+      for (int y = y0; y <= y1; ++y) {
+        const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
+        if (gyz2 > cut2) continue;
+        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+        // The cells x0..x1 of this row are adjacent in the index order: one run.
+        std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
+        for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x) k0 = cell_start[row + x + 1];
+        for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
+        k0 = std::max(k0, first);
+        if (k0 >= k1) continue;
+        std::size_t m = out.size();
+        out.resize(m + (k1 - k0));
+        std::uint32_t* __restrict o = out.data();
+        for (std::uint32_t j = k0; j < k1; ++j) {
+          const double rr = ri + rs[j];
+          o[m] = j;
+          m += norm2(xs[j] - xi) < rr * rr;
+        }
+        out.resize(m);
+      }
+    }
+  };
   // Blocks of rows, many per thread and dealt out round-robin: the particles are in cell order, so a dense
   // heap and a sparse falling column would otherwise land on different threads.
   const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
@@ -407,8 +454,12 @@ void Simulation::Impl::rebuild(bool from_ref) {
     out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
     for (std::int64_t i = block(t); i < block(t + 1); ++i) {
       const std::size_t b = out.size();
-      visit_row(static_cast<std::size_t>(i), out);
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
+      if (contiguous) {
+        visit_row_contiguous(static_cast<std::size_t>(i), out);
+      } else {
+        visit_row(static_cast<std::size_t>(i), out);
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
+      }
       row_start[i + 1] = static_cast<std::uint32_t>(out.size() - b);
     }
   }
@@ -433,22 +484,40 @@ void Simulation::Impl::rebuild(bool from_ref) {
     using Law = typename LD::LawType;
     L.pair_state.assign(np, State{});
     if (!L.carried.empty()) {
-#pragma omp parallel for schedule(static) if (ni > kParallelMin)
-      for (std::int64_t i = 0; i < ni; ++i)
-        for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
-          const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
-          const PairKey key = a < b ? PairKey{a, b} : PairKey{b, a};
-          auto it = std::lower_bound(L.carried.begin(), L.carried.end(), key,
-                                     [](const auto& u, const PairKey& k) { return u.first < k; });
-          if (it == L.carried.end() || !(it->first == key)) continue;
-          State s = it->second;
-          if (a > b) {
-            detail::negate<Law>(s);
-            if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, pair_image[q]);
+      // Each carried contact looks up its two particles by id and its partner in the (short, sorted) row of
+      // the first: one row search per contact instead of a search of all carried contacts per listed pair
+      // (that was about a tenth of the step in the pour). Entries for ids no longer present fail the
+      // check against p.id, so the map is only ever grown.
+      std::uint64_t max_id = 0;
+      for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, p.id[i]);
+      if (index_of_id.size() <= max_id) index_of_id.resize(max_id + 1, 0);
+      for (std::size_t i = 0; i < n; ++i) index_of_id[p.id[i]] = static_cast<std::uint32_t>(i);
+      auto index = [&](std::uint64_t id) -> std::int64_t {
+        if (id >= index_of_id.size()) return -1;
+        const std::uint32_t k = index_of_id[id];
+        return k < n && p.id[k] == id ? static_cast<std::int64_t>(k) : -1;
+      };
+      const auto nk = static_cast<std::int64_t>(L.carried.size());
+#pragma omp parallel for schedule(static) if (nk > kParallelMin)
+      for (std::int64_t c = 0; c < nk; ++c) {
+        const auto& [key, state] = L.carried[static_cast<std::size_t>(c)];
+        const std::int64_t ia = index(key.a), ib = index(key.b);
+        if (ia < 0 || ib < 0) continue;
+        const auto i = static_cast<std::uint32_t>(std::min(ia, ib)), j = static_cast<std::uint32_t>(std::max(ia, ib));
+        const std::uint32_t* row0 = nbr.data() + row_start[i];
+        const std::uint32_t* row1 = nbr.data() + row_start[i + 1];
+        // Every listed image of the partner gets the history (rows are sorted by partner, then image).
+        for (const std::uint32_t* it = std::lower_bound(row0, row1, j); it != row1 && *it == j; ++it) {
+          const auto q = static_cast<std::size_t>(it - nbr.data());
+          State st = state;
+          if (p.id[i] > p.id[j]) {
+            detail::negate<Law>(st);
+            if (periodic.on && pair_image[q]) detail::rotate_state<Law>(st, periodic, pair_image[q]);
           }
-          L.pair_state[q] = s;
+          L.pair_state[q] = st;
           pair_active[q] = 1;
         }
+      }
       L.carried.clear();
     }
   });

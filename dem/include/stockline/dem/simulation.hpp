@@ -105,7 +105,7 @@ struct SimulationSettings {
   double v_max_m_per_s = 3.0;         // impact speed for the Hertz time, m/s
   double r_min_m = 0.0;               // smallest radius for the step (0: from particles and sources), m
   double skin_m = 0.0;                // Verlet skin (0: half the smallest radius), m
-  int resort_every = 4;               // re-sort particles into cell order every this many rebuilds (0: never)
+  int resort_every = 1;               // re-sort particles into cell order every this many rebuilds (0: never)
   HealthSettings health;
   std::optional<Box> domain;          // particles leaving it have escaped
   bool remove_escaped = false;        // true: remove escaped particles (counted); false: status Escaped
