@@ -29,7 +29,10 @@ struct LawData {
   std::vector<State> pair_state;              // parallel to the pair list
   std::vector<std::uint64_t> wall_key;        // particle index * kWallSlots + k; 0 = empty
   std::vector<State> wall_state;              // same layout
-  std::vector<std::pair<PairKey, State>> carried;  // pair history keyed by ids across rebuilds, sorted
+  std::vector<std::uint64_t> wall_key_tmp;    // re-sort scratch, kept between calls (see ParticleStore::permute)
+  std::vector<State> wall_state_tmp;
+  using Carried = std::pair<PairKey, State>;
+  std::vector<Carried> carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
 };
 
 template <class Law>
@@ -168,6 +171,8 @@ struct Simulation::Impl {
   std::int64_t rebuild_count = 0;
   // cell grid of the last build
   std::vector<std::uint32_t> cell_of, cell_start, cell_items;
+  std::vector<Vec3> x_ref_tmp;                    // re-sort scratch, kept between calls
+  std::vector<std::vector<std::uint32_t>> found;  // per-block partner buffers of the rebuild, kept between calls
   std::vector<std::uint32_t> index_of_id;  // particle index by stable id, for carrying the history (see rebuild)
   int nx = 1, ny = 1, nz = 1;
   Vec3 grid_lo;          // lower corner of cell (0,0,0), m

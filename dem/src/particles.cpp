@@ -32,18 +32,28 @@ ParticleId ParticleStore::add(const ParticleInit& p, double density) {
 }
 
 namespace {
+// a[k] = a[order[k]], through `scratch` (which then holds the old buffer, for the next array of this type).
 template <class T>
-void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
-  std::vector<T> b(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) b[k] = a[order[k]];
-  a.swap(b);
+void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(order.size());
+  const auto n = static_cast<std::int64_t>(order.size());
+#pragma omp parallel for schedule(static) if (n > 4096)
+  for (std::int64_t k = 0; k < n; ++k) scratch[static_cast<std::size_t>(k)] = a[order[static_cast<std::size_t>(k)]];
+  a.swap(scratch);
 }
 }  // namespace
 
 void ParticleStore::permute(const std::vector<std::uint32_t>& o) {
-  apply(x, o); apply(v, o); apply(w, o); apply(f, o); apply(t, o);
-  apply(radius, o); apply(mass, o); apply(inv_mass, o); apply(inv_inertia, o);
-  apply(material, o); apply(flags, o); apply(id, o);
+  Scratch& s = scratch_;
+  apply(x, o, s.v3); apply(v, o, s.v3); apply(w, o, s.v3); apply(f, o, s.v3); apply(t, o, s.v3);
+  apply(radius, o, s.d); apply(mass, o, s.d); apply(inv_mass, o, s.d); apply(inv_inertia, o, s.d);
+  apply(material, o, s.m); apply(flags, o, s.f); apply(id, o, s.id);
+}
+
+std::size_t ParticleStore::scratch_bytes() const {
+  const Scratch& s = scratch_;
+  return s.v3.capacity() * sizeof(Vec3) + s.d.capacity() * sizeof(double) + s.m.capacity() * sizeof(MaterialId) +
+         s.f.capacity() + s.id.capacity() * sizeof(ParticleId);
 }
 
 std::size_t ParticleStore::compact() {

@@ -217,21 +217,29 @@ void Simulation::Impl::snapshot_history() {
     using Law = typename LD::LawType;
     if (!list_valid) return;
     const std::size_t n = row_start.empty() ? 0 : row_start.size() - 1;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
-        if (!pair_active[q]) continue;
-        const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
-        State s = L.pair_state[q];
-        if (a < b) {
-          L.carried.push_back({{a, b}, s});
-        } else {
-          // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
-          // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
-          detail::negate<Law>(s);
-          if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, -pair_image[q]);
-          L.carried.push_back({{b, a}, s});
+    // In blocks of rows, one per thread, joined in row order (the same list as one pass).
+    const int T = static_cast<std::int64_t>(n) > kParallelMin ? omp_get_max_threads() : 1;
+    std::vector<std::vector<typename LD::Carried>> part_c(static_cast<std::size_t>(T));
+#pragma omp parallel for schedule(static, 1) num_threads(T)
+    for (int t = 0; t < T; ++t) {
+      auto& out = part_c[static_cast<std::size_t>(t)];
+      for (std::size_t i = n * static_cast<std::size_t>(t) / T; i < n * static_cast<std::size_t>(t + 1) / T; ++i)
+        for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
+          if (!pair_active[q]) continue;
+          const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
+          State s = L.pair_state[q];
+          if (a < b) {
+            out.push_back({{a, b}, s});
+          } else {
+            // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
+            // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
+            detail::negate<Law>(s);
+            if (periodic.on && pair_image[q]) detail::rotate_state<Law>(s, periodic, -pair_image[q]);
+            out.push_back({{b, a}, s});
+          }
         }
-      }
+    }
+    for (auto& c : part_c) L.carried.insert(L.carried.end(), c.begin(), c.end());
   });
   list_valid = false;
 }
@@ -240,18 +248,24 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
   if (list_valid) snapshot_history();
   const std::size_t n_old = p.size();
   p.permute(order);
+  const auto nn = static_cast<std::int64_t>(order.size());
   if (x_ref.size() == n_old) {
-    std::vector<Vec3> b(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) b[k] = x_ref[order[k]];
+    std::vector<Vec3>& b = x_ref_tmp;
+    b.resize(order.size());
+#pragma omp parallel for schedule(static) if (nn > kParallelMin)
+    for (std::int64_t k = 0; k < nn; ++k) b[static_cast<std::size_t>(k)] = x_ref[order[static_cast<std::size_t>(k)]];
     x_ref.swap(b);
   }
   detail::with_history(law, [&](auto& L) {
-    using LD = std::decay_t<decltype(L)>;
     if (L.wall_key.size() != n_old * kWallSlots) return;
-    std::vector<std::uint64_t> k2(order.size() * kWallSlots);
-    std::vector<typename LD::State> s2(order.size() * kWallSlots);
-    for (std::size_t k = 0; k < order.size(); ++k)
+    auto& k2 = L.wall_key_tmp;
+    auto& s2 = L.wall_state_tmp;
+    k2.resize(order.size() * kWallSlots);
+    s2.resize(order.size() * kWallSlots);
+#pragma omp parallel for schedule(static) if (nn > kParallelMin)
+    for (std::int64_t kk = 0; kk < nn; ++kk)
       for (int s = 0; s < kWallSlots; ++s) {
+        const auto k = static_cast<std::size_t>(kk);
         k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
         s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
       }
@@ -333,7 +347,11 @@ void Simulation::Impl::rebuild(bool from_ref) {
       for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
       if (!identity) {
         reorder(order);
-        build_grid(p.x);
+        // The grid of the re-sorted particles: the same cells, each now holding a run of indices.
+        std::vector<std::uint32_t> c2(n);
+        for (std::size_t k = 0; k < n; ++k) c2[k] = cell_of[order[k]];
+        cell_of.swap(c2);
+        for (std::size_t k = 0; k < n; ++k) cell_items[k] = static_cast<std::uint32_t>(k);
       }
     }
     x_ref = p.x;
@@ -446,7 +464,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
     bounds[static_cast<std::size_t>(t)] = (static_cast<int>(part.size()) == nblocks + 1 && part.back() == ni)
                                                ? part[static_cast<std::size_t>(t)]
                                                : ni * t / nblocks;
-  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nblocks));
+  found.resize(static_cast<std::size_t>(nblocks));
+  for (auto& f : found) f.clear();
   auto block = [&](int t) { return bounds[static_cast<std::size_t>(t)]; };
 #pragma omp parallel for schedule(static, 1) num_threads(nthreads)
   for (int t = 0; t < nblocks; ++t) {
@@ -474,8 +493,14 @@ void Simulation::Impl::rebuild(bool from_ref) {
     add_periodic_pairs(pos);
     np = row_start[n];
   }
-  // Transpose: for each j, the pairs where it is the second particle, in pair order.
-  transpose(nbr, n, col_start, col_pair);
+  // Transpose: for each j, the pairs where it is the second particle, in pair order (only the periodic
+  // wrap needs it).
+  if (periodic.on) {
+    transpose(nbr, n, col_start, col_pair);
+  } else {
+    col_start.clear();
+    col_pair.clear();
+  }
   pair_active.assign(np, 0);
   // Carry contact history over by stable ids.
   detail::with_history(law, [&](auto& L) {
@@ -1630,7 +1655,12 @@ std::size_t Simulation::memory_bytes() const {
   m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) +
        b(s.pair_tj) + b(s.xrow_start) + b(s.xcol_start) + b(s.xcol_slot) + b(s.cell_of) + b(s.cell_start) +
        b(s.cell_items);
-  std::visit([&](const auto& L) { m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state); }, s.law);
+  // Scratch kept between rebuilds counts too.
+  m += s.p.scratch_bytes() + b(s.x_ref_tmp) + b(s.index_of_id);
+  for (const auto& f : s.found) m += b(f);
+  std::visit([&](const auto& L) {
+    m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.wall_key_tmp) + b(L.wall_state_tmp) + b(L.carried);
+  }, s.law);
   return m;
 }
 

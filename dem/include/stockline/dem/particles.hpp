@@ -55,6 +55,18 @@ class ParticleStore {
   std::vector<std::uint8_t> flags;  // Flag bits
   std::vector<ParticleId> id;       // stable ids
   ParticleId next_id = 0;           // id of the next particle added
+  std::size_t scratch_bytes() const;  // memory held by the re-sort buffers, bytes
+
+ private:
+  // Buffers permute() gathers into and swaps with, kept between calls: allocated afresh, their pages were
+  // faulted in at every re-sort (about 2.7 ms per rebuild of a 20 000-particle pour, measured).
+  struct Scratch {
+    std::vector<Vec3> v3;
+    std::vector<double> d;
+    std::vector<MaterialId> m;
+    std::vector<std::uint8_t> f;
+    std::vector<ParticleId> id;
+  } scratch_;
 };
 
 }  // namespace stockline::dem
