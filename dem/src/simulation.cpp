@@ -454,20 +454,18 @@ void Simulation::Impl::rebuild(bool from_ref) {
       }
     }
   };
-  // Blocks of rows, many per thread and dealt out round-robin: the particles are in cell order, so a dense
-  // heap and a sparse falling column would otherwise land on different threads.
+  // Blocks of rows, many per thread, taken dynamically: the cost of a row is its cell search, which the
+  // force pass's partition does not weigh (a sparse falling column searches as many cells per particle as
+  // the heap, for few pairs), so with one block per thread the thread holding the column waited for
+  // nothing else. The blocks are joined in order, so the list does not depend on which thread took which.
   const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
-  const int nblocks = nthreads;
-  // Blocks: the work partition of the previous list when it fits, else equal counts.
+  const int nblocks = nthreads > 1 ? 16 * nthreads : 1;
   std::vector<std::int64_t> bounds(static_cast<std::size_t>(nblocks) + 1);
-  for (int t = 0; t <= nblocks; ++t)
-    bounds[static_cast<std::size_t>(t)] = (static_cast<int>(part.size()) == nblocks + 1 && part.back() == ni)
-                                               ? part[static_cast<std::size_t>(t)]
-                                               : ni * t / nblocks;
+  for (int t = 0; t <= nblocks; ++t) bounds[static_cast<std::size_t>(t)] = ni * t / nblocks;
   found.resize(static_cast<std::size_t>(nblocks));
   for (auto& f : found) f.clear();
   auto block = [&](int t) { return bounds[static_cast<std::size_t>(t)]; };
-#pragma omp parallel for schedule(static, 1) num_threads(nthreads)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (int t = 0; t < nblocks; ++t) {
     auto& out = found[static_cast<std::size_t>(t)];
     out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
