@@ -367,53 +367,17 @@ void Simulation::Impl::rebuild(bool from_ref) {
   const auto ni = static_cast<std::int64_t>(n);
   const double h = grid_h;
   const Vec3 glo = grid_lo;
+  // Right after a re-sort each cell holds a contiguous, increasing run of indices: the partners j > i in a
+  // row of cells are then one index range, tested without a branch on the outcome (about one candidate in
+  // ten is kept), and visiting the rows in increasing order gives a sorted row. Otherwise (between re-sorts,
+  // or from a checkpoint's reference positions) each cell's items are tested one by one and the row sorted.
+  bool contiguous = true;
+  for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
   auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const Vec3 xi = pos[i];
     const double ri = p.radius[i] + skin;
     const double cut = ri + grid_rmax;  // farthest centre a partner can have
     // Cell range of the cut-off sphere, then per cell the distance from xi to the cell box.
-    const Vec3 a = xi - glo;
-    const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
-    const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((a.y - cut) / h)));
-    const int y1 = std::min(ny - 1, static_cast<int>(std::floor((a.y + cut) / h)));
-    const int z0 = std::max(0, static_cast<int>(std::floor((a.z - cut) / h)));
-    const int z1 = std::min(nz - 1, static_cast<int>(std::floor((a.z + cut) / h)));
-    const double cut2 = cut * cut;
-    auto gap = [h](double c, int k) {
-      const double lo = k * h, hi = lo + h;
-      return c < lo ? lo - c : (c > hi ? c - hi : 0.0);
-    };
-    for (int z = z0; z <= z1; ++z) {
-      const double gz = gap(a.z, z), gz2 = gz * gz;
-      if (gz2 > cut2) continue;
-      for (int y = y0; y <= y1; ++y) {
-        const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
-        if (gyz2 > cut2) continue;
-        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-        for (int x = x0; x <= x1; ++x) {
-          const double gx = gap(a.x, x);
-          if (gyz2 + gx * gx > cut2) continue;
-          const std::size_t cc = row + x;
-          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
-            const std::uint32_t j = cell_items[k];
-            if (j <= i) continue;
-            const double rr = ri + p.radius[j];
-            if (norm2(pos[j] - xi) < rr * rr) out.push_back(j);
-          }
-        }
-      }
-    }
-  };
-  // Right after a re-sort each cell holds a contiguous, increasing run of indices: the partners j > i of a
-  // cell are then a sub-range, and visiting the cells in increasing order gives a sorted row. The distance
-  // test appends without a branch on its outcome (about one candidate in ten is kept).
-  bool contiguous = true;
-  for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
-  auto visit_row_contiguous = [&](std::size_t i, std::vector<std::uint32_t>& out) {
-    const Vec3 xi = pos[i];
-    const double ri = p.radius[i] + skin;
-    const double cut = ri + grid_rmax;
     const Vec3 a = xi - glo;
     const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
     const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
@@ -436,21 +400,35 @@ void Simulation::Impl::rebuild(bool from_ref) {
         const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
         if (gyz2 > cut2) continue;
         const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-        // The cells x0..x1 of this row are adjacent in the index order: one run.
-        std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
-        for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x) k0 = cell_start[row + x + 1];
-        for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
-        k0 = std::max(k0, first);
-        if (k0 >= k1) continue;
-        std::size_t m = out.size();
-        out.resize(m + (k1 - k0));
-        std::uint32_t* __restrict o = out.data();
-        for (std::uint32_t j = k0; j < k1; ++j) {
-          const double rr = ri + rs[j];
-          o[m] = j;
-          m += norm2(xs[j] - xi) < rr * rr;
+        if (contiguous) {
+          // The cells x0..x1 of this row are adjacent in the index order: one run.
+          std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
+          for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x) k0 = cell_start[row + x + 1];
+          for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
+          k0 = std::max(k0, first);
+          if (k0 >= k1) continue;
+          std::size_t m = out.size();
+          out.resize(m + (k1 - k0));
+          std::uint32_t* __restrict o = out.data();
+          for (std::uint32_t j = k0; j < k1; ++j) {
+            const double rr = ri + rs[j];
+            o[m] = j;
+            m += norm2(xs[j] - xi) < rr * rr;
+          }
+          out.resize(m);
+          continue;
         }
-        out.resize(m);
+        for (int x = x0; x <= x1; ++x) {
+          const double gx = gap(a.x, x);
+          if (gyz2 + gx * gx > cut2) continue;
+          const std::size_t cc = row + x;
+          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            if (j < first) continue;
+            const double rr = ri + rs[j];
+            if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
+          }
+        }
       }
     }
   };
@@ -471,12 +449,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
     out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
     for (std::int64_t i = block(t); i < block(t + 1); ++i) {
       const std::size_t b = out.size();
-      if (contiguous) {
-        visit_row_contiguous(static_cast<std::size_t>(i), out);
-      } else {
-        visit_row(static_cast<std::size_t>(i), out);
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
-      }
+      visit_row(static_cast<std::size_t>(i), out);
+      if (!contiguous) std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
       row_start[i + 1] = static_cast<std::uint32_t>(out.size() - b);
     }
   }
@@ -785,40 +759,82 @@ namespace {
 // per-contact law is a chain of square roots and divisions, which one contact at a time leaves mostly idle.
 constexpr int kBatch = 64;
 
-struct alignas(64) ContactBatch {
+// What the pair and the wall batches share: the kinematics and parameters a lane feeds the law, its history
+// (read and written in place) and the results both scatter.
+struct alignas(64) BatchLanes {
   int m = 0;
+  alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
+  alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
+  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
+  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
+  alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch], e_el[kBatch];
+
+  // Filling a lane (collection) and reading its history back (scatter).
+  void put_kinematics(int c, const Vec3& v_rel, const Vec3& w_i, const Vec3& w_j) {
+    vx[c] = v_rel.x, vy[c] = v_rel.y, vz[c] = v_rel.z;
+    wix[c] = w_i.x, wiy[c] = w_i.y, wiz[c] = w_i.z;
+    wjx[c] = w_j.x, wjy[c] = w_j.y, wjz[c] = w_j.z;
+  }
+  void put_params(int c, const PairParams& pp) {
+    y_star[c] = pp.y_star, g_star[c] = pp.g_star, damp_c[c] = pp.damp_c;
+    mu_s[c] = pp.mu_s, mu_r[c] = pp.mu_r, eta_r[c] = pp.eta_r;
+  }
+  template <class Law>
+  void put_state(int c, const typename Law::State& st) {
+    if constexpr (Law::kTangential) sx[c] = st.tan.spring.x, sy[c] = st.tan.spring.y, sz[c] = st.tan.spring.z;
+    if constexpr (Law::kRolling) mx[c] = st.roll.spring_torque.x, my[c] = st.roll.spring_torque.y, mz[c] = st.roll.spring_torque.z;
+  }
+  template <class Law>
+  void get_state(int c, typename Law::State& st) const {
+    if constexpr (Law::kTangential) st.tan.spring = {sx[c], sy[c], sz[c]};
+    if constexpr (Law::kRolling) st.roll.spring_torque = {mx[c], my[c], mz[c]};
+  }
+};
+
+// One lane through the law (inside the vectorised loops below): the shared inputs are read from the lane,
+// the geometry (n, overlap, effective radius and mass, arms, rolling inertia) is already in `in`.
+template <class Law>
+[[gnu::always_inline]] inline void evaluate_lane(BatchLanes& b, int k, ContactInput& in, const LawConstants& lc, double dt,
+                                                 ContactOutput& out) {
+  in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
+  in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
+  in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
+  PairParams pp;
+  pp.y_star = b.y_star[k];
+  pp.g_star = b.g_star[k];
+  pp.damp_c = b.damp_c[k];
+  pp.mu_s = b.mu_s[k];
+  pp.mu_r = b.mu_r[k];
+  pp.eta_r = b.eta_r[k];
+  typename Law::State st{};
+  b.get_state<Law>(k, st);
+  Law::evaluate(pp, lc, in, dt, st, out);
+  b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
+  b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
+  b.e_el[k] = out.elastic_energy;
+  b.put_state<Law>(k, st);
+}
+
+struct alignas(64) ContactBatch : BatchLanes {
   // where each contact goes
   std::uint32_t q[kBatch], i[kBatch], j[kBatch], slot[kBatch];
   std::int8_t img[kBatch];
   bool local[kBatch];
-  // geometry and kinematics (j's image already rotated in)
+  // geometry (j's image already rotated in)
   alignas(64) double dx[kBatch], dy[kBatch], dz[kBatch], dist2[kBatch];
   alignas(64) double ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];
-  alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
-  alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
-  // pair parameters
-  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
-  // history (read and written in place)
-  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
-  // results
-  alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch];
-  alignas(64) double tjx[kBatch], tjy[kBatch], tjz[kBatch], e_el[kBatch], ratio[kBatch];
+  // results for j only
+  alignas(64) double tjx[kBatch], tjy[kBatch], tjz[kBatch], ratio[kBatch];
 };
 
 // Wall contacts of a thread's particles, batched the same way (a heap on a floor has a wall contact for a
 // large share of its particles: evaluated one at a time they were about a quarter of the step, measured on
 // the settled 20 000-particle heap, docs/benchmarks-dem.md). The history slot each contact's new state goes
 // to is fixed when it is collected.
-struct alignas(64) WallBatch {
-  int m = 0;
+struct alignas(64) WallBatch : BatchLanes {
   std::uint32_t i[kBatch];
   std::int32_t slot[kBatch];  // index into the wall-history arrays, -1: not kept (all slots taken)
   alignas(64) double nx[kBatch], ny[kBatch], nz[kBatch], overlap[kBatch], ri[kBatch], mi[kBatch];
-  alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
-  alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
-  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
-  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
-  alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch], e_el[kBatch];
 };
 
 template <class Law>
@@ -834,28 +850,9 @@ template <class Law>
     in.m_eff = mi;
     in.arm_i = ri - in.overlap;
     in.arm_j = 0.0;
-    in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
-    in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
-    in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
     if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
-    PairParams pp;
-    pp.y_star = b.y_star[k];
-    pp.g_star = b.g_star[k];
-    pp.damp_c = b.damp_c[k];
-    pp.mu_s = b.mu_s[k];
-    pp.mu_r = b.mu_r[k];
-    pp.eta_r = b.eta_r[k];
-    typename Law::State st{};
-    if constexpr (Law::kTangential) st.tan.spring = {b.sx[k], b.sy[k], b.sz[k]};
-    if constexpr (Law::kRolling) st.roll.spring_torque = {b.mx[k], b.my[k], b.mz[k]};
     ContactOutput out;
-    Law::evaluate(pp, lc, in, dt, st, out);
-    b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
-    b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
-    b.e_el[k] = out.elastic_energy;
-    if constexpr (Law::kTangential) b.sx[k] = st.tan.spring.x, b.sy[k] = st.tan.spring.y, b.sz[k] = st.tan.spring.z;
-    if constexpr (Law::kRolling)
-      b.mx[k] = st.roll.spring_torque.x, b.my[k] = st.roll.spring_torque.y, b.mz[k] = st.roll.spring_torque.z;
+    evaluate_lane<Law>(b, k, in, lc, dt, out);
   }
 }
 
@@ -879,33 +876,14 @@ template <class Law>
     in.m_eff = mi * mj / (mi + mj);
     in.arm_i = ri - 0.5 * in.overlap;
     in.arm_j = rj - 0.5 * in.overlap;
-    in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
-    in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
-    in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
     if constexpr (Law::kRolling) {
       const double a = 1.4 * mi * ri * ri, c = 1.4 * mj * rj * rj;
       in.inertia_r = a * c / (a + c);
     }
-    PairParams pp;
-    pp.y_star = b.y_star[k];
-    pp.g_star = b.g_star[k];
-    pp.damp_c = b.damp_c[k];
-    pp.mu_s = b.mu_s[k];
-    pp.mu_r = b.mu_r[k];
-    pp.eta_r = b.eta_r[k];
-    typename Law::State st{};
-    if constexpr (Law::kTangential) st.tan.spring = {b.sx[k], b.sy[k], b.sz[k]};
-    if constexpr (Law::kRolling) st.roll.spring_torque = {b.mx[k], b.my[k], b.mz[k]};
     ContactOutput out;
-    Law::evaluate(pp, lc, in, dt, st, out);
-    b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
-    b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
+    evaluate_lane<Law>(b, k, in, lc, dt, out);
     b.tjx[k] = out.torque_j.x, b.tjy[k] = out.torque_j.y, b.tjz[k] = out.torque_j.z;
-    b.e_el[k] = out.elastic_energy;
     b.ratio[k] = in.overlap / std::min(ri, rj);
-    if constexpr (Law::kTangential) b.sx[k] = st.tan.spring.x, b.sy[k] = st.tan.spring.y, b.sz[k] = st.tan.spring.z;
-    if constexpr (Law::kRolling)
-      b.mx[k] = st.roll.spring_torque.x, b.my[k] = st.roll.spring_torque.y, b.mz[k] = st.roll.spring_torque.z;
   }
 }
 
@@ -998,11 +976,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
       e_el += W.e_el[c];
       if constexpr (kState) {
-        if (W.slot[c] >= 0) {
-          State& st = wst[W.slot[c]];
-          if constexpr (Law::kTangential) st.tan.spring = {W.sx[c], W.sy[c], W.sz[c]};
-          if constexpr (Law::kRolling) st.roll.spring_torque = {W.mx[c], W.my[c], W.mz[c]};
-        }
+        if (W.slot[c] >= 0) W.get_state<Law>(c, wst[W.slot[c]]);
       }
     }
     wall_contacts += static_cast<std::size_t>(W.m);
@@ -1032,8 +1006,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
         pf[B.slot[c]] = fj;
         ptj[B.slot[c]] = tj;
       }
-      if constexpr (Law::kTangential) pst[B.q[c]].tan.spring = {B.sx[c], B.sy[c], B.sz[c]};
-      if constexpr (Law::kRolling) pst[B.q[c]].roll.spring_torque = {B.mx[c], B.my[c], B.mz[c]};
+      if constexpr (kState) B.get_state<Law>(c, pst[B.q[c]]);
       e_el += B.e_el[c];
       max_ratio = std::max(max_ratio, B.ratio[c]);
     }
@@ -1081,11 +1054,8 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
           W.i[c] = static_cast<std::uint32_t>(i);
           W.nx[c] = nw.x, W.ny[c] = nw.y, W.nz[c] = nw.z, W.overlap[c] = hit.overlap;
           W.ri[c] = ri, W.mi[c] = mi;
-          W.vx[c] = vr.x, W.vy[c] = vr.y, W.vz[c] = vr.z;
-          W.wix[c] = wi.x, W.wiy[c] = wi.y, W.wiz[c] = wi.z;
-          W.wjx[c] = wr.omega.x, W.wjy[c] = wr.omega.y, W.wjz[c] = wr.omega.z;
-          W.y_star[c] = pp.y_star, W.g_star[c] = pp.g_star, W.damp_c[c] = pp.damp_c;
-          W.mu_s[c] = pp.mu_s, W.mu_r[c] = pp.mu_r, W.eta_r[c] = pp.eta_r;
+          W.put_kinematics(c, vr, wi, wr.omega);
+          W.put_params(c, pp);
           max_ratio = std::max(max_ratio, hit.overlap / ri);
           if constexpr (kState) {
             const std::uint64_t key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
@@ -1095,9 +1065,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
                 st = old_src[sl];
                 break;
               }
-            if constexpr (Law::kTangential) W.sx[c] = st.tan.spring.x, W.sy[c] = st.tan.spring.y, W.sz[c] = st.tan.spring.z;
-            if constexpr (Law::kRolling)
-              W.mx[c] = st.roll.spring_torque.x, W.my[c] = st.roll.spring_torque.y, W.mz[c] = st.roll.spring_torque.z;
+            W.put_state<Law>(c, st);
             if (nslots < kWallSlots) {
               wkey[i * kWallSlots + nslots] = key;
               W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
@@ -1165,20 +1133,9 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
         const int k = B.img[l];
         const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
         const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
-        B.vx[l] = vr.x, B.vy[l] = vr.y, B.vz[l] = vr.z;
-        B.wix[l] = wi.x, B.wiy[l] = wi.y, B.wiz[l] = wi.z;
-        B.wjx[l] = wj.x, B.wjy[l] = wj.y, B.wjz[l] = wj.z;
-        const PairParams& pp = table(ma, mat[j]);
-        B.y_star[l] = pp.y_star, B.g_star[l] = pp.g_star, B.damp_c[l] = pp.damp_c;
-        B.mu_s[l] = pp.mu_s, B.mu_r[l] = pp.mu_r, B.eta_r[l] = pp.eta_r;
-        if constexpr (Law::kTangential) {
-          const Vec3& sp = pst[qq].tan.spring;
-          B.sx[l] = sp.x, B.sy[l] = sp.y, B.sz[l] = sp.z;
-        }
-        if constexpr (Law::kRolling) {
-          const Vec3& mk = pst[qq].roll.spring_torque;
-          B.mx[l] = mk.x, B.my[l] = mk.y, B.mz[l] = mk.z;
-        }
+        B.put_kinematics(l, vr, wi, wj);
+        B.put_params(l, table(ma, mat[j]));
+        if constexpr (kState) B.put_state<Law>(l, pst[qq]);
       }
       B.m = c;
     }
