@@ -531,19 +531,19 @@ void Simulation::Impl::rebuild(bool from_ref) {
     // listed pair more. On a heap the particles on the floor come first in cell order: left out, they
     // all fell to thread 0. The weights were set from the per-thread busy time on the settled heap, 2 threads
     // (docs/benchmarks-dem.md, session 5).
-    std::vector<double> weight(n);
-    for (std::size_t i = 0; i < n; ++i) weight[i] = kParticleWeight + (row_start[i + 1] - row_start[i]);
+    const std::uint64_t* wkey = nullptr;
     detail::with_history(law, [&](auto& L) {
-      if (L.wall_key.size() == n * kWallSlots)
-        for (std::size_t i = 0; i < n; ++i)
-          if (L.wall_key[i * kWallSlots] != 0) weight[i] += 1.0;
+      if (L.wall_key.size() == n * kWallSlots) wkey = L.wall_key.data();
     });
+    auto weight = [&](std::size_t i) {
+      return kParticleWeight + (row_start[i + 1] - row_start[i]) + (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
+    };
     double total = 0.0;
-    for (double wgt : weight) total += wgt;
+    for (std::size_t i = 0; i < n; ++i) total += weight(i);
     double acc = 0.0;
     int t = 1;
     for (std::size_t i = 0; i < n && t < T; ++i) {
-      acc += weight[i];
+      acc += weight(i);
       while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
     }
   }
