@@ -13,7 +13,8 @@
 namespace stockline::app {
 
 void register_bench(CLI::App& app) {
-  auto* sub = app.add_subcommand("bench", "Built-in benchmarks (DEM heap throughput; growth model: issue 7).");
+  auto* sub =
+      app.add_subcommand("bench", "Built-in benchmarks (DEM heap throughput; growth model: issue 7).");
   sub->require_subcommand(1);
 #if STOCKLINE_HAVE_DEM
   struct Opts {
@@ -27,8 +28,8 @@ void register_bench(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
-  auto* heap = sub->add_subcommand("dem-heap",
-                                   "DEM heap scene (coke, Table 2 sizes, column raining onto a floor): particle-steps/s");
+  auto* heap = sub->add_subcommand(
+      "dem-heap", "DEM heap scene (coke, Table 2 sizes, column raining onto a floor): particle-steps/s");
   heap->add_option("--particles", o->particles, "number of particles")->capture_default_str();
   heap->add_option("--steps", o->steps, "steps to time")->capture_default_str();
   heap->add_option("--dt", o->dt, "time step in s (0: automatic)")->capture_default_str();
@@ -56,13 +57,18 @@ void register_bench(CLI::App& app) {
       if (!o->data.empty()) dem::write_liggghts_data(o->data, sim);
       const dem::HeapBenchResult r = dem::run_heap_benchmark(sim, cfg);
       if (!o->dump.empty()) dem::write_particle_dump(o->dump, sim);
-      nlohmann::json j = {{"particles", r.particles},   {"steps", r.steps},
-                          {"dt_s", r.dt_s},             {"threads", omp_get_max_threads()},
-                          {"wall_s", r.wall_s},         {"particle_steps_per_s", r.particle_steps_per_s},
+      nlohmann::json j = {{"particles", r.particles},
+                          {"steps", r.steps},
+                          {"dt_s", r.dt_s},
+                          {"threads", omp_get_max_threads()},
+                          {"wall_s", r.wall_s},
+                          {"particle_steps_per_s", r.particle_steps_per_s},
                           {"bytes_per_particle", static_cast<double>(r.memory_bytes) / r.particles},
                           {"status", dem::to_string(r.summary.status)}};
-      if (o->common.json) emit_json(o->common, j);
-      else std::cout << j.dump() << "\n";
+      if (o->common.json)
+        emit_json(o->common, j);
+      else
+        std::cout << j.dump() << "\n";
       return r.summary.ok() ? 0 : 3;
     }));
   });

@@ -34,12 +34,16 @@ void register_calibrate(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   auto* sub = app.add_subcommand(
       "calibrate",
-      "Calibrate DEM contact parameters (default: the coke-coke rolling damping eta_r) against a measured angle of "
-      "repose with NLopt: sensitivity scan, optimisation with common random numbers, re-check with fresh seeds. "
+      "Calibrate DEM contact parameters (default: the coke-coke rolling damping eta_r) against a measured "
+      "angle of "
+      "repose with NLopt: sensitivity scan, optimisation with common random numbers, re-check with fresh "
+      "seeds. "
       "Rerunning the same command resumes an interrupted calibration from its history file.");
   sub->add_option("config", o->file, "calibration config (kind = \"calibration\")")->required();
   sub->add_flag("--force", o->force, "optimise even when the scan finds the parameter not identifiable");
-  add_common(sub, o->common, "History file (HDF5, kind calibration; default: <config name>-calibration.h5); resumed if it exists");
+  add_common(
+      sub, o->common,
+      "History file (HDF5, kind calibration; default: <config name>-calibration.h5); resumed if it exists");
 #if STOCKLINE_HAVE_CALIBRATE
   sub->callback([o] {
     run(guarded([&]() -> int {
@@ -67,13 +71,16 @@ void register_calibrate(CLI::App& app) {
         for (std::size_t k = 0; k < specs.size(); ++k) {
           bool show = false;
           for (const auto& f : p.settings.free) show = show || f.index == k;
-          if (show || e.phase == calibrate::kPhaseCandidates) l << " " << specs[k].name << "=" << std::setprecision(5) << e.values[k];
+          if (show || e.phase == calibrate::kPhaseCandidates)
+            l << " " << specs[k].name << "=" << std::setprecision(5) << e.values[k];
         }
         if (e.ok())
-          l << "  angle " << std::fixed << std::setprecision(2) << e.mean_deg() << " +- " << e.stderr_deg() << " deg";
+          l << "  angle " << std::fixed << std::setprecision(2) << e.mean_deg() << " +- " << e.stderr_deg()
+            << " deg";
         else
           l << "  FAILED (" << (e.messages.empty() ? "" : e.messages.front()) << ")";
-        l << (replayed ? "  [from history]" : "  (" + std::to_string(static_cast<int>(std::lround(e.wall_s))) + " s)");
+        l << (replayed ? "  [from history]"
+                       : "  (" + std::to_string(static_cast<int>(std::lround(e.wall_s))) + " s)");
         std::cerr << l.str() << "\n";
       };
       const calibrate::Summary s = driver.run(hooks);
@@ -93,7 +100,8 @@ void register_calibrate(CLI::App& app) {
     }));
   });
 #else
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline calibrate", "calibrate/, issue 5"); })); });
+  sub->callback(
+      [] { run(guarded([]() -> int { not_built("stockline calibrate", "calibrate/, issue 5"); })); });
 #endif
 }
 

@@ -12,9 +12,10 @@ void register_check_config(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
-  auto* sub = app.add_subcommand("check-config",
-                                 "Validate a config file strictly (unknown keys, types, ranges, units) and print "
-                                 "the resolved config with every default filled in.");
+  auto* sub =
+      app.add_subcommand("check-config",
+                         "Validate a config file strictly (unknown keys, types, ranges, units) and print "
+                         "the resolved config with every default filled in.");
   sub->add_option("file", o->file, "TOML config file")->required();
   add_common(sub, o->common, "Write the resolved config to this file instead of stdout");
   sub->callback([o] {
@@ -27,7 +28,8 @@ void register_check_config(CLI::App& app) {
         j["file"] = o->file;
         j["kind"] = kind;
         j["valid"] = true;
-        for (const auto& e : cfg.resolved()) j["resolved"][e.path] = {{"value", e.value}, {"default", e.from_default}};
+        for (const auto& e : cfg.resolved())
+          j["resolved"][e.path] = {{"value", e.value}, {"default", e.from_default}};
         emit_json(o->common, j);
       } else {
         std::cout << cfg.resolved_toml();

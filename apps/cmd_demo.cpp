@@ -1,12 +1,12 @@
 // stockline demo: the end-to-end job on the embedded default config (configs/demo/*.toml):
 // calibrate -> quick DEM charging -> refit -> growth model -> validation -> figures + report.
 // Each step is the subcommand a user would run by hand, run as a child process with its own result file.
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <fstream>
-#include <map>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "common.hpp"
@@ -62,7 +62,8 @@ int run_demo(const DemoOptions& o) {
     const auto dot = s.find('.');
     const std::string target = dot == std::string::npos ? "" : s.substr(0, dot);
     if (std::find(kConfigNames.begin(), kConfigNames.end(), target) == kConfigNames.end())
-      throw core::InputError("--set " + s + ": the demo's overrides start with the config they change: "
+      throw core::InputError("--set " + s +
+                             ": the demo's overrides start with the config they change: "
                              "calibration., charging. or growth. (e.g. --set charging.circles=10)");
     sets[target].push_back(s.substr(dot + 1));
   }
@@ -81,25 +82,28 @@ int run_demo(const DemoOptions& o) {
   };
   std::vector<Step> steps;
   if (!o.skip_calibration)
-    steps.push_back({"calibrate the rolling friction on a small heap",
-                     common("calibration", {"calibrate", cfg("calibration"), "--out", (out / "calibration.h5").string()}),
-                     out / "calibration.h5"});
-  steps.push_back({"quick DEM charging run", common("charging", {"simulate", cfg("charging"), "--out",
-                                                                  (out / "charging.h5").string()}),
+    steps.push_back(
+        {"calibrate the rolling friction on a small heap",
+         common("calibration", {"calibrate", cfg("calibration"), "--out", (out / "calibration.h5").string()}),
+         out / "calibration.h5"});
+  steps.push_back({"quick DEM charging run",
+                   common("charging", {"simulate", cfg("charging"), "--out", (out / "charging.h5").string()}),
                    out / "charging.h5"});
   // --skip-nonfinite: the first circle or two of a quick run may have no measurable outer flank (NaN angle).
-  steps.push_back({"refit the angle laws (Eq. 9)", common("", {"refit", (out / "charging.h5").string(), "--out",
-                                                               (out / "coeffs.toml").string(), "--report",
-                                                               (out / "refit.h5").string(), "--skip-nonfinite"}),
-                   out / "refit.h5"});
+  steps.push_back(
+      {"refit the angle laws (Eq. 9)",
+       common("", {"refit", (out / "charging.h5").string(), "--out", (out / "coeffs.toml").string(),
+                   "--report", (out / "refit.h5").string(), "--skip-nonfinite"}),
+       out / "refit.h5"});
   steps.push_back({"self-adaption growth model with the refitted laws",
-                   common("growth", {"growth", cfg("growth"), "--set", "angles.law_file=" + (out / "coeffs.toml").string(),
-                                     "--set", "trajectory.dem_file=" + (out / "charging.h5").string(), "--out",
+                   common("growth", {"growth", cfg("growth"), "--set",
+                                     "angles.law_file=" + (out / "coeffs.toml").string(), "--set",
+                                     "trajectory.dem_file=" + (out / "charging.h5").string(), "--out",
                                      (out / "model.h5").string()}),
                    out / "model.h5"});
   steps.push_back({"validation against the DEM stock lines (Eq. 14-18)",
-                   common("", {"validate", (out / "model.h5").string(), (out / "charging.h5").string(), "--out",
-                               (out / "validation.h5").string()}),
+                   common("", {"validate", (out / "model.h5").string(), (out / "charging.h5").string(),
+                               "--out", (out / "validation.h5").string()}),
                    out / "validation.h5"});
 
   std::vector<StepResult> results;
@@ -114,9 +118,11 @@ int run_demo(const DemoOptions& o) {
       r.reused = true;
       r.summary = nlohmann::json::parse(std::ifstream(summary_file));
       r.wall_s = r.summary.value("demo_wall_s", 0.0);
-      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << ": reusing " << s.product << "\n";
+      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << ": reusing " << s.product
+                << "\n";
     } else {
-      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << "\n    $ " << r.command << "\n";
+      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << "\n    $ " << r.command
+                << "\n";
       ChildResult c = run_self(s.args);
       r.wall_s = c.wall_s;
       r.exit_code = c.exit_code;
@@ -126,16 +132,16 @@ int run_demo(const DemoOptions& o) {
         r.summary = {{"stdout", c.stdout_text}};
       }
       if (c.exit_code != 0) {
-        std::cerr << "[demo] step failed with exit code " << c.exit_code << "; the files written so far are in "
-                  << out << "\n";
+        std::cerr << "[demo] step failed with exit code " << c.exit_code
+                  << "; the files written so far are in " << out << "\n";
         results.push_back(r);
         break;
       }
       r.summary["demo_wall_s"] = r.wall_s;
       std::ofstream(summary_file) << r.summary.dump(2);
     }
-    std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] done in " << std::fixed << std::setprecision(1)
-              << r.wall_s << " s\n";
+    std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] done in " << std::fixed
+              << std::setprecision(1) << r.wall_s << " s\n";
     results.push_back(r);
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -158,22 +164,26 @@ int run_demo(const DemoOptions& o) {
      << core::utc_now_iso8601() << ", total " << std::fixed << std::setprecision(1) << total << " s.\n\n";
   md << "| step | wall time [s] | exit | command |\n|---|---:|---:|---|\n";
   for (const auto& r : results)
-    md << "| " << r.name << (r.reused ? " (reused)" : "") << " | " << r.wall_s << " | " << r.exit_code << " | `"
-       << r.command << "` |\n";
+    md << "| " << r.name << (r.reused ? " (reused)" : "") << " | " << r.wall_s << " | " << r.exit_code
+       << " | `" << r.command << "` |\n";
   md << "\n## Results\n\n";
   for (const auto& r : results) md << "### " << r.name << "\n\n```json\n" << r.summary.dump(2) << "\n```\n\n";
   md << "## Figures\n\n";
-  for (const auto& p : pngs) md << "![" << fs::path(p).stem().string() << "](" << fs::relative(p, out).string() << ")\n\n";
+  for (const auto& p : pngs)
+    md << "![" << fs::path(p).stem().string() << "](" << fs::relative(p, out).string() << ")\n\n";
   md << "## Scaling up\n\nThe configs used are in `configs/`. The paper's full set-up is in the repository's "
         "`configs/cases/*-paper.toml`; see `stockline demo --help`.\n";
   std::ofstream(out / "report.md") << md.str();
   nlohmann::json j = {{"ok", ok}, {"out", out.string()}, {"total_wall_s", total}, {"figures", pngs}};
   for (const auto& r : results)
-    j["steps"].push_back({{"name", r.name}, {"wall_s", r.wall_s}, {"exit_code", r.exit_code}, {"reused", r.reused},
+    j["steps"].push_back({{"name", r.name},
+                          {"wall_s", r.wall_s},
+                          {"exit_code", r.exit_code},
+                          {"reused", r.reused},
                           {"summary", r.summary}});
   std::ofstream(out / "summary.json") << j.dump(2);
-  std::cerr << "[demo] " << (ok ? "finished" : "stopped") << " in " << total << " s; report: " << (out / "report.md")
-            << ", figures: " << fig_dir << "\n";
+  std::cerr << "[demo] " << (ok ? "finished" : "stopped") << " in " << total
+            << " s; report: " << (out / "report.md") << ", figures: " << fig_dir << "\n";
   if (o.json) std::cout << j.dump(2) << std::endl;
   if (ok) return 0;
   return results.empty() ? 1 : results.back().exit_code;
@@ -186,9 +196,11 @@ void register_demo(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "demo",
       "The end-to-end job on the embedded default config, in minutes on 2 cores:\n"
-      "  1. calibrate the coke-coke rolling friction mu_r against the 34 deg angle of repose on a small heap\n"
+      "  1. calibrate the coke-coke rolling friction mu_r against the 34 deg angle of repose on a small "
+      "heap\n"
       "     (the scan shows the seed's eta_r is not identifiable from this test; docs/calibration.md);\n"
-      "  2. a quick DEM charging run of the 1/15 scaled furnace (thin 10 deg sector, coarse particles, 12 circles);\n"
+      "  2. a quick DEM charging run of the 1/15 scaled furnace (thin 10 deg sector, coarse particles, 12 "
+      "circles);\n"
       "  3. refit the quadratic angle-height laws (Eq. 9) to its angles;\n"
       "  4. the self-adaption growth model (and the one-line and two-line baselines) with those laws;\n"
       "  5. the volume-ratio error (Eq. 14-18) of each model against the DEM stock lines;\n"
@@ -196,11 +208,14 @@ void register_demo(CLI::App& app) {
       "Steps whose results exist in the folder are reused (a killed demo resumes); --fresh reruns all.\n"
       "Scaling up: the configs are written to OUT/configs/; change them with --set calibration.KEY=V, "
       "--set charging.KEY=V, --set growth.KEY=V, or run the steps by hand with the paper's set-up in "
-      "configs/cases/*-paper.toml (full size distribution, quarter model, 15 circles; hours to days on 2 cores; "
+      "configs/cases/*-paper.toml (full size distribution, quarter model, 15 circles; hours to days on 2 "
+      "cores; "
       "docs/accuracy-vs-time.md says what each fidelity costs).");
   sub->add_option("--out,-o", o->out, "output folder (default: demo-out)");
-  sub->add_option("--set", o->sets, "override a demo config value: calibration.KEY=V, charging.KEY=V, growth.KEY=V");
-  sub->add_option("--threads", o->threads, "OpenMP threads per step (0: all cores)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--set", o->sets,
+                  "override a demo config value: calibration.KEY=V, charging.KEY=V, growth.KEY=V");
+  sub->add_option("--threads", o->threads, "OpenMP threads per step (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--json", o->json, "print the summary as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress lines from the steps");
   sub->add_flag("--fresh", o->fresh, "rerun every step even if its result exists");

@@ -54,11 +54,12 @@ void register_growth(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
-  auto* sub = app.add_subcommand(
-      "growth",
-      "Run the self-adaption stock-line growth model (Wu et al. 2024, Section 4.1) and the one-line and two-line "
-      "baselines for a charging program (config kind \"growth\"): stock line per circle, repose angles, packing "
-      "heights, landing points, achieved volumes.");
+  auto* sub = app.add_subcommand("growth",
+                                 "Run the self-adaption stock-line growth model (Wu et al. 2024, Section "
+                                 "4.1) and the one-line and two-line "
+                                 "baselines for a charging program (config kind \"growth\"): stock line per "
+                                 "circle, repose angles, packing "
+                                 "heights, landing points, achieved volumes.");
   sub->add_option("config", o->file, "growth config (TOML, kind = \"growth\")")->required();
   sub->add_option("--csv", o->csv, "also write the stock lines as CSV, one file per model, into this folder");
   add_common(sub, o->common, "HDF5 result file (default: <config name>.h5 in the current folder)");
@@ -70,7 +71,8 @@ void register_growth(CLI::App& app) {
       root.choice("kind", {"growth"}, "what this config describes");
       growth::GrowthConfig gc = growth::parse_growth_config(root);
       growth::load_dem_inputs(gc);
-      const std::string out = o->common.out.empty() ? fs::path(o->file).stem().string() + ".h5" : o->common.out;
+      const std::string out =
+          o->common.out.empty() ? fs::path(o->file).stem().string() + ".h5" : o->common.out;
 
       const auto t0 = std::chrono::steady_clock::now();
       const double n = static_cast<double>(gc.setup.program.size());
@@ -100,17 +102,20 @@ void register_growth(CLI::App& app) {
       j["circles"] = gc.setup.program.size();
       j["wall_s"] = wall;
       std::cerr << "growth: " << gc.setup.program.size() << " circles, law " << gc.law_origin << " ("
-                << gc.coefficients << "), edges " << (gc.setup.edges == growth::EdgeSource::kDem ? "dem" : "stream")
-                << ", " << std::fixed << std::setprecision(1) << wall * 1e3 << " ms\n";
+                << gc.coefficients << "), edges "
+                << (gc.setup.edges == growth::EdgeSource::kDem ? "dem" : "stream") << ", " << std::fixed
+                << std::setprecision(1) << wall * 1e3 << " ms\n";
       for (const auto& run : res.runs) {
         const auto& last = run.circles.back();
         double worst = 0.0;
-        for (const auto& c : run.circles) worst = std::max(worst, std::abs(c.volume - c.set_volume) / c.set_volume);
-        std::cerr << "  " << std::left << std::setw(14) << run.model << std::right << " last circle: h = "
-                  << std::setprecision(4) << last.packing_height << " m (law " << last.packing_height_law
-                  << " m), phi_in = " << std::setprecision(2) << last.phi_in_deg << " deg, phi_out = "
-                  << last.phi_out_deg << " deg; max |V - V_k| / V_k = " << std::scientific << std::setprecision(2)
-                  << worst << std::fixed << "\n";
+        for (const auto& c : run.circles)
+          worst = std::max(worst, std::abs(c.volume - c.set_volume) / c.set_volume);
+        std::cerr << "  " << std::left << std::setw(14) << run.model << std::right
+                  << " last circle: h = " << std::setprecision(4) << last.packing_height << " m (law "
+                  << last.packing_height_law << " m), phi_in = " << std::setprecision(2) << last.phi_in_deg
+                  << " deg, phi_out = " << last.phi_out_deg
+                  << " deg; max |V - V_k| / V_k = " << std::scientific << std::setprecision(2) << worst
+                  << std::fixed << "\n";
         nlohmann::json m;
         for (const auto& c : run.circles) {
           m["phi_in_deg"].push_back(c.phi_in_deg);
@@ -129,7 +134,9 @@ void register_growth(CLI::App& app) {
     }));
   });
 #else
-  auto* sub = app.add_subcommand("growth", "Run the self-adaption stock-line growth model (and its baselines) for a charging program. [not built]");
+  auto* sub = app.add_subcommand("growth",
+                                 "Run the self-adaption stock-line growth model (and its baselines) for a "
+                                 "charging program. [not built]");
   sub->allow_extras();
   sub->callback([] { run(guarded([]() -> int { not_built("stockline growth", "growth/, issue 7"); })); });
 #endif

@@ -44,9 +44,10 @@ void register_plot(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
-  auto* sub = app.add_subcommand("plot",
-                                 "Draw PNG figures from stockline HDF5 results (stock lines by circle, angle vs "
-                                 "height with fits, calibration convergence, accuracy-versus-time fronts).");
+  auto* sub =
+      app.add_subcommand("plot",
+                         "Draw PNG figures from stockline HDF5 results (stock lines by circle, angle vs "
+                         "height with fits, calibration convergence, accuracy-versus-time fronts).");
   sub->add_option("files", o->files, "HDF5 result files")->required();
   add_common(sub, o->common, "Folder for the PNGs (default: beside each input file)");
   sub->callback([o] { run(guarded([&] { return run_plot(o->files, o->common.out); })); });

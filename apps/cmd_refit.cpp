@@ -4,14 +4,14 @@
 #include "common.hpp"
 
 #if STOCKLINE_HAVE_FIT
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
-
-#include <unistd.h>
 
 #include "stockline/fit/inputs.hpp"
 #include "stockline/fit/refit.hpp"
@@ -50,7 +50,8 @@ void apply_terms(fit::RefitOptions& ro, const std::vector<std::string>& specs) {
     std::size_t s = 0;
     while (s < 4 && name != fit::kSurfaceNames[s]) ++s;
     if (eq == std::string::npos || s == 4)
-      throw core::InputError("--terms '" + spec + "': expected SURFACE=TERM,TERM,... with SURFACE one of a_in, b_in, "
+      throw core::InputError("--terms '" + spec +
+                             "': expected SURFACE=TERM,TERM,... with SURFACE one of a_in, b_in, "
                              "a_out, b_out (e.g. --terms b_out=phi0^2,phi0,depth,1)");
     std::vector<std::string> list;
     std::string rest = spec.substr(eq + 1), item;
@@ -72,7 +73,8 @@ void apply_terms(fit::RefitOptions& ro, const std::vector<std::string>& specs) {
 int run_refit(const RefitOpts& o) {
   apply_runtime(o.common);
   if (!o.common.sets.empty())
-    throw core::InputError("refit takes no config file, so --set has nothing to override; use --terms, --loss, ...");
+    throw core::InputError(
+        "refit takes no config file, so --set has nothing to override; use --terms, --loss, ...");
   const auto t0 = std::chrono::steady_clock::now();
   fit::RefitOptions ro;
   apply_terms(ro, o.terms);
@@ -86,20 +88,24 @@ int run_refit(const RefitOpts& o) {
   std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs, o.skip_nonfinite);
   for (const auto& c : cases)
     if (c.skipped > 0 && !o.common.quiet)
-      std::cerr << "note: " << c.where << ": " << c.skipped << " non-finite flank value(s) left out (--skip-nonfinite)\n";
+      std::cerr << "note: " << c.where << ": " << c.skipped
+                << " non-finite flank value(s) left out (--skip-nonfinite)\n";
   const auto t_read = std::chrono::steady_clock::now();
   fit::RefitResult r = fit::refit(std::move(cases), ro);
   const auto t_fit = std::chrono::steady_clock::now();
 
-  const std::filesystem::path out = o.common.out.empty() ? std::filesystem::path("coeffs.toml") : std::filesystem::path(o.common.out);
-  std::filesystem::path report = o.report.empty() ? std::filesystem::path(out).replace_extension(".h5") : std::filesystem::path(o.report);
+  const std::filesystem::path out =
+      o.common.out.empty() ? std::filesystem::path("coeffs.toml") : std::filesystem::path(o.common.out);
+  std::filesystem::path report = o.report.empty() ? std::filesystem::path(out).replace_extension(".h5")
+                                                  : std::filesystem::path(o.report);
   if (report == out) throw core::InputError("--report " + report.string() + " is the same file as --out");
   // Never overwrite an input: `refit case.h5 --out case.toml` would otherwise put its report on case.h5.
   for (const auto& in : o.inputs) {
     std::error_code ec;
     for (const auto& p : {out, report})
       if (std::filesystem::exists(p, ec) && std::filesystem::equivalent(in, p, ec))
-        throw core::InputError(p.string() + " is also an input; choose another --out / --report (the report "
+        throw core::InputError(p.string() +
+                               " is also an input; choose another --out / --report (the report "
                                "defaults to --out with extension .h5)");
   }
   std::string source = "stockline refit of " + std::to_string(r.cases.size()) + " cases from";
@@ -117,7 +123,8 @@ int run_refit(const RefitOpts& o) {
     if (!f) throw core::InputError(out.string() + ": write failed");
     std::filesystem::rename(tmp, out);
   }
-  core::Provenance prov{command_line(), "<command line>", "refit takes no config; the command line is: " + command_line(), 0};
+  core::Provenance prov{command_line(), "<command line>",
+                        "refit takes no config; the command line is: " + command_line(), 0};
   fit::write_report(report, r, prov, out.string());
   const auto t_write = std::chrono::steady_clock::now();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -138,8 +145,8 @@ int run_refit(const RefitOpts& o) {
   }
   if (!o.common.quiet)
     std::cerr << "wrote " << out.string() << " (angle-law, " << r.cases.size() << " cases"
-            << (r.have_surfaces ? ", " + r.options.write_surfaces + " surfaces" : std::string()) << ") and "
-            << report.string() << " (refit report) in " << total_s << " s\n";
+              << (r.have_surfaces ? ", " + r.options.write_surfaces + " surfaces" : std::string()) << ") and "
+              << report.string() << " (refit report) in " << total_s << " s\n";
   return 0;
 }
 
@@ -151,38 +158,49 @@ void register_refit(CLI::App& app) {
   auto o = std::make_shared<RefitOpts>();
   auto* sub = app.add_subcommand(
       "refit",
-      "Fit the quadratic angle-height law phi = a h^2 + b h (Eq. 9) per case and flank, the coefficient surfaces "
-      "(Eq. 10-13) and a joint fit with Ceres; write an angle-law file (read by `stockline growth`) and an HDF5 "
+      "Fit the quadratic angle-height law phi = a h^2 + b h (Eq. 9) per case and flank, the coefficient "
+      "surfaces "
+      "(Eq. 10-13) and a joint fit with Ceres; write an angle-law file (read by `stockline growth`) and an "
+      "HDF5 "
       "report with residuals. Inputs: charging HDF5 files and/or CSV tables (docs/fit.md).");
   sub->add_option("inputs", o->inputs, "charging HDF5 files (.h5) and/or CSV tables (.csv)")->required();
   add_common(sub, o->common, "Angle-law file to write (default coeffs.toml)");
-  sub->add_option("--report", o->report, "HDF5 report (kind refit) to write (default: --out with extension .h5)");
-  sub->add_option("--terms", o->terms,
-                  "Terms of a surface: SURFACE=T1,T2,... (SURFACE: a_in, b_in, a_out, b_out; terms: 1, phi0, phi0^2, "
-                  "theta_ch, theta_ch^2, phi0*theta_ch, depth, depth^2). Repeatable. Default: Eq. 10-13")
+  sub->add_option("--report", o->report,
+                  "HDF5 report (kind refit) to write (default: --out with extension .h5)");
+  sub->add_option(
+         "--terms", o->terms,
+         "Terms of a surface: SURFACE=T1,T2,... (SURFACE: a_in, b_in, a_out, b_out; terms: 1, phi0, phi0^2, "
+         "theta_ch, theta_ch^2, phi0*theta_ch, depth, depth^2). Repeatable. Default: Eq. 10-13")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--loss", o->loss, "Robust loss of the per-case and joint fits")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  sub->add_option("--loss-scale-deg", o->loss_scale_deg, "Residual (deg) where the robust loss leaves the quadratic")
+  sub->add_option("--loss-scale-deg", o->loss_scale_deg,
+                  "Residual (deg) where the robust loss leaves the quadratic")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--level", o->level, "Confidence level of the printed intervals")->check(CLI::Range(0.5, 0.9999));
-  sub->add_option("--length-scale", o->length_scale,
-                  "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' attribute, else 1. "
-                  "CSV heights are taken as law-scale heights");
-  sub->add_option("--surfaces", o->surfaces,
-                  "auto: fit the surfaces when every surface has more cases than terms, else skip them with a note; "
-                  "on: too few cases is an error; off: per-case fits only (no surfaces, no joint fit)")
+  sub->add_option("--level", o->level, "Confidence level of the printed intervals")
+      ->check(CLI::Range(0.5, 0.9999));
+  sub->add_option(
+      "--length-scale", o->length_scale,
+      "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' attribute, else 1. "
+      "CSV heights are taken as law-scale heights");
+  sub->add_option(
+         "--surfaces", o->surfaces,
+         "auto: fit the surfaces when every surface has more cases than terms, else skip them with a note; "
+         "on: too few cases is an error; off: per-case fits only (no surfaces, no joint fit)")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   sub->add_flag("--no-joint", o->no_joint, "Skip the joint fit");
-  sub->add_flag("--skip-nonfinite", o->skip_nonfinite,
-                "Charging HDF5 inputs: leave out circles whose phi_in/phi_out/packing_height is NaN or inf (a failed "
-                "DEM flank fit) instead of stopping; CSV inputs stay strict (leave such cells empty)");
+  sub->add_flag(
+      "--skip-nonfinite", o->skip_nonfinite,
+      "Charging HDF5 inputs: leave out circles whose phi_in/phi_out/packing_height is NaN or inf (a failed "
+      "DEM flank fit) instead of stopping; CSV inputs stay strict (leave such cells empty)");
   sub->add_option("--write-surfaces", o->write_surfaces, "Which surfaces go into the angle-law file")
       ->check(CLI::IsMember({"two-stage", "joint"}));
   sub->callback([o] { run(guarded([&] { return run_refit(*o); })); });
 #else
-  auto* sub = app.add_subcommand("refit", "Fit the quadratic angle-height law (Eq. 9) per case and the coefficient surfaces (Eq. 10-13) with Ceres. [not built yet]");
+  auto* sub = app.add_subcommand("refit",
+                                 "Fit the quadratic angle-height law (Eq. 9) per case and the coefficient "
+                                 "surfaces (Eq. 10-13) with Ceres. [not built yet]");
   sub->allow_extras();
   sub->callback([] { run(guarded([]() -> int { not_built("stockline refit", "fit/, issue 6"); })); });
 #endif

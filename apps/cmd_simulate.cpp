@@ -22,7 +22,8 @@ nlohmann::json nan_safe(double v) { return std::isfinite(v) ? nlohmann::json(v) 
 
 // Run one scene config (already loaded, overrides applied) into `out`. Returns the JSON summary; throws
 // core::PhysicsFailure (after writing the file) when the run failed physically. Used by `study sweep` too.
-nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& out, std::optional<std::uint64_t> seed_opt) {
+nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& out,
+                               std::optional<std::uint64_t> seed_opt) {
   namespace sc = dem::scenes;
   core::Section root = cfg.root();
   const std::string kind = root.choice("kind", {"repose", "trajectory", "charging"}, "scene kind");
@@ -104,7 +105,8 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
   j["status"] = status;
   if (!message.empty()) j["message"] = message;
   if (!snap_base.empty()) j["snapshots"] = snap_base.string() + ".xdmf";
-  if (status != "ok") throw core::PhysicsFailure(out.string() + ": run ended with status " + status + ": " + message);
+  if (status != "ok")
+    throw core::PhysicsFailure(out.string() + ": run ended with status " + status + ": " + message);
   return j;
 }
 #endif
@@ -116,9 +118,10 @@ void register_simulate(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
-  auto* sub = app.add_subcommand("simulate",
-                                 "Run a DEM scene (kind = repose | trajectory | charging) from a TOML config into an "
-                                 "HDF5 result (docs/scenes.md).");
+  auto* sub =
+      app.add_subcommand("simulate",
+                         "Run a DEM scene (kind = repose | trajectory | charging) from a TOML config into an "
+                         "HDF5 result (docs/scenes.md).");
   sub->add_option("config", o->file, "scene config (TOML)")->required();
   sub->add_option("--seed", o->seed, "random seed (default: the config's `seed`)");
   add_common(sub, o->common, "HDF5 result file (default: <config name>.h5 in the current folder)");
@@ -128,8 +131,9 @@ void register_simulate(CLI::App& app) {
       apply_runtime(o->common);
       core::Config cfg = load_config(o->file, o->common);
       const std::filesystem::path out =
-          o->common.out.empty() ? std::filesystem::path(std::filesystem::path(o->file).stem().string() + ".h5")
-                                : std::filesystem::path(o->common.out);
+          o->common.out.empty()
+              ? std::filesystem::path(std::filesystem::path(o->file).stem().string() + ".h5")
+              : std::filesystem::path(o->common.out);
       nlohmann::json j;
       try {
         j = simulate_config(cfg, out, o->seed);

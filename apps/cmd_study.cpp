@@ -26,7 +26,8 @@ namespace stockline::app {
 
 #if STOCKLINE_HAVE_DEM
 // apps/cmd_simulate.cpp
-nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& out, std::optional<std::uint64_t> seed);
+nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& out,
+                               std::optional<std::uint64_t> seed);
 
 namespace {
 struct Ranks {
@@ -50,7 +51,8 @@ struct Ranks {
 #if STOCKLINE_HAVE_MPI
     if (mpi) {
       std::vector<int> out(codes.size());
-      MPI_Allreduce(codes.data(), out.data(), static_cast<int>(codes.size()), MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      MPI_Allreduce(codes.data(), out.data(), static_cast<int>(codes.size()), MPI_INT, MPI_MAX,
+                    MPI_COMM_WORLD);
       codes = out;
     }
 #else
@@ -73,7 +75,8 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
   if (case_index && (*case_index < 0 || static_cast<std::size_t>(*case_index) >= n))
     throw core::InputError("--case-index " + std::to_string(*case_index) + " is outside the sweep's " +
                            std::to_string(n) + " cases (0.." + std::to_string(n - 1) + ")");
-  const std::filesystem::path out_dir = o.out.empty() ? std::filesystem::path(sweep.name) : std::filesystem::path(o.out);
+  const std::filesystem::path out_dir =
+      o.out.empty() ? std::filesystem::path(sweep.name) : std::filesystem::path(o.out);
   std::filesystem::create_directories(out_dir);
   Ranks ranks;
   std::vector<int> codes(n, -1);
@@ -85,8 +88,8 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
     if (!o.quiet) {
       // One write per line: under mpirun the ranks share stderr, and piecewise writes interleave.
       std::ostringstream line;
-      line << "[sweep " << sweep.name << "] case " << i << " (" << sweep.cases[i].filename().string() << ") on rank "
-           << ranks.rank << " -> " << out.string() << "\n";
+      line << "[sweep " << sweep.name << "] case " << i << " (" << sweep.cases[i].filename().string()
+           << ") on rank " << ranks.rank << " -> " << out.string() << "\n";
       std::cerr << line.str() << std::flush;
     }
     nlohmann::json j;
@@ -131,7 +134,8 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
 #endif
 
 void register_study(CLI::App& app) {
-  auto* sub = app.add_subcommand("study", "Case sweeps (study sweep) and accuracy-versus-time studies (study accuracy).");
+  auto* sub = app.add_subcommand(
+      "study", "Case sweeps (study sweep) and accuracy-versus-time studies (study accuracy).");
   sub->require_subcommand(1);
 
   // ---- study accuracy (apps/study_accuracy.cpp) ----
@@ -144,9 +148,10 @@ void register_study(CLI::App& app) {
     CommonOptions common;
   };
   auto o = std::make_shared<SweepOpts>();
-  auto* sweep = sub->add_subcommand("sweep",
-                                    "Run a set of scene cases (kind = \"sweep\" config) into one HDF5 file per case; "
-                                    "under mpirun the cases are spread over the ranks.");
+  auto* sweep =
+      sub->add_subcommand("sweep",
+                          "Run a set of scene cases (kind = \"sweep\" config) into one HDF5 file per case; "
+                          "under mpirun the cases are spread over the ranks.");
   sweep->add_option("config", o->file, "sweep config (TOML, kind = \"sweep\")")->required();
   sweep->add_option("--case-index", o->case_index, "run only this case (0-based), e.g. from a job array");
   add_common(sweep, o->common, "folder for the per-case HDF5 files (default: the sweep's name)");

@@ -30,21 +30,21 @@ using Parser = std::function<void(core::Section&)>;
 const std::map<std::string, Parser>& parsers() {
   static const std::map<std::string, Parser> p = {
 #if STOCKLINE_HAVE_DEM
-      {"repose", [](core::Section& r) { dem::scenes::parse_repose_config(r); }},
-      {"trajectory", [](core::Section& r) { dem::scenes::parse_trajectory_config(r); }},
-      {"charging", [](core::Section& r) { dem::scenes::parse_charging_config(r); }},
-      {"sweep", [](core::Section& r) { dem::scenes::parse_sweep_config(r); }},
+    {"repose", [](core::Section& r) { dem::scenes::parse_repose_config(r); }},
+    {"trajectory", [](core::Section& r) { dem::scenes::parse_trajectory_config(r); }},
+    {"charging", [](core::Section& r) { dem::scenes::parse_charging_config(r); }},
+    {"sweep", [](core::Section& r) { dem::scenes::parse_sweep_config(r); }},
 #endif
 #if STOCKLINE_HAVE_CALIBRATE
-      {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
+    {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
 #endif
 #if STOCKLINE_HAVE_GROWTH
-      {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
-      {"growth", [](core::Section& r) { growth::parse_growth_config(r); }},
+    {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
+    {"growth", [](core::Section& r) { growth::parse_growth_config(r); }},
 #elif STOCKLINE_HAVE_FIT
-      {"angle-law", [](core::Section& r) { fit::read_angle_law(r); }},  // fit's reader when growth/ is off
+    {"angle-law", [](core::Section& r) { fit::read_angle_law(r); }},  // fit's reader when growth/ is off
 #endif
-      {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
+    {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
   };
   return p;
 }

@@ -8,7 +8,8 @@ int main(int argc, char** argv) {
   using namespace stockline;
   app::set_command_line(argc, argv);
   CLI::App cli{
-      "stockline: DEM calibration, chute charging, angle-law fits and the self-adaption stock-line growth model "
+      "stockline: DEM calibration, chute charging, angle-law fits and the self-adaption stock-line growth "
+      "model "
       "for blast-furnace burden charging (after Wu et al., Processes 2024).\n"
       "Exit codes: 0 ok, 2 bad input or usage, 3 the run failed physically, 1 internal error."};
   cli.require_subcommand(1);

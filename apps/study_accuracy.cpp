@@ -31,11 +31,15 @@ AccuracyStudy parse_accuracy_study(core::Section& root, const fs::path& study_fi
   s.name = root.string("name", "study name, used in file names and titles");
   const std::string base = root.string("base_config", "config the study varies (path relative to this file)");
   s.base_config = study_file.parent_path() / base;
-  s.command = root.choice_or("command", "simulate", {"simulate", "growth"}, "subcommand that runs the base config");
-  s.metric = root.choice_or("metric", "scalar", {"scalar", "stock-lines"},
-                            "error measure: a scalar dataset, or the volume-ratio error of stock lines by circle");
+  s.command =
+      root.choice_or("command", "simulate", {"simulate", "growth"}, "subcommand that runs the base config");
+  s.metric =
+      root.choice_or("metric", "scalar", {"scalar", "stock-lines"},
+                     "error measure: a scalar dataset, or the volume-ratio error of stock lines by circle");
   s.dataset = root.string_or("dataset", "/angle", "for metric = \"scalar\": the dataset compared");
-  s.seed_key = root.string_or("seed_key", "seed", "config key that takes each replicate's seed (\"\" for deterministic models without one)");
+  s.seed_key = root.string_or(
+      "seed_key", "seed",
+      "config key that takes each replicate's seed (\"\" for deterministic models without one)");
   for (double v : root.numbers_or("seeds", {1}, core::Range::closed(0, 9.007199254740992e15), 1, 64,
                                   "replicate seeds; every setting runs with each"))
     s.seeds.push_back(static_cast<std::uint64_t>(v));
@@ -51,7 +55,8 @@ AccuracyStudy parse_accuracy_study(core::Section& root, const fs::path& study_fi
     t.finish();
     s.settings.push_back(std::move(a));
   }
-  if (refs != 1) root.fail("settings", "exactly one setting must have reference = true, found " + std::to_string(refs));
+  if (refs != 1)
+    root.fail("settings", "exactly one setting must have reference = true, found " + std::to_string(refs));
   if (s.metric == "scalar" && s.dataset.empty()) root.fail("dataset", "a scalar metric needs a dataset path");
   std::error_code ec;
   if (!fs::exists(s.base_config, ec)) root.fail("base_config", "no such file: " + s.base_config.string());
@@ -90,12 +95,13 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
   RunRecord r;
   r.setting = k;
   r.seed = seed;
-  const std::string stem = "setting" + std::to_string(k) + "_" + slug(s.settings[k].label) + "_seed" +
-                           std::to_string(seed);
+  const std::string stem =
+      "setting" + std::to_string(k) + "_" + slug(s.settings[k].label) + "_seed" + std::to_string(seed);
   r.result = work / (stem + ".h5");
   const fs::path meta = work / (stem + ".json");
-  std::vector<std::string> args = {s.command, s.base_config.string(), "--out", r.result.string(), "--quiet",
-                                   "--json", "--threads", std::to_string(s.threads)};
+  std::vector<std::string> args = {
+      s.command,   s.base_config.string(),   "--out", r.result.string(), "--quiet", "--json",
+      "--threads", std::to_string(s.threads)};
   if (!s.seed_key.empty()) {
     args.push_back("--set");
     args.push_back(s.seed_key + "=" + std::to_string(seed));
@@ -120,8 +126,8 @@ RunRecord run_one(const AccuracyStudy& s, std::size_t k, std::uint64_t seed, con
               << " came from other arguments, config text or program version; running it again\n";
   }
   ChildResult c = run_self(args, work / (stem + ".log"));
-  // The run's own `wall_s` / `wall_time_s` (its computation, without process start-up and file writing) when it reports
-  // one in its --json summary; the child's wall clock otherwise.
+  // The run's own `wall_s` / `wall_time_s` (its computation, without process start-up and file writing) when
+  // it reports one in its --json summary; the child's wall clock otherwise.
   r.wall_s = c.wall_s;
   try {
     const auto j = nlohmann::json::parse(c.stdout_text);
@@ -150,7 +156,8 @@ growth::StockLineSet load_lines(const fs::path& file) {
     if (order.empty()) throw core::InputError(file.string() + ": no model stock lines");
     return models.at(order.front());
   }
-  throw core::InputError(file.string() + ": kind '" + kind + "' has no stock lines (expected charging or growth)");
+  throw core::InputError(file.string() + ": kind '" + kind +
+                         "' has no stock lines (expected charging or growth)");
 }
 
 // Mean volume-ratio error (Eq. 14-18) over the circles both files have; V per circle from the reference.
@@ -158,20 +165,24 @@ double stock_line_error(const fs::path& a, const fs::path& ref) {
   const growth::StockLineSet la = load_lines(a), lr = load_lines(ref);
   const std::size_t n = std::min(la.circles.size(), lr.circles.size());
   if (n == 0) throw core::InputError(a.string() + " and " + ref.string() + " share no circles");
-  if (!(lr.bulk_density > 0)) throw core::InputError(ref.string() + ": no bulk density to turn mass into volume");
+  if (!(lr.bulk_density > 0))
+    throw core::InputError(ref.string() + ": no bulk density to turn mass into volume");
   double sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& cr = lr.circles[i];
     const auto& ca = la.circles[i];
     const double v = cr.mass_kg / lr.bulk_density;
-    if (!(v > 0)) throw core::InputError(ref.string() + ": circle " + std::to_string(i + 1) + " has no charged mass");
+    if (!(v > 0))
+      throw core::InputError(ref.string() + ": circle " + std::to_string(i + 1) + " has no charged mass");
     sum += growth::volume_ratio_error(cr.r, cr.z, ca.r, ca.z, v).er;
   }
   return sum / static_cast<double>(n);
 }
 #endif
 
-double mean(const std::vector<double>& v) { return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); }
+double mean(const std::vector<double>& v) {
+  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+}
 double stddev(const std::vector<double>& v) {
   if (v.size() < 2) return 0.0;
   const double m = mean(v);
@@ -190,16 +201,19 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
   fs::create_directories(work);
 
   const std::size_t ref = static_cast<std::size_t>(
-      std::find_if(s.settings.begin(), s.settings.end(), [](const auto& a) { return a.reference; }) - s.settings.begin());
+      std::find_if(s.settings.begin(), s.settings.end(), [](const auto& a) { return a.reference; }) -
+      s.settings.begin());
   const nlohmann::json fingerprint = study_fingerprint(s);
   std::vector<RunRecord> runs;
-  core::Progress prog("study " + s.name, static_cast<double>(s.settings.size() * s.seeds.size()), "runs", 0.0);
+  core::Progress prog("study " + s.name, static_cast<double>(s.settings.size() * s.seeds.size()), "runs",
+                      0.0);
   for (std::size_t k = 0; k < s.settings.size(); ++k) {
     for (auto seed : s.seeds) {
       runs.push_back(run_one(s, k, seed, work, fingerprint));
       prog.update(static_cast<double>(runs.size()),
                   s.settings[k].knob + "=" + s.settings[k].label + " seed " + std::to_string(seed) + ": " +
-                      std::to_string(runs.back().wall_s) + " s, exit " + std::to_string(runs.back().exit_code),
+                      std::to_string(runs.back().wall_s) + " s, exit " +
+                      std::to_string(runs.back().exit_code),
                   true);
     }
   }
@@ -266,26 +280,33 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
   std::vector<std::int64_t> pareto(n, 1);
   for (std::size_t k = 0; k < n; ++k)
     for (std::size_t j = 0; j < n; ++j)
-      if (j != k && failed[j] == 0 && wall[j] <= wall[k] && err[j] <= err[k] && (wall[j] < wall[k] || err[j] < err[k]))
+      if (j != k && failed[j] == 0 && wall[j] <= wall[k] && err[j] <= err[k] &&
+          (wall[j] < wall[k] || err[j] < err[k]))
         pareto[k] = 0;
   for (std::size_t k = 0; k < n; ++k)
     if (failed[k]) pareto[k] = 0;
 
   // Printed table.
   std::size_t wk = 6, wl = 6;
-  for (const auto& a : s.settings) wk = std::max(wk, a.knob.size() + 2), wl = std::max(wl, a.label.size() + 2);
+  for (const auto& a : s.settings)
+    wk = std::max(wk, a.knob.size() + 2), wl = std::max(wl, a.label.size() + 2);
   const int iwk = static_cast<int>(wk), iwl = static_cast<int>(wl);
   std::ostringstream t;
   t << "study " << s.name << " (" << s.seeds.size() << " seed(s) per setting, " << s.threads
     << " thread(s); reference: " << s.settings[ref].knob << " = " << s.settings[ref].label << ")\n";
-  t << std::left << std::setw(iwk) << "knob" << std::setw(iwl) << "value" << std::right << std::setw(11) << "wall [s]"
-    << std::setw(10) << "speedup" << std::setw(12) << ("error [" + err_units + "]") << std::setw(12) << "noise"
-    << std::setw(12) << (s.metric == "scalar" ? "value" : "") << "  pareto\n";
+  t << std::left << std::setw(iwk) << "knob" << std::setw(iwl) << "value" << std::right << std::setw(11)
+    << "wall [s]" << std::setw(10) << "speedup" << std::setw(12) << ("error [" + err_units + "]")
+    << std::setw(12) << "noise" << std::setw(12) << (s.metric == "scalar" ? "value" : "") << "  pareto\n";
   for (std::size_t k = 0; k < n; ++k) {
-    t << std::left << std::setw(iwk) << s.settings[k].knob << std::setw(iwl) << s.settings[k].label << std::right
-      << std::fixed << std::setprecision(2) << std::setw(11) << std::setprecision(wall[k] < 1 ? 4 : 2) << wall[k] << std::setprecision(2) << std::setw(10) << wall[ref] / wall[k]
-      << std::setprecision(4) << std::setw(12) << err[k] << std::setw(12) << noise[k] << std::setw(12);
-    if (s.metric == "scalar") t << value[k]; else t << "";
+    t << std::left << std::setw(iwk) << s.settings[k].knob << std::setw(iwl) << s.settings[k].label
+      << std::right << std::fixed << std::setprecision(2) << std::setw(11)
+      << std::setprecision(wall[k] < 1 ? 4 : 2) << wall[k] << std::setprecision(2) << std::setw(10)
+      << wall[ref] / wall[k] << std::setprecision(4) << std::setw(12) << err[k] << std::setw(12) << noise[k]
+      << std::setw(12);
+    if (s.metric == "scalar")
+      t << value[k];
+    else
+      t << "";
     t << "  " << (failed[k] ? "FAILED" : (pareto[k] ? "*" : "")) << (k == ref ? " (reference)" : "") << "\n";
   }
   std::cerr << t.str();
@@ -311,8 +332,12 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
 
   nlohmann::json j = {{"study", s.name}, {"out", out.string()}, {"reference", ref}};
   for (std::size_t k = 0; k < n; ++k)
-    j["settings"].push_back({{"knob", s.settings[k].knob}, {"label", s.settings[k].label}, {"wall_s", wall[k]},
-                             {"error", err[k]}, {"noise", noise[k]}, {"pareto", pareto[k] == 1},
+    j["settings"].push_back({{"knob", s.settings[k].knob},
+                             {"label", s.settings[k].label},
+                             {"wall_s", wall[k]},
+                             {"error", err[k]},
+                             {"noise", noise[k]},
+                             {"pareto", pareto[k] == 1},
                              {"failed", failed[k]}});
   emit_json(o, j);
   return 0;

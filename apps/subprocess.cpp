@@ -29,7 +29,8 @@ ChildResult run_self(const std::vector<std::string>& args, const std::filesystem
   posix_spawn_file_actions_adddup2(&fa, out_pipe[1], STDOUT_FILENO);
   posix_spawn_file_actions_addclose(&fa, out_pipe[0]);
   if (!stderr_log.empty())
-    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND,
+                                     0644);
   const auto t0 = std::chrono::steady_clock::now();
   pid_t pid;
   const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);

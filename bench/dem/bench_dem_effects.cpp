@@ -50,7 +50,8 @@ const Packing& packing() {
     }
     Packing p;
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
-      p.particles.push_back({sim.particles().x[i], sim.particles().v[i], sim.particles().w[i], sim.particles().radius[i], 0});
+      p.particles.push_back(
+          {sim.particles().x[i], sim.particles().v[i], sim.particles().w[i], sim.particles().radius[i], 0});
     return p;
   }();
   return pk;
@@ -91,17 +92,23 @@ void run(benchmark::State& state, ContactModel model, Walls walls) {
   const double n = static_cast<double>(sim.particles().size());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
   state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / n;
-  state.counters["contacts_per_particle"] = static_cast<double>(sim.contact_count() + sim.wall_contact_count()) / n;
+  state.counters["contacts_per_particle"] =
+      static_cast<double>(sim.contact_count() + sim.wall_contact_count()) / n;
   state.counters["threads"] = omp_get_max_threads();
 }
 
 }  // namespace
 
 BENCHMARK_CAPTURE(run, hertz_box, ContactModel::kHertz, kPlanes)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_box, ContactModel::kHertzMindlin, kPlanes)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_box, ContactModel::kHertzMindlinEpsd, kPlanes)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_floor_only, ContactModel::kHertzMindlinEpsd, kFloorOnly)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_mesh_floor_box, ContactModel::kHertzMindlinEpsd, kMesh)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_no_walls_no_gravity, ContactModel::kHertzMindlinEpsd, kNoWalls)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_box, ContactModel::kHertzMindlin, kPlanes)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_box, ContactModel::kHertzMindlinEpsd, kPlanes)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_floor_only, ContactModel::kHertzMindlinEpsd, kFloorOnly)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_mesh_floor_box, ContactModel::kHertzMindlinEpsd, kMesh)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(run, hertz_mindlin_epsd_no_walls_no_gravity, ContactModel::kHertzMindlinEpsd, kNoWalls)
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

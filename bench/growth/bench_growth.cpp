@@ -53,7 +53,8 @@ void BM_TwoLine15Circles(benchmark::State& st) {
 }
 BENCHMARK(BM_TwoLine15Circles)->Arg(500)->Unit(benchmark::kMillisecond);
 
-// One trajectory: the chute ODE (sqrt(N_b^2 + N_s^2), 400 RK4 steps) and the intersection with a 500-node line.
+// One trajectory: the chute ODE (sqrt(N_b^2 + N_s^2), 400 RK4 steps) and the intersection with a 500-node
+// line.
 void BM_SingleTrajectory(benchmark::State& st) {
   const GrowthSetup g = setup(500);
   Chute c = g.chute;

@@ -37,19 +37,23 @@ AnalyticObjective::AnalyticObjective(AnalyticConfig cfg) : cfg_(std::move(cfg)) 
 
 AnalyticConfig AnalyticObjective::parse(core::Section& t) {
   AnalyticConfig c;
-  c.base_deg = t.number_or("base_deg", 30.0, core::Range::closed(0.0, 90.0), "angle at the centre of every term (deg)");
+  c.base_deg = t.number_or("base_deg", 30.0, core::Range::closed(0.0, 90.0),
+                           "angle at the centre of every term (deg)");
   c.noise_deg = t.number_or("noise_deg", 0.5, core::Range::non_negative(),
                             "sd of the noise drawn per (seed, point), not shared between points (deg)");
   c.common_noise_deg = t.number_or("common_noise_deg", 0.5, core::Range::non_negative(),
                                    "sd of the noise drawn per seed, shared by all points (deg)");
-  c.delay_s = t.number_or("delay_s", 0.0, core::Range::closed(0.0, 60.0), "sleep per replicate, imitating a slow run (s)");
+  c.delay_s = t.number_or("delay_s", 0.0, core::Range::closed(0.0, 60.0),
+                          "sleep per replicate, imitating a slow run (s)");
   auto terms = t.tables("parameter", 1, "parameters of the analytic angle model");
   for (auto& p : terms) {
     AnalyticTerm a;
     a.spec.name = p.string("name", "parameter name");
     a.spec.description = "analytic parameter " + a.spec.name;
-    a.spec.allowed_min = p.number_or("allowed_min", 0.0, core::Range::any(), "smallest value a bound may take");
-    a.spec.allowed_max = p.number_or("allowed_max", 1.0, core::Range::any(), "largest value a bound may take");
+    a.spec.allowed_min =
+        p.number_or("allowed_min", 0.0, core::Range::any(), "smallest value a bound may take");
+    a.spec.allowed_max =
+        p.number_or("allowed_max", 1.0, core::Range::any(), "largest value a bound may take");
     if (!(a.spec.allowed_min < a.spec.allowed_max))
       p.fail("allowed_max", "allowed_max must be above allowed_min");
     const core::Range in = core::Range::closed(a.spec.allowed_min, a.spec.allowed_max);
@@ -87,14 +91,16 @@ double AnalyticObjective::mean_angle(std::span<const double> values) const {
 }
 
 ReplicateResult AnalyticObjective::run(std::span<const double> values, std::uint64_t seed) const {
-  if (values.size() != cfg_.terms.size()) throw std::invalid_argument("AnalyticObjective: wrong parameter count");
+  if (values.size() != cfg_.terms.size())
+    throw std::invalid_argument("AnalyticObjective: wrong parameter count");
   if (cfg_.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(cfg_.delay_s));
   ReplicateResult r;
   for (std::size_t i = 0; i < cfg_.terms.size(); ++i) {
     const auto& f = cfg_.terms[i].fail_interval;
     if (f && values[i] >= f->first && values[i] <= f->second) {
       r.ok = false;
-      r.message = "analytic run failed: " + cfg_.terms[i].spec.name + " = " + num(values[i]) + " is in the failure interval";
+      r.message = "analytic run failed: " + cfg_.terms[i].spec.name + " = " + num(values[i]) +
+                  " is in the failure interval";
       return r;
     }
   }
@@ -105,21 +111,24 @@ ReplicateResult AnalyticObjective::run(std::span<const double> values, std::uint
     key = mix(key ^ bits);
   }
   r.ok = true;
-  r.angle_deg = mean_angle(values) + cfg_.common_noise_deg * standard_normal(seed) + cfg_.noise_deg * standard_normal(key);
+  r.angle_deg = mean_angle(values) + cfg_.common_noise_deg * standard_normal(seed) +
+                cfg_.noise_deg * standard_normal(key);
   return r;
 }
 
 std::vector<std::pair<std::string, std::string>> AnalyticObjective::signature() const {
-  std::vector<std::pair<std::string, std::string>> s = {{"analytic.base_deg", num(cfg_.base_deg)},
-                                                        {"analytic.noise_deg", num(cfg_.noise_deg)},
-                                                        {"analytic.common_noise_deg", num(cfg_.common_noise_deg)}};
+  std::vector<std::pair<std::string, std::string>> s = {
+      {"analytic.base_deg", num(cfg_.base_deg)},
+      {"analytic.noise_deg", num(cfg_.noise_deg)},
+      {"analytic.common_noise_deg", num(cfg_.common_noise_deg)}};
   for (const auto& t : cfg_.terms) {
     const std::string k = "analytic.parameter." + t.spec.name + ".";
     s.emplace_back(k + "gain_deg", num(t.gain_deg));
     s.emplace_back(k + "center", num(t.center));
     s.emplace_back(k + "width", num(t.width));
     s.emplace_back(k + "nominal", num(t.spec.nominal));
-    if (t.fail_interval) s.emplace_back(k + "fail_interval", num(t.fail_interval->first) + "," + num(t.fail_interval->second));
+    if (t.fail_interval)
+      s.emplace_back(k + "fail_interval", num(t.fail_interval->first) + "," + num(t.fail_interval->second));
   }
   return s;
 }

@@ -19,7 +19,9 @@ namespace stockline::calibrate {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::string fmt(double v, int prec = 3) {
   std::ostringstream o;
@@ -34,18 +36,30 @@ std::string fixed(double v, int digits) {
 
 std::string result_name(nlopt::result r) {
   switch (r) {
-    case nlopt::SUCCESS: return "SUCCESS";
-    case nlopt::STOPVAL_REACHED: return "STOPVAL_REACHED";
-    case nlopt::FTOL_REACHED: return "FTOL_REACHED";
-    case nlopt::XTOL_REACHED: return "XTOL_REACHED";
-    case nlopt::MAXEVAL_REACHED: return "MAXEVAL_REACHED";
-    case nlopt::MAXTIME_REACHED: return "MAXTIME_REACHED";
-    case nlopt::FAILURE: return "FAILURE";
-    case nlopt::INVALID_ARGS: return "INVALID_ARGS";
-    case nlopt::OUT_OF_MEMORY: return "OUT_OF_MEMORY";
-    case nlopt::ROUNDOFF_LIMITED: return "ROUNDOFF_LIMITED";
-    case nlopt::FORCED_STOP: return "FORCED_STOP";
-    default: return "UNKNOWN";
+    case nlopt::SUCCESS:
+      return "SUCCESS";
+    case nlopt::STOPVAL_REACHED:
+      return "STOPVAL_REACHED";
+    case nlopt::FTOL_REACHED:
+      return "FTOL_REACHED";
+    case nlopt::XTOL_REACHED:
+      return "XTOL_REACHED";
+    case nlopt::MAXEVAL_REACHED:
+      return "MAXEVAL_REACHED";
+    case nlopt::MAXTIME_REACHED:
+      return "MAXTIME_REACHED";
+    case nlopt::FAILURE:
+      return "FAILURE";
+    case nlopt::INVALID_ARGS:
+      return "INVALID_ARGS";
+    case nlopt::OUT_OF_MEMORY:
+      return "OUT_OF_MEMORY";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "ROUNDOFF_LIMITED";
+    case nlopt::FORCED_STOP:
+      return "FORCED_STOP";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -89,18 +103,20 @@ const std::vector<std::string>& supported_algorithms() {
   return a;
 }
 
-Driver::Driver(const Objective& objective, Settings settings, std::filesystem::path history_path, core::Provenance prov)
+Driver::Driver(const Objective& objective, Settings settings, std::filesystem::path history_path,
+               core::Provenance prov)
     : objective_(objective), s_(std::move(settings)), path_(std::move(history_path)), prov_(std::move(prov)) {
   History::Header h;
   h.objective = objective_.name();
   h.signature = objective_.signature();
-  for (const auto& p : objective_.parameters()) h.parameter_names.push_back(p.name), h.parameter_units.push_back(p.unit);
+  for (const auto& p : objective_.parameters())
+    h.parameter_names.push_back(p.name), h.parameter_units.push_back(p.unit);
   if (std::filesystem::exists(path_)) {
     History old = History::load(path_);
     const std::string diff = History::signature_difference(old.header(), h);
     if (!diff.empty())
-      throw core::InputError(path_.string() + ": this history belongs to another calibration set-up (" + diff +
-                             "); remove it or choose another --out to start afresh");
+      throw core::InputError(path_.string() + ": this history belongs to another calibration set-up (" +
+                             diff + "); remove it or choose another --out to start afresh");
     history_ = std::move(old);
   } else {
     history_ = History(h);
@@ -120,18 +136,22 @@ void Driver::validate() const {
     const auto& sp = specs[f.index];
     if (!seen.insert(f.index).second) bad("parameter '" + sp.name + "' is listed twice");
     if (!(f.lower < f.upper))
-      bad("bounds of '" + sp.name + "' are reversed or empty: lower " + fmt(f.lower) + " >= upper " + fmt(f.upper));
+      bad("bounds of '" + sp.name + "' are reversed or empty: lower " + fmt(f.lower) + " >= upper " +
+          fmt(f.upper));
     if (f.lower < sp.allowed_min || f.upper > sp.allowed_max)
-      bad("bounds of '" + sp.name + "' must lie within [" + fmt(sp.allowed_min) + ", " + fmt(sp.allowed_max) + "]");
+      bad("bounds of '" + sp.name + "' must lie within [" + fmt(sp.allowed_min) + ", " + fmt(sp.allowed_max) +
+          "]");
     if (!(f.start >= f.lower && f.start <= f.upper))
-      bad("start " + fmt(f.start) + " of '" + sp.name + "' is outside its bounds [" + fmt(f.lower) + ", " + fmt(f.upper) + "]");
+      bad("start " + fmt(f.start) + " of '" + sp.name + "' is outside its bounds [" + fmt(f.lower) + ", " +
+          fmt(f.upper) + "]");
     if (!(f.tolerance > 0.0 && f.tolerance < f.upper - f.lower))
       bad("tolerance of '" + sp.name + "' must be > 0 and smaller than the range");
   }
   const auto& algs = supported_algorithms();
   if (std::find(algs.begin(), algs.end(), s_.algorithm) == algs.end())
     bad("unknown algorithm '" + s_.algorithm + "' (supported: LN_BOBYQA, LN_COBYLA, LN_SBPLX, GN_DIRECT_L)");
-  if (s_.max_evaluations < 1) bad("max_evaluations must be at least 1 (got " + std::to_string(s_.max_evaluations) + ")");
+  if (s_.max_evaluations < 1)
+    bad("max_evaluations must be at least 1 (got " + std::to_string(s_.max_evaluations) + ")");
   if (s_.max_time_s < 0.0) bad("max_time_s must be >= 0");
   if (s_.seeds.size() < 2) bad("at least 2 replicates are needed to estimate the noise");
   if (s_.recheck_seeds.empty()) bad("no re-check seeds");
@@ -139,7 +159,8 @@ void Driver::validate() const {
     if (std::find(s_.seeds.begin(), s_.seeds.end(), a) != s_.seeds.end())
       bad("re-check seed " + std::to_string(a) + " is also a common seed; the re-check needs fresh seeds");
   if (s_.scan_points < 2) bad("scan points must be at least 2 (both bounds)");
-  if (!(s_.initial_step > 0.0 && s_.initial_step <= 0.5)) bad("initial_step must be in (0, 0.5] of the range");
+  if (!(s_.initial_step > 0.0 && s_.initial_step <= 0.5))
+    bad("initial_step must be in (0, 0.5] of the range");
   for (auto c : s_.candidates)
     if (c >= specs.size()) bad("candidate index out of range");
 }
@@ -172,7 +193,8 @@ Evaluation Driver::evaluate(const std::vector<double>& values, const std::vector
   e.time_s.assign(R, 0.0);
   e.status.assign(R, 1);
   e.messages.assign(R, "");
-  int threads = s_.threads > 0 ? s_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads =
+      s_.threads > 0 ? s_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int workers = std::max(1, std::min(threads, static_cast<int>(R)));
   const int inner = std::max(1, threads / workers);
   std::atomic<std::size_t> next{0};
@@ -219,14 +241,15 @@ Evaluation Driver::evaluate(const std::vector<double>& values, const std::vector
   return e;
 }
 
-const Evaluation& Driver::evaluate_logged(const std::vector<double>& values, const std::vector<std::uint64_t>& seeds,
-                                          const std::string& phase) {
+const Evaluation& Driver::evaluate_logged(const std::vector<double>& values,
+                                          const std::vector<std::uint64_t>& seeds, const std::string& phase) {
   bool replayed = false;
   Evaluation e = evaluate(values, seeds, phase, replayed);
   if (replayed) ++replay_count_;
   e.phase = phase;  // the session's own account: what was asked for (the history keeps the first phase)
   session_.push_back(std::move(e));
-  if (hooks_.on_evaluation) hooks_.on_evaluation(session_.back(), replayed, static_cast<int>(session_.size()));
+  if (hooks_.on_evaluation)
+    hooks_.on_evaluation(session_.back(), replayed, static_cast<int>(session_.size()));
   return session_.back();
 }
 
@@ -246,7 +269,8 @@ void Driver::save(const Summary* summary) const {
     w.write("/settings/upper", hi, "see /parameters/units", "upper bounds");
     w.write("/settings/start", st, "see /parameters/units", "start values");
     w.write("/settings/tolerance", tol, "see /parameters/units", "parameter tolerances");
-    std::vector<std::int64_t> seeds(s_.seeds.begin(), s_.seeds.end()), fresh(s_.recheck_seeds.begin(), s_.recheck_seeds.end());
+    std::vector<std::int64_t> seeds(s_.seeds.begin(), s_.seeds.end()),
+        fresh(s_.recheck_seeds.begin(), s_.recheck_seeds.end());
     w.write("/settings/seeds", seeds, "1", "common random numbers: one seed per replicate");
     w.write("/settings/recheck_seeds", fresh, "1", "fresh seeds of the re-check");
     w.write_scalar("/settings/target_angle_deg", s_.target_deg, "deg", "target angle of repose");
@@ -256,20 +280,26 @@ void Driver::save(const Summary* summary) const {
     w.attr("/summary", "status", m.status);
     w.attr("/summary", "nlopt_result", m.nlopt_result);
     w.write_string("/summary/message", m.message, "plain-language account of the calibration");
-    w.write_scalar("/summary/noise_floor_deg", m.noise_floor_deg, "deg", "2 x pooled standard error of one evaluation (scan)");
-    w.write_scalar("/summary/pooled_sd_deg", m.pooled_sd_deg, "deg", "pooled replicate standard deviation (scan)");
+    w.write_scalar("/summary/noise_floor_deg", m.noise_floor_deg, "deg",
+                   "2 x pooled standard error of one evaluation (scan)");
+    w.write_scalar("/summary/pooled_sd_deg", m.pooled_sd_deg, "deg",
+                   "pooled replicate standard deviation (scan)");
     if (!m.value.empty()) {
       w.write("/summary/value", m.value, "see /parameters/units", "calibrated value per free parameter");
       w.write("/summary/uncertainty", m.uncertainty, "see /parameters/units", "noise / |local slope|");
-      w.write("/summary/slope", m.slope_deg_per_unit, "deg per parameter unit", "local slope d angle / d parameter");
+      w.write("/summary/slope", m.slope_deg_per_unit, "deg per parameter unit",
+              "local slope d angle / d parameter");
     }
     if (!m.best_values.empty()) {
-      w.write("/summary/best_values", m.best_values, "see /parameters/units", "best point (full parameter vector)");
-      w.write_scalar("/summary/best_mean_angle_deg", m.best_mean_deg, "deg", "mean angle at the best point (common seeds)");
+      w.write("/summary/best_values", m.best_values, "see /parameters/units",
+              "best point (full parameter vector)");
+      w.write_scalar("/summary/best_mean_angle_deg", m.best_mean_deg, "deg",
+                     "mean angle at the best point (common seeds)");
       w.write_scalar("/summary/best_stderr_deg", m.best_stderr_deg, "deg", "its standard error");
     }
     if (m.rechecked) {
-      w.write_scalar("/summary/recheck_mean_angle_deg", m.recheck_mean_deg, "deg", "mean angle at the best point, fresh seeds");
+      w.write_scalar("/summary/recheck_mean_angle_deg", m.recheck_mean_deg, "deg",
+                     "mean angle at the best point, fresh seeds");
       w.write_scalar("/summary/recheck_stderr_deg", m.recheck_stderr_deg, "deg", "its standard error");
     }
     w.write_scalar("/summary/evaluations_to_target", m.evaluations_to_target, "1",
@@ -306,7 +336,8 @@ Summary Driver::run(const Hooks& hooks) {
   // ---- 1. sensitivity scan -------------------------------------------------------------------------
   const Evaluation& e0 = evaluate_logged(base, s_.seeds, s_.scan ? kPhaseScan : kPhaseOptimise);
   std::vector<const Evaluation*> noise_evals{&e0};
-  auto scan_line = [&](std::size_t idx, double lo, double hi, int points, const char* phase, bool calibrated) {
+  auto scan_line = [&](std::size_t idx, double lo, double hi, int points, const char* phase,
+                       bool calibrated) {
     ScanLine l;
     l.index = idx;
     l.name = specs[idx].name;
@@ -345,8 +376,8 @@ Summary Driver::run(const Hooks& hooks) {
       o << "could not be assessed (" << l.failed_points << " failed scan points)";
       return o.str();
     }
-    o << "angle changes by " << fixed(l.effect_deg, 2) << " deg, noise (largest standard error) " << fixed(l.noise_deg, 2)
-      << " deg -> " << (l.identifiable ? "identifiable" : "NOT identifiable");
+    o << "angle changes by " << fixed(l.effect_deg, 2) << " deg, noise (largest standard error) "
+      << fixed(l.noise_deg, 2) << " deg -> " << (l.identifiable ? "identifiable" : "NOT identifiable");
     return o.str();
   };
   bool all_identifiable = true;
@@ -364,7 +395,8 @@ Summary Driver::run(const Hooks& hooks) {
   // (one calibrated parameter; with several, the one-at-a-time lines do not bound what combinations reach;
   // a scan point that failed leaves part of the range unmeasured, so nothing is concluded then).
   double reach_lo = 0.0, reach_hi = 0.0, reach_gap = 0.0;
-  if (s_.scan && all_identifiable && n == 1 && !out.scan.empty() && out.scan[0].assessed && out.scan[0].failed_points == 0) {
+  if (s_.scan && all_identifiable && n == 1 && !out.scan.empty() && out.scan[0].assessed &&
+      out.scan[0].failed_points == 0) {
     const auto& l = out.scan[0];
     reach_lo = *std::min_element(l.angle_deg.begin(), l.angle_deg.end());
     reach_hi = *std::max_element(l.angle_deg.begin(), l.angle_deg.end());
@@ -373,7 +405,8 @@ Summary Driver::run(const Hooks& hooks) {
   const bool out_of_reach = reach_gap > out.noise_floor_deg;
   // Whether a scan line's angles straddle the target (also used for the not_reached message below).
   auto brackets = [&](const ScanLine& l) {
-    return !l.angle_deg.empty() && *std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
+    return !l.angle_deg.empty() &&
+           *std::min_element(l.angle_deg.begin(), l.angle_deg.end()) <= s_.target_deg &&
            *std::max_element(l.angle_deg.begin(), l.angle_deg.end()) >= s_.target_deg;
   };
   if (!all_identifiable || out_of_reach) {
@@ -382,7 +415,8 @@ Summary Driver::run(const Hooks& hooks) {
     double best_ratio = 0.0;
     for (auto c : s_.candidates) {
       if (free_idx.count(c)) continue;
-      out.scan.push_back(scan_line(c, specs[c].default_lower, specs[c].default_upper, 2, kPhaseCandidates, false));
+      out.scan.push_back(
+          scan_line(c, specs[c].default_lower, specs[c].default_upper, 2, kPhaseCandidates, false));
       const auto& l = out.scan.back();
       log("candidate scan: " + describe(l));
       double ratio = l.noise_deg > 0 ? l.effect_deg / l.noise_deg : (l.effect_deg > 0 ? 1e300 : 0.0);
@@ -392,20 +426,21 @@ Summary Driver::run(const Hooks& hooks) {
     }
     if (out_of_reach) {
       const auto& l = out.scan.front();
-      report << l.name << " is identifiable (the angle changes by " << fixed(l.effect_deg, 2) << " deg across ["
-             << fmt(l.lower) << ", " << fmt(l.upper) << "], noise " << fixed(l.noise_deg, 2)
-             << " deg), but the target " << fmt(s_.target_deg) << " deg is out of its reach: the scan spans "
-             << fixed(reach_lo, 2) << "-" << fixed(reach_hi, 2) << " deg, " << fixed(reach_gap, 2)
-             << " deg short, more than the noise floor of " << fixed(out.noise_floor_deg, 2)
-             << " deg. Optimising it would end on a bound. ";
+      report << l.name << " is identifiable (the angle changes by " << fixed(l.effect_deg, 2)
+             << " deg across [" << fmt(l.lower) << ", " << fmt(l.upper) << "], noise "
+             << fixed(l.noise_deg, 2) << " deg), but the target " << fmt(s_.target_deg)
+             << " deg is out of its reach: the scan spans " << fixed(reach_lo, 2) << "-" << fixed(reach_hi, 2)
+             << " deg, " << fixed(reach_gap, 2) << " deg short, more than the noise floor of "
+             << fixed(out.noise_floor_deg, 2) << " deg. Optimising it would end on a bound. ";
     }
     for (const auto& l : out.scan) {
       if (!l.calibrated || l.identifiable) continue;
       report << l.name << " is not identifiable from this test: ";
       if (l.assessed)
-        report << "across its bounds [" << fmt(l.lower) << ", " << fmt(l.upper) << "] the angle of repose changes by only "
-               << fixed(l.effect_deg, 2) << " deg, less than " << fmt(s_.identifiable_factor) << " x the noise ("
-               << fixed(l.noise_deg, 2) << " deg standard error with " << s_.seeds.size() << " replicates). ";
+        report << "across its bounds [" << fmt(l.lower) << ", " << fmt(l.upper)
+               << "] the angle of repose changes by only " << fixed(l.effect_deg, 2) << " deg, less than "
+               << fmt(s_.identifiable_factor) << " x the noise (" << fixed(l.noise_deg, 2)
+               << " deg standard error with " << s_.seeds.size() << " replicates). ";
       else
         report << "the scan runs failed, so its effect could not be measured. ";
     }
@@ -414,14 +449,17 @@ Summary Driver::run(const Hooks& hooks) {
         if (l.name == out.suggestion) {
           report << (out_of_reach ? "The candidate that moves the angle most towards the target is "
                                   : "The parameter this test does identify is ")
-                 << l.name << ": across [" << fmt(l.lower) << ", " << fmt(l.upper) << "] it changes the angle by "
-                 << fixed(l.effect_deg, 2) << " deg (noise " << fixed(l.noise_deg, 2) << " deg)";
+                 << l.name << ": across [" << fmt(l.lower) << ", " << fmt(l.upper)
+                 << "] it changes the angle by " << fixed(l.effect_deg, 2) << " deg (noise "
+                 << fixed(l.noise_deg, 2) << " deg)";
           if (out_of_reach)
-            report << (brackets(l) ? " and its line reaches the target" : ", though its line does not reach the target either");
+            report << (brackets(l) ? " and its line reaches the target"
+                                   : ", though its line does not reach the target either");
           report << "; calibrate it instead (calibrate = [\"" << l.name << "\"]). ";
         }
     } else if (!s_.candidates.empty()) {
-      report << "None of the other candidate parameters scanned is identifiable" << (out_of_reach ? "" : " either") << ". ";
+      report << "None of the other candidate parameters scanned is identifiable"
+             << (out_of_reach ? "" : " either") << ". ";
     }
     if (!s_.force) {
       report << "Stopped before optimising; rerun with --force to optimise anyway.";
@@ -448,11 +486,13 @@ Summary Driver::run(const Hooks& hooks) {
       if (best_d == 1e300) {  // the target is not bracketed: start from the closest scan point
         double dmin = 1e300;
         for (std::size_t i = 0; i < l.x.size(); ++i)
-          if (std::abs(l.angle_deg[i] - s_.target_deg) < dmin) dmin = std::abs(l.angle_deg[i] - s_.target_deg), xs[0] = l.x[i];
-        log("scan: the target " + fmt(s_.target_deg) + " deg lies outside the scanned angles; the optimum may sit on a bound");
+          if (std::abs(l.angle_deg[i] - s_.target_deg) < dmin)
+            dmin = std::abs(l.angle_deg[i] - s_.target_deg), xs[0] = l.x[i];
+        log("scan: the target " + fmt(s_.target_deg) +
+            " deg lies outside the scanned angles; the optimum may sit on a bound");
       } else {
-        log("scan: the scan line crosses the target at " + specs[s_.free[0].index].name + " = " + fmt(xs[0], 4) +
-            "; starting there");
+        log("scan: the scan line crosses the target at " + specs[s_.free[0].index].name + " = " +
+            fmt(xs[0], 4) + "; starting there");
       }
       xs[0] = std::clamp(xs[0], s_.free[0].lower, s_.free[0].upper);
     }
@@ -484,8 +524,8 @@ Summary Driver::run(const Hooks& hooks) {
       auto* c = static_cast<Ctx*>(data);
       (void)grad;  // derivative-free algorithms only
       try {
-        const Evaluation& e = c->self->evaluate_logged(c->self->full(std::vector<double>(x, x + dim)), c->self->s_.seeds,
-                                                       kPhaseOptimise);
+        const Evaluation& e = c->self->evaluate_logged(c->self->full(std::vector<double>(x, x + dim)),
+                                                       c->self->s_.seeds, kPhaseOptimise);
         return c->self->objective_value(e);
       } catch (...) {
         // NLopt must never see an exception: a DEM failure is already a penalty inside evaluate(); what
@@ -548,8 +588,9 @@ Summary Driver::run(const Hooks& hooks) {
         // The fresh mean differs from the common-seed mean by the noise of both seed sets.
         // Does the fresh-seed angle confirm the common-seed one? Three sigma: with R = 4 the standard
         // errors themselves are rough (3 degrees of freedom).
-        out.recheck_agrees = std::abs(out.recheck_mean_deg - out.best_mean_deg) <=
-                             3.0 * std::hypot(se_fresh, std::max(out.best_stderr_deg, out.pooled_sd_deg / std::sqrt(R)));
+        out.recheck_agrees =
+            std::abs(out.recheck_mean_deg - out.best_mean_deg) <=
+            3.0 * std::hypot(se_fresh, std::max(out.best_stderr_deg, out.pooled_sd_deg / std::sqrt(R)));
       }
       // Uncertainty of the calibrated value: the noise of a fresh measurement at the best point and what
       // the best point still misses the target by, over the local slope of angle against parameter.
@@ -566,17 +607,22 @@ Summary Driver::run(const Hooks& hooks) {
             if (g.index != k && e.values[g.index] != best_copy.values[g.index]) same_others = false;
           if (!same_others) continue;
           xa.push_back(e.values[k]), ya.push_back(e.mean_deg());
-          if (std::abs(e.values[k] - xb) <= 0.25 * range) xl.push_back(e.values[k]), yl.push_back(e.mean_deg());
+          if (std::abs(e.values[k] - xb) <= 0.25 * range)
+            xl.push_back(e.values[k]), yl.push_back(e.mean_deg());
         }
         LineFit fit;
         std::string source;
-        if (xl.size() >= 2 && *std::max_element(xl.begin(), xl.end()) - *std::min_element(xl.begin(), xl.end()) >= 0.05 * range) {
+        if (xl.size() >= 2 &&
+            *std::max_element(xl.begin(), xl.end()) - *std::min_element(xl.begin(), xl.end()) >=
+                0.05 * range) {
           fit = fit_line(xl, yl);
-          source = "least-squares line through " + std::to_string(xl.size()) + " evaluations within 25 % of the range";
+          source = "least-squares line through " + std::to_string(xl.size()) +
+                   " evaluations within 25 % of the range";
         }
         if (!fit.ok) {
           fit = fit_line(xa, ya);
-          source = "least-squares line through " + std::to_string(xa.size()) + " evaluations across the range";
+          source =
+              "least-squares line through " + std::to_string(xa.size()) + " evaluations across the range";
         }
         out.value.push_back(xb);
         out.slope_deg_per_unit.push_back(fit.ok ? fit.slope : 0.0);
@@ -608,13 +654,16 @@ Summary Driver::run(const Hooks& hooks) {
     m << report.str();
     if (!report.str().empty()) m << " ";
     for (std::size_t i = 0; i < n; ++i) {
-      m << specs[s_.free[i].index].name << " = " << fmt(out.value[i], 4) << " +- " << fmt(out.uncertainty[i], 2)
-        << " (noise / local slope of " << fmt(out.slope_deg_per_unit[i], 3) << " deg per unit). ";
+      m << specs[s_.free[i].index].name << " = " << fmt(out.value[i], 4) << " +- "
+        << fmt(out.uncertainty[i], 2) << " (noise / local slope of " << fmt(out.slope_deg_per_unit[i], 3)
+        << " deg per unit). ";
     }
-    m << "Mean angle there " << fixed(out.best_mean_deg, 2) << " +- " << fixed(out.best_stderr_deg, 2) << " deg with the common seeds";
+    m << "Mean angle there " << fixed(out.best_mean_deg, 2) << " +- " << fixed(out.best_stderr_deg, 2)
+      << " deg with the common seeds";
     if (out.rechecked)
-      m << ", " << fixed(out.recheck_mean_deg, 2) << " +- " << fixed(out.recheck_stderr_deg, 2) << " deg with fresh seeds ("
-        << (out.recheck_agrees ? "confirms" : "DOES NOT confirm") << " the common-seed value)";
+      m << ", " << fixed(out.recheck_mean_deg, 2) << " +- " << fixed(out.recheck_stderr_deg, 2)
+        << " deg with fresh seeds (" << (out.recheck_agrees ? "confirms" : "DOES NOT confirm")
+        << " the common-seed value)";
     m << ". NLopt " << s_.algorithm << ": " << r << ". ";
     if (!reached) {
       m << "The target " << fmt(s_.target_deg) << " deg was NOT reached within the noise floor";
@@ -627,13 +676,15 @@ Summary Driver::run(const Hooks& hooks) {
       m << ". ";
     }
     if (out.evaluations_to_target > 0)
-      m << "Within the noise floor (" << fixed(out.noise_floor_deg, 2) << " deg) of the target after " << out.evaluations_to_target
-        << " evaluations; " << out.evaluations_total << " in all (each " << s_.seeds.size() << " replicates).";
+      m << "Within the noise floor (" << fixed(out.noise_floor_deg, 2) << " deg) of the target after "
+        << out.evaluations_to_target << " evaluations; " << out.evaluations_total << " in all (each "
+        << s_.seeds.size() << " replicates).";
     else
-      m << "No evaluation came within the noise floor (" << fixed(out.noise_floor_deg, 2) << " deg) of the target; "
-        << out.evaluations_total << " evaluations in all.";
+      m << "No evaluation came within the noise floor (" << fixed(out.noise_floor_deg, 2)
+        << " deg) of the target; " << out.evaluations_total << " evaluations in all.";
     if (n > 1)
-      m << " Note: one angle cannot fix " << n << " parameters; the calibrated point is one of many that match it.";
+      m << " Note: one angle cannot fix " << n
+        << " parameters; the calibrated point is one of many that match it.";
     out.message = m.str();
   }
   out.wall_s = seconds_since(t_start);
@@ -654,18 +705,24 @@ nlohmann::json to_json(const Summary& s, const Objective& objective, const Setti
   j["pooled_replicate_sd_deg"] = s.pooled_sd_deg;
   for (std::size_t i = 0; i < s.value.size(); ++i) {
     const auto& f = settings.free[i];
-    j["parameters"].push_back({{"name", specs[f.index].name},
-                               {"value", s.value[i]},
-                               {"uncertainty", std::isfinite(s.uncertainty[i]) ? nlohmann::json(s.uncertainty[i]) : nlohmann::json()},
-                               {"slope_deg_per_unit", s.slope_deg_per_unit[i]},
-                               {"slope_source", s.slope_source[i]},
-                               {"lower", f.lower},
-                               {"upper", f.upper}});
+    j["parameters"].push_back(
+        {{"name", specs[f.index].name},
+         {"value", s.value[i]},
+         {"uncertainty",
+          std::isfinite(s.uncertainty[i]) ? nlohmann::json(s.uncertainty[i]) : nlohmann::json()},
+         {"slope_deg_per_unit", s.slope_deg_per_unit[i]},
+         {"slope_source", s.slope_source[i]},
+         {"lower", f.lower},
+         {"upper", f.upper}});
   }
   if (!s.best_values.empty())
-    j["best"] = {{"mean_angle_deg", s.best_mean_deg}, {"stderr_deg", s.best_stderr_deg}, {"objective_deg2", s.best_objective}};
+    j["best"] = {{"mean_angle_deg", s.best_mean_deg},
+                 {"stderr_deg", s.best_stderr_deg},
+                 {"objective_deg2", s.best_objective}};
   if (s.rechecked)
-    j["recheck"] = {{"mean_angle_deg", s.recheck_mean_deg}, {"stderr_deg", s.recheck_stderr_deg}, {"agrees", s.recheck_agrees}};
+    j["recheck"] = {{"mean_angle_deg", s.recheck_mean_deg},
+                    {"stderr_deg", s.recheck_stderr_deg},
+                    {"agrees", s.recheck_agrees}};
   for (const auto& l : s.scan)
     j["scan"].push_back({{"name", l.name},
                          {"calibrated", l.calibrated},
@@ -679,12 +736,9 @@ nlohmann::json to_json(const Summary& s, const Objective& objective, const Setti
                          {"assessed", l.assessed},
                          {"identifiable", l.identifiable}});
   if (!s.suggestion.empty()) j["identifiable_instead"] = s.suggestion;
-  j["evaluations"] = {{"total", s.evaluations_total},
-                      {"run_now", s.evaluations_run},
-                      {"replayed", s.evaluations_replayed},
-                      {"to_target", s.evaluations_to_target},
-                      {"failed", s.failed_evaluations},
-                      {"replicate_runs", s.replicate_runs_total}};
+  j["evaluations"] = {{"total", s.evaluations_total},       {"run_now", s.evaluations_run},
+                      {"replayed", s.evaluations_replayed}, {"to_target", s.evaluations_to_target},
+                      {"failed", s.failed_evaluations},     {"replicate_runs", s.replicate_runs_total}};
   j["wall_s"] = s.wall_s;
   return j;
 }
@@ -692,12 +746,12 @@ nlohmann::json to_json(const Summary& s, const Objective& objective, const Setti
 std::string to_text(const Summary& s, const Objective& objective, const Settings& settings) {
   (void)objective;
   std::ostringstream o;
-  o << "calibration " << s.status << " (target " << settings.target_deg << " deg, " << settings.algorithm << ", "
-    << settings.seeds.size() << " replicates per evaluation)\n";
+  o << "calibration " << s.status << " (target " << settings.target_deg << " deg, " << settings.algorithm
+    << ", " << settings.seeds.size() << " replicates per evaluation)\n";
   o << s.message << "\n";
   o << "evaluations: " << s.evaluations_total << " in the history (" << s.evaluations_run << " run now, "
-    << s.evaluations_replayed << " answered from the history), " << s.failed_evaluations << " failed; wall time "
-    << fixed(s.wall_s, 1) << " s\n";
+    << s.evaluations_replayed << " answered from the history), " << s.failed_evaluations
+    << " failed; wall time " << fixed(s.wall_s, 1) << " s\n";
   return o.str();
 }
 

@@ -35,9 +35,11 @@ double Evaluation::stderr_deg() const {
   return sd_deg() / std::sqrt(static_cast<double>(angle_deg.size()));
 }
 
-const Evaluation* History::find(const std::vector<double>& values, const std::vector<std::uint64_t>& seeds) const {
+const Evaluation* History::find(const std::vector<double>& values,
+                                const std::vector<std::uint64_t>& seeds) const {
   for (const auto& e : evals_)
-    if (e.values == values && e.seeds == seeds) return &e;  // exact: a replayed NLopt point has identical bits
+    if (e.values == values && e.seeds == seeds)
+      return &e;  // exact: a replayed NLopt point has identical bits
   return nullptr;
 }
 
@@ -72,7 +74,8 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
   if (keys.empty()) keys.push_back(""), vals.push_back("");
   w.write_strings("/header/signature_keys", keys, "resolved keys identifying the objective set-up");
   w.write_strings("/header/signature_values", vals, "their values");
-  w.write_strings("/parameters/names", header_.parameter_names, "objective parameters (columns of /evaluations/values)");
+  w.write_strings("/parameters/names", header_.parameter_names,
+                  "objective parameters (columns of /evaluations/values)");
   w.write_strings("/parameters/units", header_.parameter_units, "their units");
 
   const std::size_t n = evals_.size(), p = header_.parameter_names.size();
@@ -102,7 +105,8 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
     ok.push_back(e.ok() ? 1 : 0);
   }
   w.write_strings("/evaluations/phase", phase, "scan, candidate-scan, optimise or recheck");
-  w.write("/evaluations/values", values, "see /parameters/units", "parameter vector of each evaluation", {n, p});
+  w.write("/evaluations/values", values, "see /parameters/units", "parameter vector of each evaluation",
+          {n, p});
   w.write("/evaluations/replicate_offset", offset, "1",
           "replicates of evaluation i are entries [offset[i], offset[i+1]) of the per-replicate datasets");
   w.write("/evaluations/seeds", seeds, "1", "per replicate: random seed");
@@ -121,7 +125,8 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
 History History::load(const std::filesystem::path& path) {
   core::H5Reader r(path);
   if (!r.has_attr("/", "kind") || r.attr_string("/", "kind") != "calibration")
-    throw core::InputError(path.string() + ": not a calibration history (root attribute kind != \"calibration\")");
+    throw core::InputError(path.string() +
+                           ": not a calibration history (root attribute kind != \"calibration\")");
   Header h;
   h.objective = r.attr_string("/", "objective");
   const auto keys = r.strings("/header/signature_keys");
@@ -147,7 +152,8 @@ History History::load(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < n; ++i) {
     Evaluation e;
     e.phase = phase[i];
-    e.values.assign(values.begin() + static_cast<std::ptrdiff_t>(i * p), values.begin() + static_cast<std::ptrdiff_t>((i + 1) * p));
+    e.values.assign(values.begin() + static_cast<std::ptrdiff_t>(i * p),
+                    values.begin() + static_cast<std::ptrdiff_t>((i + 1) * p));
     for (auto k = offset[i]; k < offset[i + 1]; ++k) {
       const auto u = static_cast<std::size_t>(k);
       e.seeds.push_back(static_cast<std::uint64_t>(seeds.at(u)));

@@ -13,17 +13,24 @@ std::string num(double v) {
 }
 }  // namespace
 
-ReposeObjective::ReposeObjective(dem::scenes::ReposeConfig scene, std::vector<std::pair<std::string, std::string>> sig)
+ReposeObjective::ReposeObjective(dem::scenes::ReposeConfig scene,
+                                 std::vector<std::pair<std::string, std::string>> sig)
     : scene_(std::move(scene)), signature_(std::move(sig)) {
   const auto& pp = scene_.material.particle_particle;
   const auto& pw = scene_.material.particle_wall;
   specs_ = {
-      {"eta_r", "coke-coke rolling viscous damping ratio (seed Eq. 8, Table 4: 0.32)", "1", pp.eta_r, 0.05, 1.0, 0.0, 5.0, true},
-      {"eta_r_wall", "coke-wall rolling viscous damping ratio (Table 4: 0.64)", "1", pw.eta_r, 0.05, 1.0, 0.0, 5.0, true},
-      {"mu_r", "coke-coke rolling friction coefficient (Table 4: 0.35)", "1", pp.mu_r, 0.05, 0.8, 0.0, 2.0, true},
-      {"mu_s", "coke-coke sliding friction coefficient (Table 4: 0.57)", "1", pp.mu_s, 0.2, 1.0, 0.0, 2.0, true},
-      {"mu_r_wall", "coke-wall rolling friction coefficient (Table 4: 0.30)", "1", pw.mu_r, 0.05, 0.8, 0.0, 2.0, false},
-      {"mu_s_wall", "coke-wall sliding friction coefficient (Table 4: 0.50)", "1", pw.mu_s, 0.2, 1.0, 0.0, 2.0, false},
+      {"eta_r", "coke-coke rolling viscous damping ratio (seed Eq. 8, Table 4: 0.32)", "1", pp.eta_r, 0.05,
+       1.0, 0.0, 5.0, true},
+      {"eta_r_wall", "coke-wall rolling viscous damping ratio (Table 4: 0.64)", "1", pw.eta_r, 0.05, 1.0, 0.0,
+       5.0, true},
+      {"mu_r", "coke-coke rolling friction coefficient (Table 4: 0.35)", "1", pp.mu_r, 0.05, 0.8, 0.0, 2.0,
+       true},
+      {"mu_s", "coke-coke sliding friction coefficient (Table 4: 0.57)", "1", pp.mu_s, 0.2, 1.0, 0.0, 2.0,
+       true},
+      {"mu_r_wall", "coke-wall rolling friction coefficient (Table 4: 0.30)", "1", pw.mu_r, 0.05, 0.8, 0.0,
+       2.0, false},
+      {"mu_s_wall", "coke-wall sliding friction coefficient (Table 4: 0.50)", "1", pw.mu_s, 0.2, 1.0, 0.0,
+       2.0, false},
   };
 }
 
@@ -37,7 +44,8 @@ ReposeObjective ReposeObjective::parse(core::Section& scene) {
   sig.emplace_back("scene.name", cfg.name);
   sig.emplace_back("scene.pour", cfg.pour);
   sig.emplace_back("scene.material.contact_from", m.contact_from);
-  for (std::size_t i = 0; i < m.radii_m.size(); ++i) add("scene.material.radius_m." + std::to_string(i), m.radii_m[i]);
+  for (std::size_t i = 0; i < m.radii_m.size(); ++i)
+    add("scene.material.radius_m." + std::to_string(i), m.radii_m[i]);
   for (std::size_t i = 0; i < m.mass_fractions.size(); ++i)
     add("scene.material.mass_fraction." + std::to_string(i), m.mass_fractions[i]);
   add("scene.material.radius_scale", m.radius_scale);
@@ -96,8 +104,7 @@ ReplicateResult ReposeObjective::run(std::span<const double> v, std::uint64_t se
   r.ok = res.ok();
   r.angle_deg = res.angle_deg;
   r.time_s = res.wall_time_s;
-  if (!r.ok)
-    r.message = std::string(dem::scenes::to_string(res.status)) + ": " + res.status_message;
+  if (!r.ok) r.message = std::string(dem::scenes::to_string(res.status)) + ": " + res.status_message;
   return r;
 }
 

@@ -14,22 +14,25 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
   s.target_deg = root.number_or("target_angle_deg", 34.0, core::Range{0.0, 90.0, true, true},
                                 "measured angle of repose to match (deg); the seed's coke: 34");
   const auto R = root.integer_or("replicates", 4, 2, 64, "replicates per evaluation (common random numbers)");
-  const auto seed = root.integer_or("seed", 1, 0, std::int64_t{1} << 40, "first common seed; seeds seed .. seed+R-1");
-  const auto R2 = root.integer_or("recheck_replicates", R, 1, 64, "replicates of the final re-check with fresh seeds");
+  const auto seed =
+      root.integer_or("seed", 1, 0, std::int64_t{1} << 40, "first common seed; seeds seed .. seed+R-1");
+  const auto R2 =
+      root.integer_or("recheck_replicates", R, 1, 64, "replicates of the final re-check with fresh seeds");
   const auto seed2 = root.integer_or("recheck_seed", seed + 1000, 0, std::int64_t{1} << 40,
                                      "first fresh seed of the re-check; must not overlap the common seeds");
   for (std::int64_t i = 0; i < R; ++i) s.seeds.push_back(static_cast<std::uint64_t>(seed + i));
   for (std::int64_t i = 0; i < R2; ++i) s.recheck_seeds.push_back(static_cast<std::uint64_t>(seed2 + i));
   if (seed2 < seed + R && seed2 + R2 > seed)
-    root.fail("recheck_seed", "the re-check seeds " + std::to_string(seed2) + ".." + std::to_string(seed2 + R2 - 1) +
-                                  " overlap the common seeds " + std::to_string(seed) + ".." + std::to_string(seed + R - 1) +
+    root.fail("recheck_seed", "the re-check seeds " + std::to_string(seed2) + ".." +
+                                  std::to_string(seed2 + R2 - 1) + " overlap the common seeds " +
+                                  std::to_string(seed) + ".." + std::to_string(seed + R - 1) +
                                   "; the re-check needs fresh seeds");
 
   s.fixed_values.resize(specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) s.fixed_values[i] = specs[i].nominal;
 
-  std::vector<std::string> wanted = root.strings_or("calibrate", {names.front()},
-                                                    "parameters to calibrate (default: the objective's first)");
+  std::vector<std::string> wanted = root.strings_or(
+      "calibrate", {names.front()}, "parameters to calibrate (default: the objective's first)");
   if (wanted.empty()) root.fail("calibrate", "expected at least one parameter name");
   auto ptab = root.table_or_empty("parameter", "bounds, start and tolerance per calibrated parameter");
   std::set<std::size_t> seen;
@@ -43,7 +46,8 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
         if (const auto d = core::edit_distance(name, nm); d < best) best = d, hint = nm;
       }
       root.fail("calibrate", "unknown parameter name \"" + name + "\" (known to the " + objective.name() +
-                                 " objective: " + list + ")" + (hint.empty() ? "" : "; did you mean \"" + hint + "\"?"));
+                                 " objective: " + list + ")" +
+                                 (hint.empty() ? "" : "; did you mean \"" + hint + "\"?"));
     }
     const auto idx = static_cast<std::size_t>(it - names.begin());
     if (!seen.insert(idx).second) root.fail("calibrate", "parameter \"" + name + "\" is listed twice");
@@ -59,10 +63,12 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
       m << "bounds reversed or empty: lower " << f.lower << " must be below upper " << f.upper;
       p.fail(p.has("upper") ? "upper" : "lower", m.str());
     }
-    f.start = p.number_or("start", std::clamp(sp.nominal, f.lower, f.upper), core::Range::closed(f.lower, f.upper),
-                          "start value (default: the nominal value, kept inside the bounds)");
-    f.tolerance = p.number_or("tolerance", 0.01 * (f.upper - f.lower), core::Range{0.0, f.upper - f.lower, true, true},
-                              "stopping tolerance on the parameter (absolute; default 1 % of the range)");
+    f.start =
+        p.number_or("start", std::clamp(sp.nominal, f.lower, f.upper), core::Range::closed(f.lower, f.upper),
+                    "start value (default: the nominal value, kept inside the bounds)");
+    f.tolerance =
+        p.number_or("tolerance", 0.01 * (f.upper - f.lower), core::Range{0.0, f.upper - f.lower, true, true},
+                    "stopping tolerance on the parameter (absolute; default 1 % of the range)");
     s.fixed_values[idx] = f.start;
     p.finish();
     s.free.push_back(f);
@@ -71,23 +77,31 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
 
   auto opt = root.table_or_empty("optimizer", "NLopt settings");
   s.algorithm = opt.choice_or("algorithm", "LN_BOBYQA", supported_algorithms(), "NLopt algorithm");
-  s.max_evaluations = static_cast<int>(opt.integer_or("max_evaluations", 12, 1, 100000, "NLopt evaluation budget (optimise phase)"));
-  s.max_time_s = opt.number_or("max_time_s", 0.0, core::Range::non_negative(), "wall-time budget of one invocation (s); 0: none");
-  s.initial_step = opt.number_or("initial_step", 0.1, core::Range::open_closed(0.0, 0.5), "first step, as a fraction of each range");
-  s.stop_within_noise = opt.number_or("stop_within_noise", 1.0, core::Range::non_negative(),
-                                      "stop once |mean - target| <= this x the noise floor, 2 pooled standard errors (0: never)");
-  s.start_from_scan = opt.boolean_or("start_from_scan", true, "one parameter: start where the scan line crosses the target");
+  s.max_evaluations = static_cast<int>(
+      opt.integer_or("max_evaluations", 12, 1, 100000, "NLopt evaluation budget (optimise phase)"));
+  s.max_time_s = opt.number_or("max_time_s", 0.0, core::Range::non_negative(),
+                               "wall-time budget of one invocation (s); 0: none");
+  s.initial_step = opt.number_or("initial_step", 0.1, core::Range::open_closed(0.0, 0.5),
+                                 "first step, as a fraction of each range");
+  s.stop_within_noise = opt.number_or(
+      "stop_within_noise", 1.0, core::Range::non_negative(),
+      "stop once |mean - target| <= this x the noise floor, 2 pooled standard errors (0: never)");
+  s.start_from_scan =
+      opt.boolean_or("start_from_scan", true, "one parameter: start where the scan line crosses the target");
   opt.finish();
 
   auto scan = root.table_or_empty("scan", "sensitivity scan before optimising");
   s.scan = scan.boolean_or("enabled", true, "scan across the bounds before optimising");
-  s.scan_points = static_cast<int>(scan.integer_or("points", 2, 2, 33, "scan points across the bounds (both bounds included)"));
-  s.identifiable_factor = scan.number_or("identifiable_factor", 2.0, core::Range::positive(),
-                                         "identifiable iff the angle changes by at least this x the noise across the bounds");
+  s.scan_points = static_cast<int>(
+      scan.integer_or("points", 2, 2, 33, "scan points across the bounds (both bounds included)"));
+  s.identifiable_factor =
+      scan.number_or("identifiable_factor", 2.0, core::Range::positive(),
+                     "identifiable iff the angle changes by at least this x the noise across the bounds");
   std::vector<std::string> default_cands;
   for (const auto& p : specs)
     if (p.scan_candidate) default_cands.push_back(p.name);
-  const auto cands = scan.strings_or("candidates", default_cands, "other parameters to scan when one is not identifiable");
+  const auto cands =
+      scan.strings_or("candidates", default_cands, "other parameters to scan when one is not identifiable");
   for (const auto& c : cands) {
     auto it = std::find(names.begin(), names.end(), c);
     if (it == names.end()) {

@@ -24,16 +24,26 @@ std::string format_location(const std::string& file, int line, int column, const
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -95,7 +105,8 @@ std::string Range::describe() const {
   std::ostringstream os;
   os << "a finite number";
   if (lo && hi) {
-    os << " in " << (min_open ? "(" : "[") << fmt_double(min) << ", " << fmt_double(max) << (max_open ? ")" : "]");
+    os << " in " << (min_open ? "(" : "[") << fmt_double(min) << ", " << fmt_double(max)
+       << (max_open ? ")" : "]");
   } else if (lo) {
     os << (min_open ? " > " : " >= ") << fmt_double(min);
   } else if (hi) {
@@ -129,7 +140,8 @@ Config Config::load_file(const std::filesystem::path& file) {
   const std::string name = file.string();
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw ConfigError(name, 0, 0, "", "no such file");
-  if (std::filesystem::is_directory(file, ec)) throw ConfigError(name, 0, 0, "", "is a directory, expected a TOML file");
+  if (std::filesystem::is_directory(file, ec))
+    throw ConfigError(name, 0, 0, "", "is a directory, expected a TOML file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(name, 0, 0, "", "cannot be opened for reading");
   std::ostringstream ss;
@@ -143,7 +155,8 @@ Config Config::parse(std::string text, std::string source_name) {
   bool blank = std::all_of(text.begin(), text.end(), [](unsigned char ch) { return std::isspace(ch); });
   if (blank) throw ConfigError(c.source_name_, 0, 0, "", "the file is empty, expected a TOML config");
   if (looks_binary(text))
-    throw ConfigError(c.source_name_, 0, 0, "", "the file holds binary data (control bytes), expected TOML text");
+    throw ConfigError(c.source_name_, 0, 0, "",
+                      "the file holds binary data (control bytes), expected TOML text");
   try {
     *c.table_ = toml::parse(std::string_view(text), std::string_view(c.source_name_));
   } catch (const toml::parse_error& e) {
@@ -189,7 +202,8 @@ void Config::set(std::string_view assignment) {
       child = t->get(part);
     }
     if (!child->is_table())
-      throw ConfigError("--set", 0, 0, key, "'" + key.substr(0, dot) + "' is " + type_name(*child) + ", not a table");
+      throw ConfigError("--set", 0, 0, key,
+                        "'" + key.substr(0, dot) + "' is " + type_name(*child) + ", not a table");
     t = child->as_table();
     start = dot + 1;
   }
@@ -199,7 +213,8 @@ void Config::set(std::string_view assignment) {
 
 bool Config::overridden(const std::string& path) const {
   for (const auto& k : override_keys_)
-    if (path == k || (path.size() > k.size() && path.compare(0, k.size(), k) == 0 && path[k.size()] == '.')) return true;
+    if (path == k || (path.size() > k.size() && path.compare(0, k.size(), k) == 0 && path[k.size()] == '.'))
+      return true;
   return false;
 }
 
@@ -240,7 +255,8 @@ std::string Config::resolved_toml() const {
     for (const auto* e : groups[g]) {
       const auto dot = e->path.rfind('.');
       std::string leaf = dot == std::string::npos ? e->path : e->path.substr(dot + 1);
-      os << leaf << " = " << e->value << "  # " << e->description << (e->from_default ? " (default)" : "") << "\n";
+      os << leaf << " = " << e->value << "  # " << e->description << (e->from_default ? " (default)" : "")
+         << "\n";
     }
   }
   return os.str();
@@ -267,7 +283,8 @@ void Section::mark(std::string_view key) {
   if (std::find(used_.begin(), used_.end(), key) == used_.end()) used_.emplace_back(key);
 }
 
-void Section::record(std::string_view key, std::string value, std::string_view description, bool from_default) {
+void Section::record(std::string_view key, std::string value, std::string_view description,
+                     bool from_default) {
   config_->resolved_.push_back({full(key), std::move(value), std::string(description), from_default});
 }
 
@@ -281,16 +298,20 @@ void Section::fail_at(const toml::node* node, std::string_view key, const std::s
     col = static_cast<int>(table_->source().begin.column);
   }
   const bool from_set = config_->overridden(full(key));
-  throw ConfigError(from_set ? "--set" : config_->source_name_, from_set ? 0 : line, from_set ? 0 : col, full(key),
-                    message);
+  throw ConfigError(from_set ? "--set" : config_->source_name_, from_set ? 0 : line, from_set ? 0 : col,
+                    full(key), message);
 }
 
-void Section::fail(std::string_view key, const std::string& message) const { fail_at(find(key), key, message); }
+void Section::fail(std::string_view key, const std::string& message) const {
+  fail_at(find(key), key, message);
+}
 
 double Section::number(std::string_view key, Range range, std::string_view description) {
   mark(key);
   const toml::node* n = find(key);
-  if (!n) fail_at(nullptr, key, "missing required key (" + std::string(description) + "), expected " + range.describe());
+  if (!n)
+    fail_at(nullptr, key,
+            "missing required key (" + std::string(description) + "), expected " + range.describe());
   double v;
   if (auto f = n->as_floating_point()) {
     v = f->get();
@@ -313,11 +334,13 @@ double Section::number_or(std::string_view key, double fallback, Range range, st
   return number(key, range, description);
 }
 
-std::int64_t Section::integer(std::string_view key, std::int64_t min, std::int64_t max, std::string_view description) {
+std::int64_t Section::integer(std::string_view key, std::int64_t min, std::int64_t max,
+                              std::string_view description) {
   mark(key);
   const toml::node* n = find(key);
   const std::string expect = "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
-  if (!n) fail_at(nullptr, key, "missing required key (" + std::string(description) + "), expected " + expect);
+  if (!n)
+    fail_at(nullptr, key, "missing required key (" + std::string(description) + "), expected " + expect);
   auto i = n->as_integer();
   if (!i) fail_at(n, key, "expected " + expect + ", found " + type_name(*n) + " (" + show(*n) + ")");
   const std::int64_t v = i->get();
@@ -326,8 +349,8 @@ std::int64_t Section::integer(std::string_view key, std::int64_t min, std::int64
   return v;
 }
 
-std::int64_t Section::integer_or(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max,
-                                 std::string_view description) {
+std::int64_t Section::integer_or(std::string_view key, std::int64_t fallback, std::int64_t min,
+                                 std::int64_t max, std::string_view description) {
   if (!has(key)) {
     mark(key);
     record(key, std::to_string(fallback), description, true);
@@ -359,7 +382,8 @@ std::string Section::string(std::string_view key, std::string_view description) 
   return s->get();
 }
 
-std::string Section::string_or(std::string_view key, std::string_view fallback, std::string_view description) {
+std::string Section::string_or(std::string_view key, std::string_view fallback,
+                               std::string_view description) {
   if (!has(key)) {
     mark(key);
     record(key, quote(fallback), description, true);
@@ -402,14 +426,15 @@ std::string Section::choice_or(std::string_view key, std::string_view fallback,
   return choice(key, choices, description);
 }
 
-std::vector<double> Section::numbers(std::string_view key, Range range, std::size_t min_len, std::size_t max_len,
-                                     std::string_view description) {
+std::vector<double> Section::numbers(std::string_view key, Range range, std::size_t min_len,
+                                     std::size_t max_len, std::string_view description) {
   mark(key);
   const toml::node* n = find(key);
   const std::string expect = "an array of " + std::to_string(min_len) +
-                             (max_len == min_len ? "" : " to " + std::to_string(max_len)) + " numbers, each " +
-                             range.describe();
-  if (!n) fail_at(nullptr, key, "missing required key (" + std::string(description) + "), expected " + expect);
+                             (max_len == min_len ? "" : " to " + std::to_string(max_len)) +
+                             " numbers, each " + range.describe();
+  if (!n)
+    fail_at(nullptr, key, "missing required key (" + std::string(description) + "), expected " + expect);
   auto a = n->as_array();
   if (!a) fail_at(n, key, "expected " + expect + ", found " + type_name(*n) + " (" + show(*n) + ")");
   if (a->size() < min_len || a->size() > max_len)
@@ -427,7 +452,8 @@ std::vector<double> Section::numbers(std::string_view key, Range range, std::siz
       fail_at(&e, key, "element " + std::to_string(i) + ": expected a number, found " + type_name(e));
     }
     if (!range.contains(v))
-      fail_at(&e, key, "element " + std::to_string(i) + ": expected " + range.describe() + ", found " + fmt_double(v));
+      fail_at(&e, key,
+              "element " + std::to_string(i) + ": expected " + range.describe() + ", found " + fmt_double(v));
     out.push_back(v);
     repr += (i ? ", " : "") + fmt_double(v);
   }
@@ -435,8 +461,9 @@ std::vector<double> Section::numbers(std::string_view key, Range range, std::siz
   return out;
 }
 
-std::vector<double> Section::numbers_or(std::string_view key, const std::vector<double>& fallback, Range range,
-                                        std::size_t min_len, std::size_t max_len, std::string_view description) {
+std::vector<double> Section::numbers_or(std::string_view key, const std::vector<double>& fallback,
+                                        Range range, std::size_t min_len, std::size_t max_len,
+                                        std::string_view description) {
   if (!has(key)) {
     mark(key);
     std::string repr = "[";
@@ -460,7 +487,9 @@ std::vector<std::string> Section::strings_or(std::string_view key, const std::ve
   std::vector<std::string> out;
   for (std::size_t i = 0; i < a->size(); ++i) {
     auto s = a->get(i)->as_string();
-    if (!s) fail_at(a->get(i), key, "element " + std::to_string(i) + ": expected a string, found " + type_name(*a->get(i)));
+    if (!s)
+      fail_at(a->get(i), key,
+              "element " + std::to_string(i) + ": expected a string, found " + type_name(*a->get(i)));
     out.push_back(s->get());
   }
   record(key, "[" + join(out) + "]", description, false);
@@ -483,20 +512,23 @@ Section Section::table_or_empty(std::string_view key, std::string_view descripti
   return table(key, description);
 }
 
-std::vector<Section> Section::tables(std::string_view key, std::size_t min_len, std::string_view description) {
+std::vector<Section> Section::tables(std::string_view key, std::size_t min_len,
+                                     std::string_view description) {
   mark(key);
   const toml::node* n = find(key);
   std::vector<Section> out;
   if (!n) {
     if (min_len > 0)
-      fail_at(nullptr, key, "missing required array of tables [[" + full(key) + "]] (" + std::string(description) + ")");
+      fail_at(nullptr, key,
+              "missing required array of tables [[" + full(key) + "]] (" + std::string(description) + ")");
     return out;
   }
   auto a = n->as_array();
   if (!a || !a->is_array_of_tables())
     fail_at(n, key, "expected an array of tables [[" + full(key) + "]], found " + type_name(*n));
   if (a->size() < min_len)
-    fail_at(n, key, "expected at least " + std::to_string(min_len) + " entries, found " + std::to_string(a->size()));
+    fail_at(n, key,
+            "expected at least " + std::to_string(min_len) + " entries, found " + std::to_string(a->size()));
   for (std::size_t i = 0; i < a->size(); ++i)
     out.push_back(Section(config_, a->get(i)->as_table(), full(key) + "[" + std::to_string(i) + "]"));
   return out;
@@ -516,9 +548,11 @@ void Section::finish() {
     std::string known;
     for (std::size_t i = 0; i < used_.size(); ++i) known += (i ? ", " : "") + used_[i];
     int line = static_cast<int>(k.source().begin.line), col = static_cast<int>(k.source().begin.column);
-    if (line == 0) line = static_cast<int>(node.source().begin.line), col = static_cast<int>(node.source().begin.column);
+    if (line == 0)
+      line = static_cast<int>(node.source().begin.line), col = static_cast<int>(node.source().begin.column);
     const bool from_set = config_->overridden(full(key));
-    throw ConfigError(from_set ? "--set" : config_->source_name_, from_set ? 0 : line, from_set ? 0 : col, full(key),
+    throw ConfigError(from_set ? "--set" : config_->source_name_, from_set ? 0 : line, from_set ? 0 : col,
+                      full(key),
                       "unknown key" + (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)") +
                           "; known keys here: " + (known.empty() ? "none" : known));
   }

@@ -25,8 +25,8 @@ void Progress::update(double done, const std::string& detail, bool force) {
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double frac = total_ > 0 ? done / total_ : 0.0;
-  std::fprintf(stderr, "[%s] %.1f%% (%.4g/%.4g %s) %.0f s elapsed", label_.c_str(), 100.0 * frac, done, total_,
-               unit_.c_str(), elapsed);
+  std::fprintf(stderr, "[%s] %.1f%% (%.4g/%.4g %s) %.0f s elapsed", label_.c_str(), 100.0 * frac, done,
+               total_, unit_.c_str(), elapsed);
   if (frac > 1e-3 && frac < 1.0) std::fprintf(stderr, ", ~%.0f s left", elapsed * (1.0 - frac) / frac);
   if (!detail.empty()) std::fprintf(stderr, "  %s", detail.c_str());
   std::fprintf(stderr, "\n");

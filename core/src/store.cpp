@@ -82,7 +82,8 @@ struct H5Writer::Impl {
   H5::H5File file;
 };
 
-H5Writer::H5Writer(std::filesystem::path final_path) : impl_(std::make_unique<Impl>()), final_(std::move(final_path)) {
+H5Writer::H5Writer(std::filesystem::path final_path)
+    : impl_(std::make_unique<Impl>()), final_(std::move(final_path)) {
   if (final_.has_parent_path()) {
     std::error_code ec;
     std::filesystem::create_directories(final_.parent_path(), ec);
@@ -92,7 +93,8 @@ H5Writer::H5Writer(std::filesystem::path final_path) : impl_(std::make_unique<Im
   try {
     impl_->file = H5::H5File(temp_.string(), H5F_ACC_TRUNC);
   } catch (const H5::Exception& e) {
-    throw InputError("cannot create " + final_.string() + " (temporary " + temp_.string() + "): " + e.getDetailMsg());
+    throw InputError("cannot create " + final_.string() + " (temporary " + temp_.string() +
+                     "): " + e.getDetailMsg());
   }
 }
 
@@ -114,7 +116,8 @@ void H5Writer::provenance(const Provenance& p) {
   attr("/", "config_source", p.config_source);
   attr("/", "config_text", p.config_text);
   attr("/", "seed", static_cast<std::int64_t>(p.seed));
-  attr("/", "units_system", std::string("SI (m, kg, s, rad) unless a dataset's units attribute says otherwise"));
+  attr("/", "units_system",
+       std::string("SI (m, kg, s, rad) unless a dataset's units attribute says otherwise"));
 }
 
 namespace {
@@ -209,10 +212,12 @@ void H5Writer::attr(const std::string& path, const std::string& name, const std:
   with_object(impl_->file, path, [&](H5::H5Object& o) { put_attr(o, name, value); });
 }
 void H5Writer::attr(const std::string& path, const std::string& name, double value) {
-  with_object(impl_->file, path, [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_DOUBLE, value); });
+  with_object(impl_->file, path,
+              [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_DOUBLE, value); });
 }
 void H5Writer::attr(const std::string& path, const std::string& name, std::int64_t value) {
-  with_object(impl_->file, path, [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_INT64, value); });
+  with_object(impl_->file, path,
+              [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_INT64, value); });
 }
 
 void H5Writer::commit() {
@@ -227,7 +232,8 @@ void H5Writer::commit() {
   }
   std::error_code ec;
   std::filesystem::rename(temp_, final_, ec);
-  if (ec) throw InputError("cannot rename " + temp_.string() + " to " + final_.string() + ": " + ec.message());
+  if (ec)
+    throw InputError("cannot rename " + temp_.string() + " to " + final_.string() + ": " + ec.message());
   committed_ = true;
 }
 

@@ -66,19 +66,28 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
   w.write("/particles/material", ints(p.material), "1");
   w.write("/particles/flags", ints(p.flags), "1");
   w.write("/particles/id", ints(p.id), "1", "stable ids");
-  w.write("/neighbour/x_ref", flat(s.x_ref), "m", "positions at the last neighbour-list build", {s.x_ref.size(), 3});
-  const std::vector<double> state = {s.time, s.dt, s.max_overlap, s.elastic_energy, s.last_energy,
-                                     s.summary.max_overlap_ratio};
-  w.write("/state/doubles", state, "1", "time_s, dt_s, max_overlap, elastic_energy_J, last_energy_J, max_overlap_seen");
-  const std::vector<std::int64_t> counters = {s.steps, s.rebuild_count, s.inserted, s.removed,
-                                              s.forces_valid ? 1 : 0, static_cast<std::int64_t>(p.next_id),
-                                              s.needs_rebuild ? 1 : 0, s.have_last_energy ? 1 : 0,
-                                              s.input_since_check ? 1 : 0, static_cast<std::int64_t>(s.contacts),
+  w.write("/neighbour/x_ref", flat(s.x_ref), "m", "positions at the last neighbour-list build",
+          {s.x_ref.size(), 3});
+  const std::vector<double> state = {s.time,           s.dt,          s.max_overlap,
+                                     s.elastic_energy, s.last_energy, s.summary.max_overlap_ratio};
+  w.write("/state/doubles", state, "1",
+          "time_s, dt_s, max_overlap, elastic_energy_J, last_energy_J, max_overlap_seen");
+  const std::vector<std::int64_t> counters = {s.steps,
+                                              s.rebuild_count,
+                                              s.inserted,
+                                              s.removed,
+                                              s.forces_valid ? 1 : 0,
+                                              static_cast<std::int64_t>(p.next_id),
+                                              s.needs_rebuild ? 1 : 0,
+                                              s.have_last_energy ? 1 : 0,
+                                              s.input_since_check ? 1 : 0,
+                                              static_cast<std::int64_t>(s.contacts),
                                               static_cast<std::int64_t>(s.wall_contacts),
                                               static_cast<std::int64_t>(s.walls.size()),
                                               static_cast<std::int64_t>(s.sources.size())};
   w.write("/state/counters", counters, "1",
-          "steps, rebuilds, inserted, removed, forces_valid, next_id, needs_rebuild, have_last_energy, input, contacts, "
+          "steps, rebuilds, inserted, removed, forces_valid, next_id, needs_rebuild, have_last_energy, "
+          "input, contacts, "
           "wall_contacts, walls, sources");
   std::visit(
       [&](const auto& L) {
@@ -98,7 +107,8 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
                 if (a > c) {
                   std::swap(a, c);
                   detail::negate<Law>(x);
-                  if (s.periodic.on && s.pair_image[q]) detail::rotate_state<Law>(x, s.periodic, -s.pair_image[q]);
+                  if (s.periodic.on && s.pair_image[q])
+                    detail::rotate_state<Law>(x, s.periodic, -s.pair_image[q]);
                 }
                 keys.push_back(static_cast<std::int64_t>(a));
                 keys.push_back(static_cast<std::int64_t>(c));
@@ -117,7 +127,8 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
           }
           const std::size_t nc = keys.size() / 2;
           w.write("/history/pair_keys", keys, "1", "stable ids (i, j); state of i relative to j", {nc, 2});
-          w.write("/history/pair_state", st, "SI", "tangential spring (m), rolling spring torque (N m)", {nc, S});
+          w.write("/history/pair_state", st, "SI", "tangential spring (m), rolling spring torque (N m)",
+                  {nc, S});
           std::vector<std::int64_t> wk(L.wall_key.begin(), L.wall_key.end());
           std::vector<double> ws;
           for (const auto& x : L.wall_state) {
@@ -135,18 +146,30 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
     const std::string g = "/walls/" + std::to_string(k);
     w.write(g + "/base_pose", pose_data(wr.base), "1", "rotation (row-major) and shift (m)");
     const Motion& m = wr.spec.motion;
-    const std::vector<double> md = {static_cast<double>(static_cast<int>(m.kind)), m.point.x, m.point.y, m.point.z,
-                                    m.axis.x, m.axis.y, m.axis.z, m.omega_rad_per_s, m.velocity.x, m.velocity.y,
-                                    m.velocity.z, m.start_s, wr.t_set, wr.enabled ? 1.0 : 0.0};
+    const std::vector<double> md = {static_cast<double>(static_cast<int>(m.kind)),
+                                    m.point.x,
+                                    m.point.y,
+                                    m.point.z,
+                                    m.axis.x,
+                                    m.axis.y,
+                                    m.axis.z,
+                                    m.omega_rad_per_s,
+                                    m.velocity.x,
+                                    m.velocity.y,
+                                    m.velocity.z,
+                                    m.start_s,
+                                    wr.t_set,
+                                    wr.enabled ? 1.0 : 0.0};
     w.write(g + "/motion", md, "SI", "kind, point, axis, omega, velocity, start, t_set, enabled");
   }
   for (std::size_t k = 0; k < s.sources.size(); ++k) {
     const auto& st = s.sources[k].state;
     const std::string g = "/sources/" + std::to_string(k);
-    w.write(g + "/state", std::vector<double>{st.inserted_mass_kg, st.next_attempt_s, st.pending_radius}, "SI",
-            "inserted mass (kg), next attempt (s), pending radius (m)");
+    w.write(g + "/state", std::vector<double>{st.inserted_mass_kg, st.next_attempt_s, st.pending_radius},
+            "SI", "inserted mass (kg), next attempt (s), pending radius (m)");
     w.write(g + "/counters",
-            std::vector<std::int64_t>{st.inserted_count, st.deferred, st.pending ? 1 : 0, st.done ? 1 : 0}, "1");
+            std::vector<std::int64_t>{st.inserted_count, st.deferred, st.pending ? 1 : 0, st.done ? 1 : 0},
+            "1");
     std::ostringstream rs;
     rs << st.rng;
     w.write_string(g + "/rng", rs.str(), "std::mt19937_64 state");
@@ -161,15 +184,16 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
     throw core::InputError(file.string() + ": not a stockline DEM checkpoint (root attribute kind)");
   if (r.attr_string("/", "contact_model") != to_string(s.settings.model))
     throw core::InputError(file.string() + ": checkpoint written with contact model " +
-                           r.attr_string("/", "contact_model") + ", this scene uses " + to_string(s.settings.model));
+                           r.attr_string("/", "contact_model") + ", this scene uses " +
+                           to_string(s.settings.model));
   s.init();  // before the store is cleared: a scene built from particles alone takes its step from them
   s.p = ParticleStore{};
   const auto counters = r.integers("/state/counters");
   if (counters.at(11) != static_cast<std::int64_t>(s.walls.size()) ||
       counters.at(12) != static_cast<std::int64_t>(s.sources.size()))
-    throw core::InputError(file.string() + ": checkpoint has " + std::to_string(counters[11]) + " walls and " +
-                           std::to_string(counters[12]) + " sources; the scene has " + std::to_string(s.walls.size()) +
-                           " and " + std::to_string(s.sources.size()));
+    throw core::InputError(file.string() + ": checkpoint has " + std::to_string(counters[11]) +
+                           " walls and " + std::to_string(counters[12]) + " sources; the scene has " +
+                           std::to_string(s.walls.size()) + " and " + std::to_string(s.sources.size()));
   ParticleStore& p = s.p;
   p.x = unflat(r.doubles("/particles/x"));
   p.v = unflat(r.doubles("/particles/v"));
@@ -227,12 +251,14 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
             }
             L.carried.push_back({{a, b}, x});
           }
-          std::sort(L.carried.begin(), L.carried.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+          std::sort(L.carried.begin(), L.carried.end(),
+                    [](const auto& u, const auto& v) { return u.first < v.first; });
           const auto wk = r.integers("/history/wall_keys");
           const auto ws = r.doubles("/history/wall_state");
           L.wall_key.assign(wk.begin(), wk.end());
           L.wall_state.assign(n * detail::kWallSlots, {});
-          for (std::size_t k = 0; k < L.wall_state.size(); ++k) detail::state_from<Law>(L.wall_state[k], &ws[k * S]);
+          for (std::size_t k = 0; k < L.wall_state.size(); ++k)
+            detail::state_from<Law>(L.wall_state[k], &ws[k * S]);
         }
       },
       s.law);

@@ -26,13 +26,15 @@ template <class Law>
 struct LawData {
   using LawType = Law;
   using State = typename Law::State;
-  std::vector<State> pair_state;              // parallel to the pair list
-  std::vector<std::uint64_t> wall_key;        // particle index * kWallSlots + k; 0 = empty
-  std::vector<State> wall_state;              // same layout
-  std::vector<std::uint64_t> wall_key_tmp;    // re-sort scratch, kept between calls (see ParticleStore::permute)
+  std::vector<State> pair_state;        // parallel to the pair list
+  std::vector<std::uint64_t> wall_key;  // particle index * kWallSlots + k; 0 = empty
+  std::vector<State> wall_state;        // same layout
+  std::vector<std::uint64_t>
+      wall_key_tmp;  // re-sort scratch, kept between calls (see ParticleStore::permute)
   std::vector<State> wall_state_tmp;
   using Carried = std::pair<PairKey, State>;
-  std::vector<Carried> carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
+  std::vector<Carried>
+      carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
 };
 
 template <class Law>
@@ -49,18 +51,34 @@ inline constexpr int state_doubles() {
 template <class Law>
 inline void state_to(const typename Law::State& s, double* out) {
   int k = 0;
-  if constexpr (Law::kTangential) { out[k++] = s.tan.spring.x; out[k++] = s.tan.spring.y; out[k++] = s.tan.spring.z; }
-  if constexpr (Law::kRolling) {
-    out[k++] = s.roll.spring_torque.x; out[k++] = s.roll.spring_torque.y; out[k++] = s.roll.spring_torque.z;
+  if constexpr (Law::kTangential) {
+    out[k++] = s.tan.spring.x;
+    out[k++] = s.tan.spring.y;
+    out[k++] = s.tan.spring.z;
   }
-  (void)out; (void)k; (void)s;
+  if constexpr (Law::kRolling) {
+    out[k++] = s.roll.spring_torque.x;
+    out[k++] = s.roll.spring_torque.y;
+    out[k++] = s.roll.spring_torque.z;
+  }
+  (void)out;
+  (void)k;
+  (void)s;
 }
 template <class Law>
 inline void state_from(typename Law::State& s, const double* in) {
   int k = 0;
-  if constexpr (Law::kTangential) { s.tan.spring = {in[k], in[k + 1], in[k + 2]}; k += 3; }
-  if constexpr (Law::kRolling) { s.roll.spring_torque = {in[k], in[k + 1], in[k + 2]}; k += 3; }
-  (void)in; (void)k; (void)s;
+  if constexpr (Law::kTangential) {
+    s.tan.spring = {in[k], in[k + 1], in[k + 2]};
+    k += 3;
+  }
+  if constexpr (Law::kRolling) {
+    s.roll.spring_torque = {in[k], in[k + 1], in[k + 2]};
+    k += 3;
+  }
+  (void)in;
+  (void)k;
+  (void)s;
 }
 
 using LawVariant = std::variant<LawData<HertzLaw>, LawData<HertzMindlinLaw>, LawData<HertzMindlinEpsdLaw>>;
@@ -79,8 +97,8 @@ inline void with_history(LawVariant& v, F&& f) {
 // Angular periodicity about the z axis (SimulationSettings::periodic_sector_rad).
 struct Periodic {
   bool on = false;
-  double angle = 0.0;           // sector angle alpha, rad
-  double cs[5] = {}, sn[5] = {}; // cos, sin of k alpha for k = -2..2 (index k + 2)
+  double angle = 0.0;             // sector angle alpha, rad
+  double cs[5] = {}, sn[5] = {};  // cos, sin of k alpha for k = -2..2 (index k + 2)
   void set(double a) {
     on = true;
     angle = a;
@@ -102,23 +120,25 @@ template <class Law>
 inline void rotate_state(typename Law::State& s, const Periodic& per, int k) {
   if constexpr (Law::kTangential) s.tan.spring = per.rot(k, s.tan.spring);
   if constexpr (Law::kRolling) s.roll.spring_torque = per.rot(k, s.roll.spring_torque);
-  (void)s; (void)per; (void)k;
+  (void)s;
+  (void)per;
+  (void)k;
 }
 
 struct WallRuntime {
   WallSpec spec;
   enum class Kind { kPlane, kDisk, kFrustum, kMesh } kind = Kind::kPlane;
-  Pose base;            // pose when the motion was set
-  double t_set = 0.0;   // time the motion was set, s
+  Pose base;           // pose when the motion was set
+  double t_set = 0.0;  // time the motion was set, s
   bool enabled = true;
   // Derived at every force evaluation:
   Pose pose;
-  Mat3 rot_t;           // pose.rot transposed
-  bool identity = true; // pose is the identity (skip transforms)
-  bool moving = false;  // wall moves now (energy input)
-  Vec3 omega;           // angular velocity vector, rad/s
-  Vec3 axis_point;      // current point on the rotation axis, m
-  Vec3 velocity;        // translation velocity, m/s
+  Mat3 rot_t;            // pose.rot transposed
+  bool identity = true;  // pose is the identity (skip transforms)
+  bool moving = false;   // wall moves now (energy input)
+  Vec3 omega;            // angular velocity vector, rad/s
+  Vec3 axis_point;       // current point on the rotation axis, m
+  Vec3 velocity;         // translation velocity, m/s
   std::shared_ptr<MeshAccel> accel;
 };
 
@@ -158,7 +178,8 @@ struct Simulation::Impl {
   detail::Periodic periodic;
   std::vector<std::int8_t> pair_image;
   std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step (periodic only)
-  std::vector<std::int64_t> part;  // particle ranges of the threads (balanced by pair counts), size threads + 1
+  std::vector<std::int64_t>
+      part;  // particle ranges of the threads (balanced by pair counts), size threads + 1
   // Pairs whose second particle lies beyond the range of the thread that owns the row (cross pairs): the
   // row's thread cannot add their j-side force to p.f without a race, so it writes it to a slot, and the
   // owner of j adds its slots after the pair loop, in slot order. Every other pair adds its j-side force
@@ -171,9 +192,11 @@ struct Simulation::Impl {
   std::int64_t rebuild_count = 0;
   // cell grid of the last build
   std::vector<std::uint32_t> cell_of, cell_start, cell_items;
-  std::vector<Vec3> x_ref_tmp;                    // re-sort scratch, kept between calls
-  std::vector<std::vector<std::uint32_t>> found;  // per-block partner buffers of the rebuild, kept between calls
-  std::vector<std::uint32_t> index_of_id;  // particle index by stable id, for carrying the history (see rebuild)
+  std::vector<Vec3> x_ref_tmp;  // re-sort scratch, kept between calls
+  std::vector<std::vector<std::uint32_t>>
+      found;  // per-block partner buffers of the rebuild, kept between calls
+  std::vector<std::uint32_t>
+      index_of_id;  // particle index by stable id, for carrying the history (see rebuild)
   int nx = 1, ny = 1, nz = 1;
   Vec3 grid_lo;          // lower corner of cell (0,0,0), m
   double grid_h = 1.0;   // cell edge, m
@@ -188,8 +211,8 @@ struct Simulation::Impl {
   bool have_last_energy = false;
   // last force evaluation
   std::size_t contacts = 0, wall_contacts = 0;
-  double max_overlap = 0.0;    // ratio, 1
-  double elastic_energy = 0.0; // J
+  double max_overlap = 0.0;     // ratio, 1
+  double elastic_energy = 0.0;  // J
 
   void ensure_interactions();
   void init();
@@ -205,8 +228,8 @@ struct Simulation::Impl {
   bool health_check();
   void insert_from_sources();
   std::size_t place(const Region& region, const SizeDistribution& sizes, MaterialId mat, std::size_t count,
-                    std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit, double* mass_placed,
-                    bool* pending, double* pending_radius, int attempts,
+                    std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit,
+                    double* mass_placed, bool* pending, double* pending_radius, int attempts,
                     const std::vector<Vec3>* velocity_samples = nullptr);
   void fail(RunStatus s, const std::string& msg);
   double potential_energy() const;

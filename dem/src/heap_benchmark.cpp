@@ -36,8 +36,9 @@ void fill_heap_column(Simulation& sim, const HeapBenchConfig& cfg) {
   const double mean_vol = d.mean_mass(1.0);
   const double area = std::numbers::pi * cfg.column_radius_m * cfg.column_radius_m;
   const double height = static_cast<double>(cfg.particles) * mean_vol / cfg.solid_fraction / area;
-  const std::size_t got = sim.fill_region(
-      CylinderRegion{{0, 0, cfg.column_bottom_m}, cfg.column_radius_m, height}, d, 0, cfg.particles, cfg.seed);
+  const std::size_t got =
+      sim.fill_region(CylinderRegion{{0, 0, cfg.column_bottom_m}, cfg.column_radius_m, height}, d, 0,
+                      cfg.particles, cfg.seed);
   if (got != cfg.particles)
     throw core::InputError("heap benchmark: placed only " + std::to_string(got) + " of " +
                            std::to_string(cfg.particles) + " particles; lower solid_fraction");
@@ -70,7 +71,8 @@ void write_liggghts_data(const std::filesystem::path& file, const Simulation& si
   const auto& p = sim.particles();
   o.precision(17);
   o << "LIGGGHTS data file written by stockline (heap benchmark)\n\n"
-    << p.size() << " atoms\n2 atom types\n\n-0.2 0.2 xlo xhi\n-0.2 0.2 ylo yhi\n-0.002 0.6 zlo zhi\n\nAtoms\n\n";
+    << p.size()
+    << " atoms\n2 atom types\n\n-0.2 0.2 xlo xhi\n-0.2 0.2 ylo yhi\n-0.002 0.6 zlo zhi\n\nAtoms\n\n";
   for (std::size_t i = 0; i < p.size(); ++i)
     o << i + 1 << " 1 " << 2 * p.radius[i] << " " << sim.materials()[p.material[i]].density_kg_per_m3 << " "
       << p.x[i].x << " " << p.x[i].y << " " << p.x[i].z << "\n";
@@ -78,8 +80,8 @@ void write_liggghts_data(const std::filesystem::path& file, const Simulation& si
   // starts LIGGGHTS from the same motion (contact history is not carried over).
   o << "\nVelocities\n\n";
   for (std::size_t i = 0; i < p.size(); ++i)
-    o << i + 1 << " " << p.v[i].x << " " << p.v[i].y << " " << p.v[i].z << " " << p.w[i].x << " " << p.w[i].y << " "
-      << p.w[i].z << "\n";
+    o << i + 1 << " " << p.v[i].x << " " << p.v[i].y << " " << p.v[i].z << " " << p.w[i].x << " " << p.w[i].y
+      << " " << p.w[i].z << "\n";
 }
 
 void write_particle_dump(const std::filesystem::path& file, const Simulation& sim) {

@@ -25,7 +25,8 @@ SizeDistribution SizeDistribution::mono(double r) {
 
 void SizeDistribution::validate() const {
   if (radii_m.empty() || radii_m.size() != mass_fractions.size())
-    throw core::InputError("size distribution: radii and mass fractions must be non-empty and of equal length");
+    throw core::InputError(
+        "size distribution: radii and mass fractions must be non-empty and of equal length");
   double sum = 0.0;
   for (std::size_t k = 0; k < radii_m.size(); ++k) {
     if (!(radii_m[k] > 0.0)) throw core::InputError("size distribution: radii must be > 0");
@@ -41,7 +42,8 @@ double SizeDistribution::max_radius() const { return *std::max_element(radii_m.b
 std::vector<double> SizeDistribution::number_fractions() const {
   std::vector<double> n(radii_m.size());
   double sum = 0.0;
-  for (std::size_t k = 0; k < n.size(); ++k) sum += n[k] = mass_fractions[k] / (radii_m[k] * radii_m[k] * radii_m[k]);
+  for (std::size_t k = 0; k < n.size(); ++k)
+    sum += n[k] = mass_fractions[k] / (radii_m[k] * radii_m[k] * radii_m[k]);
   for (double& x : n) x /= sum;
   return n;
 }
@@ -49,7 +51,8 @@ std::vector<double> SizeDistribution::number_fractions() const {
 double SizeDistribution::mean_mass(double rho) const {
   const auto nf = number_fractions();
   double m = 0.0;
-  for (std::size_t k = 0; k < nf.size(); ++k) m += nf[k] * rho * 4.0 / 3.0 * std::numbers::pi * std::pow(radii_m[k], 3);
+  for (std::size_t k = 0; k < nf.size(); ++k)
+    m += nf[k] * rho * 4.0 / 3.0 * std::numbers::pi * std::pow(radii_m[k], 3);
   return m;
 }
 

@@ -74,8 +74,8 @@ PairParams PairTable::combine(const Material& a, const Material& b, const Intera
   return p;
 }
 
-PairTable::PairTable(const std::vector<Material>& materials, const std::vector<Interaction>& inter, DampingMode mode,
-                     bool limit_force)
+PairTable::PairTable(const std::vector<Material>& materials, const std::vector<Interaction>& inter,
+                     DampingMode mode, bool limit_force)
     : n_(materials.size()) {
   if (inter.size() != n_ * n_) throw core::InputError("pair table: interaction matrix size mismatch");
   table_.resize(n_ * n_);
@@ -96,9 +96,12 @@ PairTable::PairTable(const std::vector<Material>& materials, const std::vector<I
 
 const char* to_string(ContactModel m) {
   switch (m) {
-    case ContactModel::kHertz: return "hertz";
-    case ContactModel::kHertzMindlin: return "hertz_mindlin";
-    case ContactModel::kHertzMindlinEpsd: return "hertz_mindlin_epsd";
+    case ContactModel::kHertz:
+      return "hertz";
+    case ContactModel::kHertzMindlin:
+      return "hertz_mindlin";
+    case ContactModel::kHertzMindlinEpsd:
+      return "hertz_mindlin_epsd";
   }
   return "?";
 }
@@ -115,10 +118,14 @@ ContactModel contact_model_from_string(const std::string& name) {
 
 const char* to_string(RunStatus s) {
   switch (s) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kEscaped: return "escaped";
-    case RunStatus::kTimeout: return "timeout";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kEscaped:
+      return "escaped";
+    case RunStatus::kTimeout:
+      return "timeout";
   }
   return "?";
 }

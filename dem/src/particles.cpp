@@ -7,9 +7,18 @@
 namespace stockline::dem {
 
 void ParticleStore::reserve(std::size_t n) {
-  x.reserve(n); v.reserve(n); w.reserve(n); f.reserve(n); t.reserve(n);
-  radius.reserve(n); mass.reserve(n); inv_mass.reserve(n); inv_inertia.reserve(n);
-  material.reserve(n); flags.reserve(n); id.reserve(n);
+  x.reserve(n);
+  v.reserve(n);
+  w.reserve(n);
+  f.reserve(n);
+  t.reserve(n);
+  radius.reserve(n);
+  mass.reserve(n);
+  inv_mass.reserve(n);
+  inv_inertia.reserve(n);
+  material.reserve(n);
+  flags.reserve(n);
+  id.reserve(n);
 }
 
 ParticleId ParticleStore::add(const ParticleInit& p, double density) {
@@ -38,22 +47,32 @@ void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vect
   scratch.resize(order.size());
   const auto n = static_cast<std::int64_t>(order.size());
 #pragma omp parallel for schedule(static) if (n > 4096)
-  for (std::int64_t k = 0; k < n; ++k) scratch[static_cast<std::size_t>(k)] = a[order[static_cast<std::size_t>(k)]];
+  for (std::int64_t k = 0; k < n; ++k)
+    scratch[static_cast<std::size_t>(k)] = a[order[static_cast<std::size_t>(k)]];
   a.swap(scratch);
 }
 }  // namespace
 
 void ParticleStore::permute(const std::vector<std::uint32_t>& o) {
   Scratch& s = scratch_;
-  apply(x, o, s.v3); apply(v, o, s.v3); apply(w, o, s.v3); apply(f, o, s.v3); apply(t, o, s.v3);
-  apply(radius, o, s.d); apply(mass, o, s.d); apply(inv_mass, o, s.d); apply(inv_inertia, o, s.d);
-  apply(material, o, s.m); apply(flags, o, s.f); apply(id, o, s.id);
+  apply(x, o, s.v3);
+  apply(v, o, s.v3);
+  apply(w, o, s.v3);
+  apply(f, o, s.v3);
+  apply(t, o, s.v3);
+  apply(radius, o, s.d);
+  apply(mass, o, s.d);
+  apply(inv_mass, o, s.d);
+  apply(inv_inertia, o, s.d);
+  apply(material, o, s.m);
+  apply(flags, o, s.f);
+  apply(id, o, s.id);
 }
 
 std::size_t ParticleStore::scratch_bytes() const {
   const Scratch& s = scratch_;
-  return s.v3.capacity() * sizeof(Vec3) + s.d.capacity() * sizeof(double) + s.m.capacity() * sizeof(MaterialId) +
-         s.f.capacity() + s.id.capacity() * sizeof(ParticleId);
+  return s.v3.capacity() * sizeof(Vec3) + s.d.capacity() * sizeof(double) +
+         s.m.capacity() * sizeof(MaterialId) + s.f.capacity() + s.id.capacity() * sizeof(ParticleId);
 }
 
 std::size_t ParticleStore::compact() {

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -66,8 +66,8 @@ class PlacementGrid {
  private:
   long cell(double v) const { return static_cast<long>(std::floor(v / h_)); }
   static std::int64_t key(long x, long y, long z) {
-    return ((static_cast<std::int64_t>(x) & 0x1FFFFF) << 42) | ((static_cast<std::int64_t>(y) & 0x1FFFFF) << 21) |
-           (static_cast<std::int64_t>(z) & 0x1FFFFF);
+    return ((static_cast<std::int64_t>(x) & 0x1FFFFF) << 42) |
+           ((static_cast<std::int64_t>(y) & 0x1FFFFF) << 21) | (static_cast<std::int64_t>(z) & 0x1FFFFF);
   }
   double h_;
   std::vector<Vec3> pos_;
@@ -104,7 +104,8 @@ Vec3 sample_in_region(const Region& region, double r, std::mt19937_64& rng) {
     u = 2.0 * uniform01(rng) - 1.0;
     v = 2.0 * uniform01(rng) - 1.0;
   } while (u * u + v * v > 1.0);
-  const double z = c.height <= 2.0 * r ? c.base.z + 0.5 * c.height : c.base.z + r + (c.height - 2.0 * r) * uniform01(rng);
+  const double z =
+      c.height <= 2.0 * r ? c.base.z + 0.5 * c.height : c.base.z + r + (c.height - 2.0 * r) * uniform01(rng);
   return {c.base.x + rr * u, c.base.y + rr * v, z};
 }
 
@@ -122,7 +123,8 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
 // Below this many particles the loops run on one thread (a parallel region costs more than it saves), so
 // such a run gives the one-thread result at any thread count.
 constexpr std::int64_t kParallelMin = 1024;
-constexpr double kParticleWeight = 0.25;  // partition weight of a particle's own work, in listed pairs (see rebuild)
+constexpr double kParticleWeight =
+    0.25;  // partition weight of a particle's own work, in listed pairs (see rebuild)
 
 // CSR transpose of a list of particle indices: for each particle p < n, the positions k where second[k] == p,
 // in increasing k (start: n + 1 offsets into items).
@@ -193,9 +195,15 @@ void Simulation::Impl::init() {
     periodic.set(a);
   }
   switch (settings.model) {
-    case ContactModel::kHertz: law.emplace<LawData<HertzLaw>>(); break;
-    case ContactModel::kHertzMindlin: law.emplace<LawData<HertzMindlinLaw>>(); break;
-    case ContactModel::kHertzMindlinEpsd: law.emplace<LawData<HertzMindlinEpsdLaw>>(); break;
+    case ContactModel::kHertz:
+      law.emplace<LawData<HertzLaw>>();
+      break;
+    case ContactModel::kHertzMindlin:
+      law.emplace<LawData<HertzMindlinLaw>>();
+      break;
+    case ContactModel::kHertzMindlinEpsd:
+      law.emplace<LawData<HertzMindlinEpsdLaw>>();
+      break;
   }
   detail::with_history(law, [&](auto& L) {
     L.wall_key.assign(p.size() * kWallSlots, 0);
@@ -223,7 +231,8 @@ void Simulation::Impl::snapshot_history() {
 #pragma omp parallel for schedule(static, 1) num_threads(T)
     for (int t = 0; t < T; ++t) {
       auto& out = part_c[static_cast<std::size_t>(t)];
-      for (std::size_t i = n * static_cast<std::size_t>(t) / T; i < n * static_cast<std::size_t>(t + 1) / T; ++i)
+      for (std::size_t i = n * static_cast<std::size_t>(t) / T; i < n * static_cast<std::size_t>(t + 1) / T;
+           ++i)
         for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q) {
           if (!pair_active[q]) continue;
           const std::uint64_t a = p.id[i], b = p.id[nbr[q]];
@@ -253,7 +262,8 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
     std::vector<Vec3>& b = x_ref_tmp;
     b.resize(order.size());
 #pragma omp parallel for schedule(static) if (nn > kParallelMin)
-    for (std::int64_t k = 0; k < nn; ++k) b[static_cast<std::size_t>(k)] = x_ref[order[static_cast<std::size_t>(k)]];
+    for (std::int64_t k = 0; k < nn; ++k)
+      b[static_cast<std::size_t>(k)] = x_ref[order[static_cast<std::size_t>(k)]];
     x_ref.swap(b);
   }
   detail::with_history(law, [&](auto& L) {
@@ -403,7 +413,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
         if (contiguous) {
           // The cells x0..x1 of this row are adjacent in the index order: one run.
           std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
-          for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x) k0 = cell_start[row + x + 1];
+          for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x)
+            k0 = cell_start[row + x + 1];
           for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
           k0 = std::max(k0, first);
           if (k0 >= k1) continue;
@@ -500,7 +511,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
         const auto& [key, state] = L.carried[static_cast<std::size_t>(c)];
         const std::int64_t ia = index(key.a), ib = index(key.b);
         if (ia < 0 || ib < 0) continue;
-        const auto i = static_cast<std::uint32_t>(std::min(ia, ib)), j = static_cast<std::uint32_t>(std::max(ia, ib));
+        const auto i = static_cast<std::uint32_t>(std::min(ia, ib)),
+                   j = static_cast<std::uint32_t>(std::max(ia, ib));
         const std::uint32_t* row0 = nbr.data() + row_start[i];
         const std::uint32_t* row1 = nbr.data() + row_start[i + 1];
         // Every listed image of the partner gets the history (rows are sorted by partner, then image).
@@ -536,7 +548,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
       if (L.wall_key.size() == n * kWallSlots) wkey = L.wall_key.data();
     });
     auto weight = [&](std::size_t i) {
-      return kParticleWeight + (row_start[i + 1] - row_start[i]) + (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
+      return kParticleWeight + (row_start[i + 1] - row_start[i]) +
+             (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
     };
     double total = 0.0;
     for (std::size_t i = 0; i < n; ++i) total += weight(i);
@@ -544,7 +557,8 @@ void Simulation::Impl::rebuild(bool from_ref) {
     int t = 1;
     for (std::size_t i = 0; i < n && t < T; ++i) {
       acc += weight(i);
-      while (t < T && acc >= total * t / T) part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
+      while (t < T && acc >= total * t / T)
+        part[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
     }
   }
   // Cross pairs of that partition (rows sorted by j > i: those with j at or beyond the end of i's range),
@@ -586,10 +600,11 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
     const bool in0 = dist0(pos[i]) < cut, in1 = dist1(pos[i]) < cut;
     if (in0 && in1) {
       const double r_need = cut / std::sin(std::min(periodic.angle, 0.5 * std::numbers::pi));
-      fail(RunStatus::kDiverged, "periodic sector: particle id " + std::to_string(p.id[i]) + " at r = " +
-                                     fmt(1e3 * std::hypot(pos[i].x, pos[i].y)) + " mm is within the cut-off (" +
-                                     fmt(1e3 * cut) + " mm) of both sides; keep particles beyond r = " +
-                                     fmt(1e3 * r_need) + " mm from the axis (an inner wall)");
+      fail(RunStatus::kDiverged, "periodic sector: particle id " + std::to_string(p.id[i]) +
+                                     " at r = " + fmt(1e3 * std::hypot(pos[i].x, pos[i].y)) +
+                                     " mm is within the cut-off (" + fmt(1e3 * cut) +
+                                     " mm) of both sides; keep particles beyond r = " + fmt(1e3 * r_need) +
+                                     " mm from the axis (an inner wall)");
       continue;
     }
     if (in0) band0.push_back(static_cast<std::uint32_t>(i));
@@ -626,8 +641,10 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
               const std::uint32_t b = it->second;
               const double rr = p.radius[a] + p.radius[b] + skin;
               if (a == b || norm2(xa - ipos[b]) >= rr * rr) continue;
-              if (a < b) found.push_back({a, b, 1});
-              else found.push_back({b, a, -1});
+              if (a < b)
+                found.push_back({a, b, 1});
+              else
+                found.push_back({b, a, -1});
             }
           }
     }
@@ -647,7 +664,8 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
     const std::uint32_t qe = row_start[i + 1];
     while (q < qe || (f < found.size() && found[f].i == i)) {
       const bool take_regular =
-          q < qe && !(f < found.size() && found[f].i == i && (found[f].j < nbr[q] || (found[f].j == nbr[q] && found[f].k < 0)));
+          q < qe && !(f < found.size() && found[f].i == i &&
+                      (found[f].j < nbr[q] || (found[f].j == nbr[q] && found[f].k < 0)));
       if (take_regular) {
         nb2.push_back(nbr[q++]);
         im2.push_back(0);
@@ -694,7 +712,8 @@ void Simulation::Impl::wrap_periodic() {
       if (!k) continue;
       if (L.wall_key.size() == n * kWallSlots)
         for (int sl = 0; sl < kWallSlots; ++sl)
-          if (L.wall_key[i * kWallSlots + sl]) detail::rotate_state<Law>(L.wall_state[i * kWallSlots + sl], periodic, k);
+          if (L.wall_key[i * kWallSlots + sl])
+            detail::rotate_state<Law>(L.wall_state[i * kWallSlots + sl], periodic, k);
       if (list_ok)
         for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
           if (pair_active[q]) detail::rotate_state<Law>(L.pair_state[q], periodic, k);
@@ -721,7 +740,9 @@ void Simulation::Impl::update_walls(double t) {
     w.velocity = {};
     w.axis_point = m.point;
     switch (m.kind) {
-      case Motion::Kind::kFixed: w.pose = w.base; break;
+      case Motion::Kind::kFixed:
+        w.pose = w.base;
+        break;
       case Motion::Kind::kRotation: {
         const Mat3 r = Mat3::rotation(m.axis, m.omega_rad_per_s * tau);
         w.pose.rot = r * w.base.rot;
@@ -755,8 +776,9 @@ namespace {
 // Particle-particle contacts of a thread's rows, collected so that the law runs over many contacts in one
 // vectorisable loop (structure of arrays), then scattered in collection order. A particle's force is summed
 // in the order of the flushes of this batch and of the wall batch below, which the batch size fixes: the sums
-// do not depend on timing (but a different kBatch changes them at round-off). Measured on the settled 20 000-particle heap (docs/benchmarks-dem.md): the
-// per-contact law is a chain of square roots and divisions, which one contact at a time leaves mostly idle.
+// do not depend on timing (but a different kBatch changes them at round-off). Measured on the settled 20
+// 000-particle heap (docs/benchmarks-dem.md): the per-contact law is a chain of square roots and divisions,
+// which one contact at a time leaves mostly idle.
 constexpr int kBatch = 64;
 
 // What the pair and the wall batches share: the kinematics and parameters a lane feeds the law, its history
@@ -765,7 +787,8 @@ struct alignas(64) BatchLanes {
   int m = 0;
   alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
   alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
-  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch], eta_r[kBatch];
+  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch],
+      eta_r[kBatch];
   alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
   alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch], e_el[kBatch];
 
@@ -782,7 +805,8 @@ struct alignas(64) BatchLanes {
   template <class Law>
   void put_state(int c, const typename Law::State& st) {
     if constexpr (Law::kTangential) sx[c] = st.tan.spring.x, sy[c] = st.tan.spring.y, sz[c] = st.tan.spring.z;
-    if constexpr (Law::kRolling) mx[c] = st.roll.spring_torque.x, my[c] = st.roll.spring_torque.y, mz[c] = st.roll.spring_torque.z;
+    if constexpr (Law::kRolling)
+      mx[c] = st.roll.spring_torque.x, my[c] = st.roll.spring_torque.y, mz[c] = st.roll.spring_torque.z;
   }
   template <class Law>
   void get_state(int c, typename Law::State& st) const {
@@ -794,8 +818,8 @@ struct alignas(64) BatchLanes {
 // One lane through the law (inside the vectorised loops below): the shared inputs are read from the lane,
 // the geometry (n, overlap, effective radius and mass, arms, rolling inertia) is already in `in`.
 template <class Law>
-[[gnu::always_inline]] inline void evaluate_lane(BatchLanes& b, int k, ContactInput& in, const LawConstants& lc, double dt,
-                                                 ContactOutput& out) {
+[[gnu::always_inline]] inline void evaluate_lane(BatchLanes& b, int k, ContactInput& in,
+                                                 const LawConstants& lc, double dt, ContactOutput& out) {
   in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
   in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
   in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
@@ -856,8 +880,8 @@ template <class Law>
   }
 }
 
-// The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by lane.
-// Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
+// The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by
+// lane. Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
 template <class Law>
 [[gnu::noinline]] void evaluate_batch(ContactBatch& b, const LawConstants& lc, double dt) {
   const int m = b.m;
@@ -937,211 +961,220 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   // summed there in row order, so the result does not depend on timing), else to the pair's cross slot.
 #pragma omp parallel num_threads(team) reduction(+ : contacts, wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   {
-  const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
-  std::int64_t i_lo = 0, i_hi = 0;
-  if (part_fits && nt == team) {
-    i_lo = s.part[static_cast<std::size_t>(tid)];
-    i_hi = s.part[static_cast<std::size_t>(tid) + 1];
-  } else if (tid == 0) {
-    i_lo = 0, i_hi = n;
-    serial = true;
-  }
-  const auto hi = static_cast<std::uint32_t>(i_hi);
-  for (std::int64_t i = i_lo; i < i_hi; ++i) fo[i] = Vec3{}, to[i] = Vec3{};
-  // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
-  // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
-  std::uint64_t old_key[kWallSlots];
-  State old_state[kWallSlots];
-  WallHit hits[detail::kMaxHitsPerWall];
-  (void)old_key;
-  (void)old_state;
-  ContactBatch B;
-  WallBatch W;
-  // The wall contacts likewise: force and torque to p.f[i], the new history to the slot chosen at collection.
-  // The particle whose wall contacts are being collected: its old history is read in place, and copied out
-  // only when a flush in the middle of its contacts is about to write its new slots over it.
-  int old_n = 0;
-  const State* old_src = nullptr;
-  auto flush_walls = [&]() {
-    if constexpr (kState) {
-      if (old_n > 0 && old_src != old_state) {
-        std::copy(old_src, old_src + old_n, old_state);
-        old_src = old_state;
-      }
+    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+    std::int64_t i_lo = 0, i_hi = 0;
+    if (part_fits && nt == team) {
+      i_lo = s.part[static_cast<std::size_t>(tid)];
+      i_hi = s.part[static_cast<std::size_t>(tid) + 1];
+    } else if (tid == 0) {
+      i_lo = 0, i_hi = n;
+      serial = true;
     }
-    evaluate_wall_batch<Law>(W, lc, dt_hist);
-    for (int c = 0; c < W.m; ++c) {
-      const std::uint32_t ii = W.i[c];
-      fo[ii] += Vec3{W.fx[c], W.fy[c], W.fz[c]};
-      to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
-      e_el += W.e_el[c];
+    const auto hi = static_cast<std::uint32_t>(i_hi);
+    for (std::int64_t i = i_lo; i < i_hi; ++i) fo[i] = Vec3{}, to[i] = Vec3{};
+    // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
+    // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
+    std::uint64_t old_key[kWallSlots];
+    State old_state[kWallSlots];
+    WallHit hits[detail::kMaxHitsPerWall];
+    (void)old_key;
+    (void)old_state;
+    ContactBatch B;
+    WallBatch W;
+    // The wall contacts likewise: force and torque to p.f[i], the new history to the slot chosen at
+    // collection. The particle whose wall contacts are being collected: its old history is read in place, and
+    // copied out only when a flush in the middle of its contacts is about to write its new slots over it.
+    int old_n = 0;
+    const State* old_src = nullptr;
+    auto flush_walls = [&]() {
       if constexpr (kState) {
-        if (W.slot[c] >= 0) W.get_state<Law>(c, wst[W.slot[c]]);
-      }
-    }
-    wall_contacts += static_cast<std::size_t>(W.m);
-    W.m = 0;
-  };
-  // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
-  // p.f[j] when j is in this range, else to the pair's cross slot.
-  auto flush = [&]() {
-    evaluate_batch<Law>(B, lc, dt_hist);
-    for (int c = 0; c < B.m; ++c) {
-      const std::uint32_t ii = B.i[c], jj = B.j[c];
-      const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
-      fo[ii] += f;
-      to[ii] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
-      // j (or its image, which got -force and torque_j) receives them rotated back to the particle.
-      Vec3 fj = f, tj{B.tjx[c], B.tjy[c], B.tjz[c]};
-      if constexpr (kPeriodic) {
-        if (const int k = B.img[c]) {
-          fj = per.rot(-k, fj);
-          tj = per.rot(-k, tj);
+        if (old_n > 0 && old_src != old_state) {
+          std::copy(old_src, old_src + old_n, old_state);
+          old_src = old_state;
         }
       }
-      if (B.local[c]) {
-        fo[jj] -= fj;
-        to[jj] += tj;
-      } else {
-        pf[B.slot[c]] = fj;
-        ptj[B.slot[c]] = tj;
-      }
-      if constexpr (kState) B.get_state<Law>(c, pst[B.q[c]]);
-      e_el += B.e_el[c];
-      max_ratio = std::max(max_ratio, B.ratio[c]);
-    }
-    contacts += static_cast<std::size_t>(B.m);
-    B.m = 0;
-  };
-  for (std::int64_t i = i_lo; i < i_hi; ++i) {
-    const Vec3 xi = x[i], vi = v[i], wi = w[i];
-    const double ri = rad[i], mi = mass[i];
-    const MaterialId ma = mat[i];
-    if (nwalls) {
-      int nslots = 0;
-      // Slots are packed from 0, so an empty first slot means no wall history to look up or clear. The old
-      // keys are copied out, since the new ones are written as the contacts are collected.
-      old_n = 0;
-      if constexpr (kState) {
-        old_src = wst + i * kWallSlots;
-        if (wkey[i * kWallSlots] != 0)
-          for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n) old_key[old_n] = wkey[i * kWallSlots + old_n];
-      }
-      for (std::size_t wn = 0; wn < nwalls; ++wn) {
-        const WallRuntime& wr = walls[wn];
-        if (!wr.enabled) continue;
-        const Vec3 xb = wr.identity ? xi : wr.rot_t * (xi - wr.pose.shift);
-        int nh = 0;
-        switch (wr.kind) {
-          case WallRuntime::Kind::kPlane: nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits); break;
-          case WallRuntime::Kind::kDisk: nh = detail::disk_hits(std::get<DiskWall>(wr.spec.shape), xb, ri, hits); break;
-          case WallRuntime::Kind::kFrustum: nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits); break;
-          case WallRuntime::Kind::kMesh: nh = wr.accel->hits(xb, ri, hits); break;
-        }
-        if (nh == 0) continue;
-        const PairParams& pp = table(ma, wr.spec.material);
-        for (int k = 0; k < nh; ++k) {
-          const WallHit& hit = hits[k];
-          Vec3 nw = hit.n, qw = hit.q;
-          if (!wr.identity) {
-            nw = wr.pose.rot * hit.n;
-            qw = wr.pose.to_world(hit.q);
-          }
-          Vec3 vw = wr.velocity;
-          if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
-          const Vec3 vr = vi - vw;
-          const int c = W.m++;
-          W.i[c] = static_cast<std::uint32_t>(i);
-          W.nx[c] = nw.x, W.ny[c] = nw.y, W.nz[c] = nw.z, W.overlap[c] = hit.overlap;
-          W.ri[c] = ri, W.mi[c] = mi;
-          W.put_kinematics(c, vr, wi, wr.omega);
-          W.put_params(c, pp);
-          max_ratio = std::max(max_ratio, hit.overlap / ri);
-          if constexpr (kState) {
-            const std::uint64_t key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
-            State st{};
-            for (int sl = 0; sl < old_n; ++sl)
-              if (old_key[sl] == key) {
-                st = old_src[sl];
-                break;
-              }
-            W.put_state<Law>(c, st);
-            if (nslots < kWallSlots) {
-              wkey[i * kWallSlots + nslots] = key;
-              W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
-              ++nslots;
-            } else {
-              W.slot[c] = -1;
-            }
-          }
-          if (W.m == kBatch) flush_walls();
-        }
-      }
-      if constexpr (kState) {
-        // Slots no longer in contact are emptied (the new ones get their state at the flush).
-        for (int sl = nslots; sl < old_n; ++sl) {
-          wkey[i * kWallSlots + sl] = 0;
-          wst[i * kWallSlots + sl] = State{};
-        }
-        old_n = 0;
-      }
-    }
-    std::uint32_t slot = serial ? 0u : xrs[i];
-    // The row in chunks that fit the batch. First the distance test over the chunk, written without a branch
-    // on its outcome (in a settled packing about half the listed pairs touch, so that branch is a coin toss):
-    // every pair's geometry goes into the next lane, and the lane is kept only if the pair touches. Then the
-    // kept lanes are filled in.
-    for (std::uint32_t q = rs[i], qe = rs[i + 1]; q < qe;) {
-      if (B.m == kBatch) flush();
-      const std::uint32_t q_end = std::min<std::uint32_t>(qe, q + static_cast<std::uint32_t>(kBatch - B.m));
-      const int c0 = B.m;
-      int c = c0;
-      for (; q < q_end; ++q) {
-        const std::uint32_t j = nb[q];
-        const bool local = j < hi;
-        Vec3 xj = x[j];
-        int k = 0;
-        if constexpr (kPeriodic) {
-          k = img[q];
-          if (k) xj = per.rot(k, xj);
-        }
-        const Vec3 d = xi - xj;
-        const double rj = rad[j];
-        const double rsum = ri + rj;
-        const double dist2 = norm2(d);
-        const bool touch = dist2 < rsum * rsum;
-        B.q[c] = q, B.j[c] = j;
-        B.img[c] = static_cast<std::int8_t>(k);
-        B.local[c] = local;
-        B.slot[c] = slot;
-        B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2, B.rj[c] = rj;
+      evaluate_wall_batch<Law>(W, lc, dt_hist);
+      for (int c = 0; c < W.m; ++c) {
+        const std::uint32_t ii = W.i[c];
+        fo[ii] += Vec3{W.fx[c], W.fy[c], W.fz[c]};
+        to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
+        e_el += W.e_el[c];
         if constexpr (kState) {
-          if (act[q] & !touch) pst[q] = State{};
+          if (W.slot[c] >= 0) W.get_state<Law>(c, wst[W.slot[c]]);
         }
-        act[q] = touch;
-        if (!local & !touch) {
-          pf[slot] = Vec3{};
-          ptj[slot] = Vec3{};
+      }
+      wall_contacts += static_cast<std::size_t>(W.m);
+      W.m = 0;
+    };
+    // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
+    // p.f[j] when j is in this range, else to the pair's cross slot.
+    auto flush = [&]() {
+      evaluate_batch<Law>(B, lc, dt_hist);
+      for (int c = 0; c < B.m; ++c) {
+        const std::uint32_t ii = B.i[c], jj = B.j[c];
+        const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+        fo[ii] += f;
+        to[ii] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
+        // j (or its image, which got -force and torque_j) receives them rotated back to the particle.
+        Vec3 fj = f, tj{B.tjx[c], B.tjy[c], B.tjz[c]};
+        if constexpr (kPeriodic) {
+          if (const int k = B.img[c]) {
+            fj = per.rot(-k, fj);
+            tj = per.rot(-k, tj);
+          }
         }
-        slot += !local;
-        c += touch;
+        if (B.local[c]) {
+          fo[jj] -= fj;
+          to[jj] += tj;
+        } else {
+          pf[B.slot[c]] = fj;
+          ptj[B.slot[c]] = tj;
+        }
+        if constexpr (kState) B.get_state<Law>(c, pst[B.q[c]]);
+        e_el += B.e_el[c];
+        max_ratio = std::max(max_ratio, B.ratio[c]);
       }
-      for (int l = c0; l < c; ++l) {
-        const std::uint32_t j = B.j[l], qq = B.q[l];
-        B.i[l] = static_cast<std::uint32_t>(i);
-        B.ri[l] = ri, B.mi[l] = mi, B.mj[l] = mass[j];
-        const int k = B.img[l];
-        const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
-        const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
-        B.put_kinematics(l, vr, wi, wj);
-        B.put_params(l, table(ma, mat[j]));
-        if constexpr (kState) B.put_state<Law>(l, pst[qq]);
+      contacts += static_cast<std::size_t>(B.m);
+      B.m = 0;
+    };
+    for (std::int64_t i = i_lo; i < i_hi; ++i) {
+      const Vec3 xi = x[i], vi = v[i], wi = w[i];
+      const double ri = rad[i], mi = mass[i];
+      const MaterialId ma = mat[i];
+      if (nwalls) {
+        int nslots = 0;
+        // Slots are packed from 0, so an empty first slot means no wall history to look up or clear. The old
+        // keys are copied out, since the new ones are written as the contacts are collected.
+        old_n = 0;
+        if constexpr (kState) {
+          old_src = wst + i * kWallSlots;
+          if (wkey[i * kWallSlots] != 0)
+            for (; old_n < kWallSlots && wkey[i * kWallSlots + old_n] != 0; ++old_n)
+              old_key[old_n] = wkey[i * kWallSlots + old_n];
+        }
+        for (std::size_t wn = 0; wn < nwalls; ++wn) {
+          const WallRuntime& wr = walls[wn];
+          if (!wr.enabled) continue;
+          const Vec3 xb = wr.identity ? xi : wr.rot_t * (xi - wr.pose.shift);
+          int nh = 0;
+          switch (wr.kind) {
+            case WallRuntime::Kind::kPlane:
+              nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits);
+              break;
+            case WallRuntime::Kind::kDisk:
+              nh = detail::disk_hits(std::get<DiskWall>(wr.spec.shape), xb, ri, hits);
+              break;
+            case WallRuntime::Kind::kFrustum:
+              nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits);
+              break;
+            case WallRuntime::Kind::kMesh:
+              nh = wr.accel->hits(xb, ri, hits);
+              break;
+          }
+          if (nh == 0) continue;
+          const PairParams& pp = table(ma, wr.spec.material);
+          for (int k = 0; k < nh; ++k) {
+            const WallHit& hit = hits[k];
+            Vec3 nw = hit.n, qw = hit.q;
+            if (!wr.identity) {
+              nw = wr.pose.rot * hit.n;
+              qw = wr.pose.to_world(hit.q);
+            }
+            Vec3 vw = wr.velocity;
+            if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
+            const Vec3 vr = vi - vw;
+            const int c = W.m++;
+            W.i[c] = static_cast<std::uint32_t>(i);
+            W.nx[c] = nw.x, W.ny[c] = nw.y, W.nz[c] = nw.z, W.overlap[c] = hit.overlap;
+            W.ri[c] = ri, W.mi[c] = mi;
+            W.put_kinematics(c, vr, wi, wr.omega);
+            W.put_params(c, pp);
+            max_ratio = std::max(max_ratio, hit.overlap / ri);
+            if constexpr (kState) {
+              const std::uint64_t key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
+              State st{};
+              for (int sl = 0; sl < old_n; ++sl)
+                if (old_key[sl] == key) {
+                  st = old_src[sl];
+                  break;
+                }
+              W.put_state<Law>(c, st);
+              if (nslots < kWallSlots) {
+                wkey[i * kWallSlots + nslots] = key;
+                W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
+                ++nslots;
+              } else {
+                W.slot[c] = -1;
+              }
+            }
+            if (W.m == kBatch) flush_walls();
+          }
+        }
+        if constexpr (kState) {
+          // Slots no longer in contact are emptied (the new ones get their state at the flush).
+          for (int sl = nslots; sl < old_n; ++sl) {
+            wkey[i * kWallSlots + sl] = 0;
+            wst[i * kWallSlots + sl] = State{};
+          }
+          old_n = 0;
+        }
       }
-      B.m = c;
+      std::uint32_t slot = serial ? 0u : xrs[i];
+      // The row in chunks that fit the batch. First the distance test over the chunk, written without a
+      // branch on its outcome (in a settled packing about half the listed pairs touch, so that branch is a
+      // coin toss): every pair's geometry goes into the next lane, and the lane is kept only if the pair
+      // touches. Then the kept lanes are filled in.
+      for (std::uint32_t q = rs[i], qe = rs[i + 1]; q < qe;) {
+        if (B.m == kBatch) flush();
+        const std::uint32_t q_end = std::min<std::uint32_t>(qe, q + static_cast<std::uint32_t>(kBatch - B.m));
+        const int c0 = B.m;
+        int c = c0;
+        for (; q < q_end; ++q) {
+          const std::uint32_t j = nb[q];
+          const bool local = j < hi;
+          Vec3 xj = x[j];
+          int k = 0;
+          if constexpr (kPeriodic) {
+            k = img[q];
+            if (k) xj = per.rot(k, xj);
+          }
+          const Vec3 d = xi - xj;
+          const double rj = rad[j];
+          const double rsum = ri + rj;
+          const double dist2 = norm2(d);
+          const bool touch = dist2 < rsum * rsum;
+          B.q[c] = q, B.j[c] = j;
+          B.img[c] = static_cast<std::int8_t>(k);
+          B.local[c] = local;
+          B.slot[c] = slot;
+          B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2, B.rj[c] = rj;
+          if constexpr (kState) {
+            if (act[q] & !touch) pst[q] = State{};
+          }
+          act[q] = touch;
+          if (!local & !touch) {
+            pf[slot] = Vec3{};
+            ptj[slot] = Vec3{};
+          }
+          slot += !local;
+          c += touch;
+        }
+        for (int l = c0; l < c; ++l) {
+          const std::uint32_t j = B.j[l], qq = B.q[l];
+          B.i[l] = static_cast<std::uint32_t>(i);
+          B.ri[l] = ri, B.mi[l] = mi, B.mj[l] = mass[j];
+          const int k = B.img[l];
+          const Vec3 vr = vi - (kPeriodic && k ? per.rot(k, v[j]) : v[j]);
+          const Vec3 wj = kPeriodic && k ? per.rot(k, w[j]) : w[j];
+          B.put_kinematics(l, vr, wi, wj);
+          B.put_params(l, table(ma, mat[j]));
+          if constexpr (kState) B.put_state<Law>(l, pst[qq]);
+        }
+        B.m = c;
+      }
     }
-  }
-  flush();
-  flush_walls();
+    flush();
+    flush_walls();
   }
 
   // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
@@ -1181,16 +1214,19 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
 void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
   std::visit(
       [&](auto& L) {
-        if (periodic.on) force_kernel<typename std::decay_t<decltype(L)>::LawType, true>(*this, L, dt_hist, kick);
-        else force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
+        if (periodic.on)
+          force_kernel<typename std::decay_t<decltype(L)>::LawType, true>(*this, L, dt_hist, kick);
+        else
+          force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
       },
       law);
 }
 
 std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution& sizes, MaterialId mat,
                                     std::size_t count, std::mt19937_64& rng, const Vec3& vel, double jitter,
-                                    double mass_limit, double* mass_placed, bool* pending, double* pending_radius,
-                                    int attempts, const std::vector<Vec3>* velocity_samples) {
+                                    double mass_limit, double* mass_placed, bool* pending,
+                                    double* pending_radius, int attempts,
+                                    const std::vector<Vec3>* velocity_samples) {
   Vec3 lo, hi;
   region_bounds(region, lo, hi);
   double rmax = sizes.max_radius();
@@ -1267,14 +1303,16 @@ void Simulation::Impl::insert_from_sources() {
     SourceState& st = src.state;
     if (st.done || time + 1e-12 < st.next_attempt_s) continue;
     const SourceSpec& sp = src.spec;
-    const double due = sp.mass_rate_kg_per_s > 0.0
-                           ? std::min(sp.total_mass_kg, sp.mass_rate_kg_per_s * (time - sp.start_s + sp.interval_s))
-                           : sp.total_mass_kg;
+    const double due =
+        sp.mass_rate_kg_per_s > 0.0
+            ? std::min(sp.total_mass_kg, sp.mass_rate_kg_per_s * (time - sp.start_s + sp.interval_s))
+            : sp.total_mass_kg;
     if (st.inserted_mass_kg < due) {
       const bool was_pending = st.pending;
-      const std::size_t got = place(sp.region, sp.sizes, sp.material, std::numeric_limits<std::size_t>::max(), st.rng,
-                                    sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending,
-                                    &st.pending_radius, sp.attempts_per_particle, &sp.velocity_samples);
+      const std::size_t got =
+          place(sp.region, sp.sizes, sp.material, std::numeric_limits<std::size_t>::max(), st.rng,
+                sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending,
+                &st.pending_radius, sp.attempts_per_particle, &sp.velocity_samples);
       st.inserted_count += static_cast<std::int64_t>(got);
       inserted += static_cast<std::int64_t>(got);
       if (st.pending && !was_pending) ++st.deferred;
@@ -1311,10 +1349,11 @@ bool Simulation::Impl::health_check() {
     const double ke = p.kinetic_energy();
     const double e = ke + potential_energy() + elastic_energy;
     if (have_last_energy && !input_since_check) {
-      const double allowed = hs.energy_growth_rel * (ke + elastic_energy) + hs.energy_floor_j_per_kg * p.total_mass();
+      const double allowed =
+          hs.energy_growth_rel * (ke + elastic_energy) + hs.energy_floor_j_per_kg * p.total_mass();
       if (e - last_energy > allowed) {
-        fail(RunStatus::kDiverged, "energy grew by " + fmt(e - last_energy) + " J without input (allowed " +
-                                       fmt(allowed) + " J)");
+        fail(RunStatus::kDiverged,
+             "energy grew by " + fmt(e - last_energy) + " J without input (allowed " + fmt(allowed) + " J)");
         return false;
       }
     }
@@ -1413,7 +1452,8 @@ void Simulation::set_interaction(MaterialId a, MaterialId b, const Interaction& 
 WallId Simulation::add_wall(const WallSpec& spec) {
   WallRuntime w;
   w.spec = spec;
-  if (spec.material >= impl_->materials.size()) throw core::InputError("add_wall '" + spec.name + "': unknown material");
+  if (spec.material >= impl_->materials.size())
+    throw core::InputError("add_wall '" + spec.name + "': unknown material");
   if (auto* pl = std::get_if<PlaneWall>(&w.spec.shape)) {
     w.kind = WallRuntime::Kind::kPlane;
     pl->normal = normalized(pl->normal);
@@ -1423,7 +1463,8 @@ WallId Simulation::add_wall(const WallSpec& spec) {
   } else if (auto* f = std::get_if<FrustumWall>(&w.spec.shape)) {
     w.kind = WallRuntime::Kind::kFrustum;
     f->axis = normalized(f->axis);
-    if (!(f->length > 0.0)) throw core::InputError("add_wall '" + spec.name + "': frustum length must be > 0");
+    if (!(f->length > 0.0))
+      throw core::InputError("add_wall '" + spec.name + "': frustum length must be > 0");
   } else {
     w.kind = WallRuntime::Kind::kMesh;
     const auto& mesh = std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape);
@@ -1475,12 +1516,14 @@ std::size_t Simulation::add_source(const SourceSpec& s) {
   // A mesh accelerator must cover the largest radius a source can insert.
   for (auto& w : impl_->walls)
     if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < s.sizes.max_radius())
-      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
-                                                    s.sizes.max_radius() * 1.05);
+      w.accel = std::make_shared<detail::MeshAccel>(
+          std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape), s.sizes.max_radius() * 1.05);
   return k;
 }
 
-const SourceState& Simulation::source_state(std::size_t index) const { return impl_->sources.at(index).state; }
+const SourceState& Simulation::source_state(std::size_t index) const {
+  return impl_->sources.at(index).state;
+}
 
 bool Simulation::sources_done() const {
   for (const auto& s : impl_->sources)
@@ -1492,8 +1535,8 @@ ParticleId Simulation::add_particle(const ParticleInit& pi) {
   if (pi.material >= impl_->materials.size()) throw core::InputError("add_particle: unknown material");
   for (auto& w : impl_->walls)
     if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < pi.radius)
-      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
-                                                    pi.radius * 1.05);
+      w.accel = std::make_shared<detail::MeshAccel>(
+          std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape), pi.radius * 1.05);
   const ParticleId id = impl_->p.add(pi, impl_->materials[pi.material].density_kg_per_m3);
   impl_->needs_rebuild = true;
   impl_->forces_valid = false;
@@ -1507,11 +1550,12 @@ std::size_t Simulation::fill_region(const Region& region, const SizeDistribution
   if (material >= impl_->materials.size()) throw core::InputError("fill_region: unknown material");
   for (auto& w : impl_->walls)
     if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < sizes.max_radius())
-      w.accel = std::make_shared<detail::MeshAccel>(std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape),
-                                                    sizes.max_radius() * 1.05);
+      w.accel = std::make_shared<detail::MeshAccel>(
+          std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape), sizes.max_radius() * 1.05);
   std::mt19937_64 rng(splitmix64(seed));
   double m = 0.0;
-  const std::size_t got = impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, nullptr, 200);
+  const std::size_t got =
+      impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, nullptr, 200);
   impl_->forces_valid = false;
   return got;
 }
@@ -1604,32 +1648,39 @@ double Simulation::max_overlap_ratio() const { return impl_->max_overlap; }
 
 std::size_t Simulation::memory_bytes() const {
   const Impl& s = *impl_;
-  auto b = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  auto b = [](const auto& v) {
+    return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type);
+  };
   std::size_t m = b(s.p.x) + b(s.p.v) + b(s.p.w) + b(s.p.f) + b(s.p.t) + b(s.p.radius) + b(s.p.mass) +
-                  b(s.p.inv_mass) + b(s.p.inv_inertia) + b(s.p.material) + b(s.p.flags) + b(s.p.id) + b(s.x_ref);
+                  b(s.p.inv_mass) + b(s.p.inv_inertia) + b(s.p.material) + b(s.p.flags) + b(s.p.id) +
+                  b(s.x_ref);
   m += b(s.row_start) + b(s.nbr) + b(s.col_start) + b(s.col_pair) + b(s.pair_active) + b(s.pair_f) +
        b(s.pair_tj) + b(s.xrow_start) + b(s.xcol_start) + b(s.xcol_slot) + b(s.cell_of) + b(s.cell_start) +
        b(s.cell_items);
   // Scratch kept between rebuilds counts too.
   m += s.p.scratch_bytes() + b(s.x_ref_tmp) + b(s.index_of_id);
   for (const auto& f : s.found) m += b(f);
-  std::visit([&](const auto& L) {
-    m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.wall_key_tmp) + b(L.wall_state_tmp) + b(L.carried);
-  }, s.law);
+  std::visit(
+      [&](const auto& L) {
+        m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.wall_key_tmp) + b(L.wall_state_tmp) +
+             b(L.carried);
+      },
+      s.law);
   return m;
 }
 
 // ============================================================================================ time step
-TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std::vector<MaterialId>& pm, double r,
-                               double v_max, double dt_fraction, double dt_req, bool force) {
+TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std::vector<MaterialId>& pm,
+                               double r, double v_max, double dt_fraction, double dt_req, bool force) {
   TimeStepInfo ts;
   ts.rayleigh_s = std::numeric_limits<double>::infinity();
   ts.hertz_s = std::numeric_limits<double>::infinity();
   const double vol = 4.0 / 3.0 * std::numbers::pi * r * r * r;
   for (MaterialId a : pm) {
     const Material& ma = materials.at(a);
-    ts.rayleigh_s = std::min(ts.rayleigh_s, std::numbers::pi * r * std::sqrt(ma.density_kg_per_m3 / ma.shear_modulus_pa) /
-                                                (0.1631 * ma.poisson + 0.8766));
+    ts.rayleigh_s =
+        std::min(ts.rayleigh_s, std::numbers::pi * r * std::sqrt(ma.density_kg_per_m3 / ma.shear_modulus_pa) /
+                                    (0.1631 * ma.poisson + 0.8766));
     for (std::size_t b = 0; b < materials.size(); ++b) {
       const bool particle_b = std::find(pm.begin(), pm.end(), b) != pm.end();
       const double y = PairTable::combine(ma, materials[b], Interaction{}, DampingMode::kFormula).y_star;
@@ -1653,9 +1704,10 @@ TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std
     std::ostringstream m;
     m.precision(4);
     m << (dt_req > 0.0 ? "requested time step " : "time step dt_fraction * min(T_R, t_c) = ") << dt
-      << " s is above the stable bound " << ts.bound_s << " s = min(" << kRayleighBound << " T_R, " << kHertzBound
-      << " t_c) with Rayleigh time T_R = " << ts.rayleigh_s << " s (r = " << r << " m) and Hertz time t_c = "
-      << ts.hertz_s << " s (v = " << v_max << " m/s); use a smaller step or force it (force_dt)";
+      << " s is above the stable bound " << ts.bound_s << " s = min(" << kRayleighBound << " T_R, "
+      << kHertzBound << " t_c) with Rayleigh time T_R = " << ts.rayleigh_s << " s (r = " << r
+      << " m) and Hertz time t_c = " << ts.hertz_s << " s (v = " << v_max
+      << " m/s); use a smaller step or force it (force_dt)";
     throw core::InputError(m.str());
   }
   ts.dt_s = dt;

@@ -11,9 +11,9 @@
 namespace stockline::dem::detail {
 
 struct WallHit {
-  Vec3 n;               // body-frame unit normal from the wall to the particle centre
-  Vec3 q;               // body-frame contact point on the wall surface
-  double overlap = 0.0; // m
+  Vec3 n;                     // body-frame unit normal from the wall to the particle centre
+  Vec3 q;                     // body-frame contact point on the wall surface
+  double overlap = 0.0;       // m
   std::uint64_t feature = 0;  // which face/edge/vertex/rim (history key within the wall)
 };
 
@@ -94,17 +94,32 @@ inline int frustum_hits(const FrustumWall& w, const Vec3& x, double r, WallHit* 
 inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& region) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) { region = 4; return a; }
+  if (d1 <= 0 && d2 <= 0) {
+    region = 4;
+    return a;
+  }
   const Vec3 bp = p - b;
   const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) { region = 5; return b; }
+  if (d3 >= 0 && d4 <= d3) {
+    region = 5;
+    return b;
+  }
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) { region = 1; return a + ab * (d1 / (d1 - d3)); }
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    region = 1;
+    return a + ab * (d1 / (d1 - d3));
+  }
   const Vec3 cp = p - c;
   const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) { region = 6; return c; }
+  if (d6 >= 0 && d5 <= d6) {
+    region = 6;
+    return c;
+  }
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) { region = 3; return a + ac * (d2 / (d2 - d6)); }
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    region = 3;
+    return a + ac * (d2 / (d2 - d6));
+  }
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
     region = 2;
@@ -120,7 +135,8 @@ inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, con
 class MeshAccel {
  public:
   MeshAccel() = default;
-  MeshAccel(std::shared_ptr<const TriangleMesh> mesh, double inflate) : mesh_(std::move(mesh)), inflate_(inflate) {
+  MeshAccel(std::shared_ptr<const TriangleMesh> mesh, double inflate)
+      : mesh_(std::move(mesh)), inflate_(inflate) {
     const TriangleMesh& m = *mesh_;
     lo_ = hi_ = m.vertices.empty() ? Vec3{} : m.vertices[0];
     double edge = 0.0;
@@ -130,7 +146,8 @@ class MeshAccel {
     }
     normals_.reserve(m.triangles.size());
     for (const auto& t : m.triangles) {
-      normals_.push_back(normalized(cross(m.vertices[t[1]] - m.vertices[t[0]], m.vertices[t[2]] - m.vertices[t[0]])));
+      normals_.push_back(
+          normalized(cross(m.vertices[t[1]] - m.vertices[t[0]], m.vertices[t[2]] - m.vertices[t[0]])));
       edge += norm(m.vertices[t[1]] - m.vertices[t[0]]);
     }
     edge /= std::max<std::size_t>(1, m.triangles.size());
@@ -157,10 +174,12 @@ class MeshAccel {
       const int z0 = ix(tlo.z - inflate, lo_.z, nz_), z1 = ix(thi.z + inflate, lo_.z, nz_);
       for (int z = z0; z <= z1; ++z)
         for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x) cells[(static_cast<std::size_t>(z) * ny_ + y) * nx_ + x].push_back(k);
+          for (int x = x0; x <= x1; ++x)
+            cells[(static_cast<std::size_t>(z) * ny_ + y) * nx_ + x].push_back(k);
     }
     start_.assign(cells.size() + 1, 0);
-    for (std::size_t c = 0; c < cells.size(); ++c) start_[c + 1] = start_[c] + static_cast<std::uint32_t>(cells[c].size());
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      start_[c + 1] = start_[c] + static_cast<std::uint32_t>(cells[c].size());
     items_.reserve(start_.back());
     for (auto& c : cells) items_.insert(items_.end(), c.begin(), c.end());
   }
@@ -234,7 +253,8 @@ class MeshAccel {
       const std::uint32_t v = m.triangles[cand[k].tri][rg - 4];
       bool skip = false;
       for (int f = 0; f < nf && !skip; ++f) skip = has_vertex(faces[f], v);
-      for (int e = 0; e < ne && !skip; ++e) skip = (edges[e] >> 26) == v || (edges[e] & ((1ull << 26) - 1)) == v;
+      for (int e = 0; e < ne && !skip; ++e)
+        skip = (edges[e] >> 26) == v || (edges[e] & ((1ull << 26) - 1)) == v;
       for (int q = 0; q < nv && !skip; ++q) skip = verts[q] == v;
       if (skip) continue;
       verts[nv++] = v;

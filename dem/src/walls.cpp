@@ -69,7 +69,9 @@ TriangleMesh read_stl(const std::filesystem::path& file, double scale, double we
   mesh.name = file.filename().string();
   Welder weld(mesh, weld_tol_m);
   auto add = [&](Vec3 a, Vec3 b, Vec3 c) {
-    a *= scale; b *= scale; c *= scale;
+    a *= scale;
+    b *= scale;
+    c *= scale;
     if (norm2(cross(b - a, c - a)) == 0.0) return;  // degenerate facet: no area, no contact
     mesh.triangles.push_back({weld.index(a), weld.index(b), weld.index(c)});
   };
@@ -92,18 +94,23 @@ TriangleMesh read_stl(const std::filesystem::path& file, double scale, double we
     std::istringstream s(data);
     std::string word;
     s >> word;
-    if (word != "solid") throw core::InputError(file.string() + ": neither a binary STL (size does not match the facet count) nor an ASCII STL (no 'solid')");
+    if (word != "solid")
+      throw core::InputError(
+          file.string() +
+          ": neither a binary STL (size does not match the facet count) nor an ASCII STL (no 'solid')");
     std::vector<Vec3> corners;
     int line_vertices = 0;
     while (s >> word) {
       if (word == "vertex") {
         Vec3 v;
-        if (!(s >> v.x >> v.y >> v.z)) throw core::InputError(file.string() + ": bad vertex line in ASCII STL");
+        if (!(s >> v.x >> v.y >> v.z))
+          throw core::InputError(file.string() + ": bad vertex line in ASCII STL");
         corners.push_back(v);
         ++line_vertices;
       } else if (word == "endfacet") {
         if (corners.size() != 3)
-          throw core::InputError(file.string() + ": facet with " + std::to_string(corners.size()) + " vertices (expected 3)");
+          throw core::InputError(file.string() + ": facet with " + std::to_string(corners.size()) +
+                                 " vertices (expected 3)");
         add(corners[0], corners[1], corners[2]);
         corners.clear();
       }

@@ -30,7 +30,8 @@ AngleLaw read_angle_law(core::Section& root) {
       c.a_out = s.number("a_out", core::Range::any(), "outer flank, quadratic coefficient of Eq. 9, deg/m^2");
       c.b_out = s.number("b_out", core::Range::any(), "outer flank, linear coefficient of Eq. 9, deg/m");
       if (s.has("r2_in")) c.r2_in = s.number("r2_in", core::Range::closed(-1e9, 1.0), "R^2 of the inner fit");
-      if (s.has("r2_out")) c.r2_out = s.number("r2_out", core::Range::closed(-1e9, 1.0), "R^2 of the outer fit");
+      if (s.has("r2_out"))
+        c.r2_out = s.number("r2_out", core::Range::closed(-1e9, 1.0), "R^2 of the outer fit");
       s.finish();
       for (const auto& o : law.cases)
         if (o.name == c.name) s.fail("name", "case name '" + c.name + "' appears twice");
@@ -44,7 +45,8 @@ AngleLaw read_angle_law(core::Section& root) {
     ++given;
     core::Section s = surf.table(name, "one coefficient surface: sum_k coefficients[k] * terms[k]");
     LawSurface ls;
-    ls.terms = s.strings_or("terms", {}, "terms: \"1\", \"phi0\", \"phi0^2\", \"theta_ch\", \"depth\", products");
+    ls.terms =
+        s.strings_or("terms", {}, "terms: \"1\", \"phi0\", \"phi0^2\", \"theta_ch\", \"depth\", products");
     if (ls.terms.empty()) s.fail("terms", "required: a non-empty list of terms");
     try {
       const auto parsed = parse_terms(ls.terms);
@@ -63,9 +65,11 @@ AngleLaw read_angle_law(core::Section& root) {
     law.surfaces[name] = std::move(ls);
   }
   if (given != 0 && given != 4)
-    surf.fail("", "give all four surfaces (a_in, b_in, a_out, b_out) or none; found " + std::to_string(given));
+    surf.fail("",
+              "give all four surfaces (a_in, b_in, a_out, b_out) or none; found " + std::to_string(given));
   surf.finish();
-  if (law.cases.empty() && law.surfaces.empty()) root.fail("", "an angle law needs [[cases]] or [surfaces] (or both)");
+  if (law.cases.empty() && law.surfaces.empty())
+    root.fail("", "an angle law needs [[cases]] or [surfaces] (or both)");
   root.finish();
   return law;
 }

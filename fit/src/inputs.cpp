@@ -17,9 +17,9 @@ namespace stockline::fit {
 using core::InputError;
 
 const std::vector<std::string>& csv_columns() {
-  static const std::vector<std::string> c = {"case",     "phi0_deg",    "theta_ch_deg", "depth_m",
-                                             "h_m",      "h",           "h_unit",       "phi_in_deg",
-                                             "phi_out_deg", "weight_in", "weight_out",  "circle"};
+  static const std::vector<std::string> c = {"case",        "phi0_deg",  "theta_ch_deg", "depth_m",
+                                             "h_m",         "h",         "h_unit",       "phi_in_deg",
+                                             "phi_out_deg", "weight_in", "weight_out",   "circle"};
   return c;
 }
 
@@ -69,8 +69,10 @@ std::optional<double> cell_number(const std::string& cell, const std::string& at
   if (low.find("nan") != std::string::npos || low.find("inf") != std::string::npos)
     throw InputError(at + ": column '" + col + "': '" + cell +
                      "' is not a finite number (leave the cell empty if the flank was not measured)");
-  if (ec != std::errc() || p != e) throw InputError(at + ": column '" + col + "': '" + cell + "' is not a number");
-  if (!std::isfinite(v)) throw InputError(at + ": column '" + col + "': '" + cell + "' is not a finite number");
+  if (ec != std::errc() || p != e)
+    throw InputError(at + ": column '" + col + "': '" + cell + "' is not a number");
+  if (!std::isfinite(v))
+    throw InputError(at + ": column '" + col + "': '" + cell + "' is not a finite number");
   return v;
 }
 
@@ -115,20 +117,28 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
         col[h] = i;
       }
       for (const char* need : {"case", "phi0_deg", "theta_ch_deg", "phi_in_deg", "phi_out_deg"})
-        if (!col.count(need)) throw InputError(at + ": missing column '" + std::string(need) + "' (header: " + join(header) + ")");
+        if (!col.count(need))
+          throw InputError(at + ": missing column '" + std::string(need) + "' (header: " + join(header) +
+                           ")");
       const bool hm = col.count("h_m") > 0, hh = col.count("h") > 0;
-      if (hm && hh) throw InputError(at + ": give the height once: column 'h_m' or columns 'h' + 'h_unit', not both");
-      if (!hm && !hh) throw InputError(at + ": missing height column: 'h_m' (metres) or 'h' with a unit column 'h_unit'");
+      if (hm && hh)
+        throw InputError(at + ": give the height once: column 'h_m' or columns 'h' + 'h_unit', not both");
+      if (!hm && !hh)
+        throw InputError(at + ": missing height column: 'h_m' (metres) or 'h' with a unit column 'h_unit'");
       if (hh && !col.count("h_unit"))
-        throw InputError(at + ": column 'h' needs a unit: add a column 'h_unit' (value m) or name the column 'h_m'");
-      if (hm && col.count("h_unit")) throw InputError(at + ": column 'h_unit' is only used with column 'h' (h_m is in metres)");
+        throw InputError(
+            at + ": column 'h' needs a unit: add a column 'h_unit' (value m) or name the column 'h_m'");
+      if (hm && col.count("h_unit"))
+        throw InputError(at + ": column 'h_unit' is only used with column 'h' (h_m is in metres)");
       continue;
     }
     const std::vector<std::string> cells = split(t);
     if (cells.size() != header.size())
       throw InputError(at + ": " + std::to_string(cells.size()) + " cells, the header has " +
                        std::to_string(header.size()) + " columns");
-    auto cellof = [&](const std::string& c) -> std::string { return col.count(c) ? cells[col.at(c)] : std::string(); };
+    auto cellof = [&](const std::string& c) -> std::string {
+      return col.count(c) ? cells[col.at(c)] : std::string();
+    };
     auto required = [&](const std::string& c) -> double {
       auto v = cell_number(cellof(c), at, c);
       if (!v) throw InputError(at + ": column '" + c + "' is empty");
@@ -142,10 +152,12 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
     if (!(p.phi0_deg > 0.0 && p.phi0_deg < 90.0))
       throw InputError(at + ": column 'phi0_deg': " + fmt(p.phi0_deg) + " is not an angle in (0, 90) deg");
     if (!(p.theta_ch_deg >= 0.0 && p.theta_ch_deg < 90.0))
-      throw InputError(at + ": column 'theta_ch_deg': " + fmt(p.theta_ch_deg) + " is not an angle in [0, 90) deg");
+      throw InputError(at + ": column 'theta_ch_deg': " + fmt(p.theta_ch_deg) +
+                       " is not an angle in [0, 90) deg");
     if (col.count("depth_m")) {
       p.depth_m = required("depth_m");
-      if (!(p.depth_m > 0.0)) throw InputError(at + ": column 'depth_m': " + fmt(p.depth_m) + " must be > 0 m");
+      if (!(p.depth_m > 0.0))
+        throw InputError(at + ": column 'depth_m': " + fmt(p.depth_m) + " must be > 0 m");
     }
     double h = 0.0;
     if (col.count("h_m")) {
@@ -185,7 +197,9 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
       if (col.count(wcol[f])) {
         auto w = cell_number(cellof(wcol[f]), at, wcol[f]);
         if (w) {
-          if (!(*w > 0.0)) throw InputError(at + ": column '" + std::string(wcol[f]) + "': weight " + fmt(*w) + " must be > 0");
+          if (!(*w > 0.0))
+            throw InputError(at + ": column '" + std::string(wcol[f]) + "': weight " + fmt(*w) +
+                             " must be > 0");
           pt.weight = *w;
         }
       }
@@ -200,17 +214,20 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
 CaseData read_charging_h5(const std::filesystem::path& file, bool skip_nonfinite) {
   core::H5Reader r(file);
   const std::string fname = file.string();
-  if (!r.has_attr("/", "kind")) throw InputError(fname + ": no root attribute 'kind'; not a stockline result file");
+  if (!r.has_attr("/", "kind"))
+    throw InputError(fname + ": no root attribute 'kind'; not a stockline result file");
   const std::string kind = r.attr_string("/", "kind");
   if (kind != "charging")
-    throw InputError(fname + ": kind '" + kind + "' is not a charging result (refit reads kind 'charging' or CSV)");
+    throw InputError(fname + ": kind '" + kind +
+                     "' is not a charging result (refit reads kind 'charging' or CSV)");
   auto attr = [&](const char* name, bool required) -> double {
     if (!r.has_attr("/", name)) {
       if (required) throw InputError(fname + ": missing root attribute '" + std::string(name) + "'");
       return std::numeric_limits<double>::quiet_NaN();
     }
     const double v = r.attr_double("/", name);
-    if (!std::isfinite(v)) throw InputError(fname + ": root attribute '" + std::string(name) + "' is not finite");
+    if (!std::isfinite(v))
+      throw InputError(fname + ": root attribute '" + std::string(name) + "' is not finite");
     return v;
   };
   CaseData c;

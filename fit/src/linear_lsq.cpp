@@ -72,7 +72,7 @@ Identifiability check_design(const Eigen::MatrixXd& X, double max_condition) {
   for (Eigen::Index i = 0; i < s.size(); ++i)
     if (s(i) > tol) ++id.rank;
   id.condition = (id.rank == id.cols && s.size() == X.cols()) ? smax / s(s.size() - 1)
-                                                               : std::numeric_limits<double>::infinity();
+                                                              : std::numeric_limits<double>::infinity();
   // Null directions: right singular vectors of the dropped singular values, plus the directions not
   // reached at all when rows < cols.
   const Eigen::MatrixXd& V = svd.matrixV();
@@ -92,12 +92,15 @@ Identifiability check_design(const Eigen::MatrixXd& X, double max_condition) {
 LsqResult solve_linear(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Eigen::VectorXd& w,
                        const LossSpec& loss) {
   const Eigen::Index n = X.rows(), p = X.cols();
-  if (y.size() != n || (w.size() != 0 && w.size() != n)) throw std::invalid_argument("solve_linear: size mismatch");
+  if (y.size() != n || (w.size() != 0 && w.size() != n))
+    throw std::invalid_argument("solve_linear: size mismatch");
   if (n <= p) throw std::invalid_argument("solve_linear: needs more rows than parameters");
   if (!check_design(X).ok()) throw std::invalid_argument("solve_linear: design is rank-deficient");
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (!std::isfinite(y(i)) || !X.row(i).allFinite()) throw std::invalid_argument("solve_linear: non-finite input");
-    if (w.size() && !(w(i) > 0.0 && std::isfinite(w(i)))) throw std::invalid_argument("solve_linear: weight <= 0");
+    if (!std::isfinite(y(i)) || !X.row(i).allFinite())
+      throw std::invalid_argument("solve_linear: non-finite input");
+    if (w.size() && !(w(i) > 0.0 && std::isfinite(w(i))))
+      throw std::invalid_argument("solve_linear: weight <= 0");
   }
   const Eigen::VectorXd d = column_norms(X);
   const Eigen::MatrixXd Xs = X * d.cwiseInverse().asDiagonal();

@@ -36,7 +36,8 @@ std::string explain_unidentifiable(const std::string& what, const std::vector<st
     if (cols.size() == 1)
       os << "; column " << cols[0] << " is zero on every row";
     else
-      os << "; the columns " << join(cols) << " cannot be separated (a combination of them is the same on every row)";
+      os << "; the columns " << join(cols)
+         << " cannot be separated (a combination of them is the same on every row)";
   }
   return os.str();
 }
@@ -46,9 +47,10 @@ FlankFit fit_flank(const CaseData& c, Flank f, const LossSpec& loss) {
   const std::string what = "case " + c.name + " (" + c.where + "), " + kFlankNames[f] + " flank";
   const auto n = static_cast<Eigen::Index>(pts.size());
   if (n < 3)
-    throw InputError(what + ": " + std::to_string(n) +
-                     " point(s); Eq. 9 has 2 parameters (a, b), so at least 3 points are needed (one more than "
-                     "parameters, for R^2 and the standard errors)");
+    throw InputError(
+        what + ": " + std::to_string(n) +
+        " point(s); Eq. 9 has 2 parameters (a, b), so at least 3 points are needed (one more than "
+        "parameters, for R^2 and the standard errors)");
   Eigen::MatrixXd X(n, 2);
   Eigen::VectorXd y(n), w(n);
   bool weighted = false;
@@ -93,13 +95,15 @@ double eval_surface(const std::vector<Term>& terms, const Eigen::VectorXd& coef,
 
 namespace {
 // Depth terms need the depth of every case.
-void check_depth(const std::string& what, const std::vector<Term>& terms, const std::vector<CaseData>& cases) {
+void check_depth(const std::string& what, const std::vector<Term>& terms,
+                 const std::vector<CaseData>& cases) {
   for (const auto& t : terms) {
     if (!t.uses_depth()) continue;
     for (const auto& c : cases)
       if (std::isnan(c.params.depth_m))
-        throw InputError(what + ": term '" + t.text() + "' needs the stock-line depth, but case " + c.name + " (" +
-                         c.where + ") has none (CSV column depth_m, HDF5 attribute stock_line_depth_m)");
+        throw InputError(what + ": term '" + t.text() + "' needs the stock-line depth, but case " + c.name +
+                         " (" + c.where +
+                         ") has none (CSV column depth_m, HDF5 attribute stock_line_depth_m)");
   }
 }
 
@@ -116,7 +120,8 @@ std::string constant_variables(const std::vector<Term>& terms, const Identifiabi
   std::string out;
   for (int k : vars) {
     std::set<double> vals;
-    for (const auto& c : cases) vals.insert(Term::parse(term_variables()[static_cast<std::size_t>(k)]).eval(c.params));
+    for (const auto& c : cases)
+      vals.insert(Term::parse(term_variables()[static_cast<std::size_t>(k)]).eval(c.params));
     if (vals.size() == 1)
       out += std::string("; ") + term_variables()[static_cast<std::size_t>(k)] + " = " + fmtg(*vals.begin()) +
              " in every case";
@@ -128,8 +133,8 @@ std::string constant_variables(const std::vector<Term>& terms, const Identifiabi
 }
 }  // namespace
 
-SurfaceFit fit_surface(const std::string& name, const std::vector<Term>& terms, const std::vector<CaseData>& cases,
-                       const std::vector<double>& values) {
+SurfaceFit fit_surface(const std::string& name, const std::vector<Term>& terms,
+                       const std::vector<CaseData>& cases, const std::vector<double>& values) {
   const std::string what = "surface " + name + " = " + join(term_texts(terms));
   const auto n = static_cast<Eigen::Index>(cases.size());
   const auto p = static_cast<Eigen::Index>(terms.size());
@@ -138,18 +143,21 @@ SurfaceFit fit_surface(const std::string& name, const std::vector<Term>& terms, 
     throw InputError(what + ": " + std::to_string(p) + " terms but only " + std::to_string(n) +
                      " case(s); at least " + std::to_string(p + 1) +
                      " cases are needed (one more than terms, for R^2 and the standard errors). Add cases or "
-                     "drop terms (--terms " + name + "=...)");
+                     "drop terms (--terms " +
+                     name + "=...)");
   Eigen::MatrixXd X(n, p);
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index k = 0; k < p; ++k) X(i, k) = terms[static_cast<std::size_t>(k)].eval(cases[static_cast<std::size_t>(i)].params);
+    for (Eigen::Index k = 0; k < p; ++k)
+      X(i, k) = terms[static_cast<std::size_t>(k)].eval(cases[static_cast<std::size_t>(i)].params);
     y(i) = values[static_cast<std::size_t>(i)];
   }
   const Identifiability id = check_design(X);
   if (!id.ok())
-    throw InputError(explain_unidentifiable(what + " over " + std::to_string(n) + " cases", term_texts(terms), id) +
-                     constant_variables(terms, id, cases) +
-                     ". Add cases that vary these terms independently or drop one of them (--terms " + name + "=...)");
+    throw InputError(
+        explain_unidentifiable(what + " over " + std::to_string(n) + " cases", term_texts(terms), id) +
+        constant_variables(terms, id, cases) +
+        ". Add cases that vary these terms independently or drop one of them (--terms " + name + "=...)");
   const LsqResult r = solve_linear(X, y);
   SurfaceFit s;
   s.name = name;
@@ -174,15 +182,18 @@ JointFit fit_joint(Flank f, const std::vector<Term>& terms_a, const std::vector<
   Eigen::Index n = 0;
   for (const auto& c : cases) n += static_cast<Eigen::Index>(c.flank[f].size());
   if (n <= pa + pb)
-    throw InputError(what + ": " + std::to_string(pa + pb) + " parameters but only " + std::to_string(n) + " points");
+    throw InputError(what + ": " + std::to_string(pa + pb) + " parameters but only " + std::to_string(n) +
+                     " points");
   Eigen::MatrixXd X(n, pa + pb);
   Eigen::VectorXd y(n), w(n);
   bool weighted = false;
   Eigen::Index i = 0;
   for (const auto& c : cases)
     for (const auto& p : c.flank[f]) {
-      for (Eigen::Index k = 0; k < pa; ++k) X(i, k) = terms_a[static_cast<std::size_t>(k)].eval(c.params) * p.h_m * p.h_m;
-      for (Eigen::Index k = 0; k < pb; ++k) X(i, pa + k) = terms_b[static_cast<std::size_t>(k)].eval(c.params) * p.h_m;
+      for (Eigen::Index k = 0; k < pa; ++k)
+        X(i, k) = terms_a[static_cast<std::size_t>(k)].eval(c.params) * p.h_m * p.h_m;
+      for (Eigen::Index k = 0; k < pb; ++k)
+        X(i, pa + k) = terms_b[static_cast<std::size_t>(k)].eval(c.params) * p.h_m;
       y(i) = p.phi_deg;
       w(i) = p.weight;
       weighted |= p.weight != 1.0;

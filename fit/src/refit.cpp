@@ -97,14 +97,15 @@ RefitResult refit(std::vector<CaseData> cases, const RefitOptions& options) {
     }
     if (options.joint) {
       for (int f = 0; f < 2; ++f)
-        r.joint[static_cast<std::size_t>(f)] = fit_joint(static_cast<Flank>(f), options.terms[static_cast<std::size_t>(2 * f)],
-                                                         options.terms[static_cast<std::size_t>(2 * f + 1)], r.cases,
-                                                         options.loss);
+        r.joint[static_cast<std::size_t>(f)] =
+            fit_joint(static_cast<Flank>(f), options.terms[static_cast<std::size_t>(2 * f)],
+                      options.terms[static_cast<std::size_t>(2 * f + 1)], r.cases, options.loss);
       r.have_joint = true;
     }
   }
   if (options.write_surfaces == "joint" && !r.have_joint)
-    throw InputError("--write-surfaces joint needs the joint fit (it is switched off or there are no surfaces)");
+    throw InputError(
+        "--write-surfaces joint needs the joint fit (it is switched off or there are no surfaces)");
   r.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
@@ -123,8 +124,12 @@ std::string g(double v, int prec = 4) {
   std::snprintf(buf, sizeof buf, "%.*g", prec, v);
   return buf;
 }
-std::string pad(const std::string& s, std::size_t w) { return s.size() >= w ? s : s + std::string(w - s.size(), ' '); }
-std::string lpad(const std::string& s, std::size_t w) { return s.size() >= w ? s : std::string(w - s.size(), ' ') + s; }
+std::string pad(const std::string& s, std::size_t w) {
+  return s.size() >= w ? s : s + std::string(w - s.size(), ' ');
+}
+std::string lpad(const std::string& s, std::size_t w) {
+  return s.size() >= w ? s : std::string(w - s.size(), ' ') + s;
+}
 std::string pm(double v, double se) { return f(v, 3) + " (" + f(se, 3) + ")"; }
 std::string surface_formula(const std::vector<Term>& terms, const Eigen::VectorXd& c) {
   std::string s;
@@ -141,7 +146,8 @@ std::string format_report(const RefitResult& r) {
   std::ostringstream os;
   os << "Per-case fits of Eq. 9, phi = a h^2 + b h (phi in deg, h in m at length scale " << g(r.length_scale)
      << "); a (se), b (se); R^2 = 1 - SS_res/SS_tot about the mean";
-  if (r.options.loss.name != "none") os << "; " << r.options.loss.name << " loss, scale " << g(r.options.loss.scale) << " deg";
+  if (r.options.loss.name != "none")
+    os << "; " << r.options.loss.name << " loss, scale " << g(r.options.loss.scale) << " deg";
   os << "\n\n";
   std::size_t w = 8;
   for (const auto& c : r.cases) w = std::max(w, c.name.size() + 2);
@@ -165,12 +171,14 @@ std::string format_report(const RefitResult& r) {
     os << "\n  " << s.name << " = " << surface_formula(s.terms, s.coefficients) << "   (R^2 = " << f(s.r2, 3)
        << ", condition number of the scaled design " << g(s.condition, 3) << ")\n";
     const double tf = t_factor(lv, static_cast<double>(r.cases.size() - s.terms.size()));
-    os << "    " << pad("term", 16) << lpad("coefficient", 14) << lpad("se", 12) << lpad(g(100 * lv, 3) + "% CI", 30) << "\n";
+    os << "    " << pad("term", 16) << lpad("coefficient", 14) << lpad("se", 12)
+       << lpad(g(100 * lv, 3) + "% CI", 30) << "\n";
     for (std::size_t k = 0; k < s.terms.size(); ++k) {
       const auto ki = static_cast<Eigen::Index>(k);
       const double c = s.coefficients(ki), e = s.stderr_(ki);
       os << "    " << pad(s.terms[k].text(), 16) << lpad(g(c, 6), 14) << lpad(g(e, 3), 12)
-         << lpad(std::string("[").append(g(c - tf * e, 5)).append(", ").append(g(c + tf * e, 5)).append("]"), 30)
+         << lpad(std::string("[").append(g(c - tf * e, 5)).append(", ").append(g(c + tf * e, 5)).append("]"),
+                 30)
          << "\n";
     }
   }
@@ -182,7 +190,8 @@ std::string format_report(const RefitResult& r) {
     const auto& sa = r.surfaces[static_cast<std::size_t>(2 * fl)];
     const auto& sb = r.surfaces[static_cast<std::size_t>(2 * fl + 1)];
     os << "\n  " << kFlankNames[fl] << " flank, " << j.n << " points: joint R^2 = " << f(j.r2, 4)
-       << ", rms = " << f(j.rms, 3) << " deg; two-stage R^2 = " << f(r.two_stage_r2[static_cast<std::size_t>(fl)], 4)
+       << ", rms = " << f(j.rms, 3)
+       << " deg; two-stage R^2 = " << f(r.two_stage_r2[static_cast<std::size_t>(fl)], 4)
        << ", rms = " << f(r.two_stage_rms[static_cast<std::size_t>(fl)], 3) << " deg\n";
     os << "    " << pad("coefficient", 22) << lpad("joint (se)", 26) << lpad("two-stage (se)", 26)
        << lpad("diff/se_joint", 15) << "\n";
@@ -227,8 +236,9 @@ AngleLaw to_angle_law(const RefitResult& r, const std::string& source) {
     lc.r2_in = in.r2;
     lc.r2_out = out.r2;
     std::ostringstream cm;
-    cm << c.name << " from " << c.where << ": n_in = " << in.n << ", n_out = " << out.n << "; standard errors: a_in "
-       << g(in.se_a) << ", b_in " << g(in.se_b) << ", a_out " << g(out.se_a) << ", b_out " << g(out.se_b);
+    cm << c.name << " from " << c.where << ": n_in = " << in.n << ", n_out = " << out.n
+       << "; standard errors: a_in " << g(in.se_a) << ", b_in " << g(in.se_b) << ", a_out " << g(out.se_a)
+       << ", b_out " << g(out.se_b);
     lc.comment = cm.str();
     law.cases.push_back(std::move(lc));
   }
@@ -287,8 +297,8 @@ void write_report(const std::filesystem::path& file, const RefitResult& r, const
     params.insert(params.end(), {c.params.phi0_deg, c.params.theta_ch_deg, c.params.depth_m});
   }
   w.write_strings("/case_names", names, "case names, in the order of /cases/NNN");
-  w.write("/case_params", params, "deg, deg, m", "per case: phi0_deg, theta_ch_deg, stock_line_depth_m (NaN: not given)",
-          {r.cases.size(), 3});
+  w.write("/case_params", params, "deg, deg, m",
+          "per case: phi0_deg, theta_ch_deg, stock_line_depth_m (NaN: not given)", {r.cases.size(), 3});
   for (std::size_t i = 0; i < r.cases.size(); ++i) {
     const auto& c = r.cases[i];
     const std::string g0 = "/cases/" + idx(i);
@@ -344,8 +354,10 @@ void write_report(const std::filesystem::path& file, const RefitResult& r, const
       w.write_strings(gp + "/terms", term_texts(sf.terms), "terms of the surface (docs/angle-law-format.md)");
       write_vec(gp + "/coefficients", sf.coefficients, u, "coefficient per term (two-stage)");
       write_vec(gp + "/stderr", sf.stderr_, u, "standard error per coefficient");
-      write_mat(gp + "/covariance", sf.covariance, "products of the coefficient units", "covariance of the coefficients");
-      w.write(gp + "/values", sf.values, (s % 2 == 0) ? "deg/m^2" : "deg/m", "per-case coefficient (the data)");
+      write_mat(gp + "/covariance", sf.covariance, "products of the coefficient units",
+                "covariance of the coefficients");
+      w.write(gp + "/values", sf.values, (s % 2 == 0) ? "deg/m^2" : "deg/m",
+              "per-case coefficient (the data)");
       w.write(gp + "/fitted", sf.fitted, (s % 2 == 0) ? "deg/m^2" : "deg/m", "surface value per case");
       w.write_scalar(gp + "/r2", sf.r2, "1", "R^2 about the mean over the cases");
       w.write_scalar(gp + "/condition", sf.condition, "1", "condition number of the column-scaled design");
@@ -361,7 +373,8 @@ void write_report(const std::filesystem::path& file, const RefitResult& r, const
       write_vec(gp + "/coef_b", j.coef_b, "deg/m per unit of the term", "joint b-surface coefficients");
       write_vec(gp + "/se_a", j.se_a, "deg/m^2 per unit of the term", "standard errors");
       write_vec(gp + "/se_b", j.se_b, "deg/m per unit of the term", "standard errors");
-      write_mat(gp + "/covariance", j.covariance, "products of the coefficient units", "covariance of (coef_a, coef_b)");
+      write_mat(gp + "/covariance", j.covariance, "products of the coefficient units",
+                "covariance of (coef_a, coef_b)");
       w.write_scalar(gp + "/r2", j.r2, "1", "R^2 of the angles about the mean");
       w.write_scalar(gp + "/rms", j.rms, "deg", "root-mean-square residual");
       w.write_scalar(gp + "/rms_two_stage", r.two_stage_rms[static_cast<std::size_t>(fl)], "deg",
@@ -407,18 +420,26 @@ nlohmann::json summary_json(const RefitResult& r) {
   };
   if (r.have_surfaces)
     for (const auto& s : r.surfaces)
-      j["surfaces"][s.name] = {{"terms", term_texts(s.terms)}, {"coefficients", vec(s.coefficients)},
-                               {"stderr", vec(s.stderr_)}, {"r2", num(s.r2)}, {"condition", num(s.condition)}};
+      j["surfaces"][s.name] = {{"terms", term_texts(s.terms)},
+                               {"coefficients", vec(s.coefficients)},
+                               {"stderr", vec(s.stderr_)},
+                               {"r2", num(s.r2)},
+                               {"condition", num(s.condition)}};
   if (r.have_joint)
     for (int fl = 0; fl < 2; ++fl) {
       const auto& jf = r.joint[static_cast<std::size_t>(fl)];
-      j["joint"][kFlankNames[fl]] = {{"terms_a", term_texts(jf.terms_a)}, {"coef_a", vec(jf.coef_a)},
-                                     {"se_a", vec(jf.se_a)},             {"terms_b", term_texts(jf.terms_b)},
-                                     {"coef_b", vec(jf.coef_b)},         {"se_b", vec(jf.se_b)},
-                                     {"r2", num(jf.r2)},                 {"rms_deg", num(jf.rms)},
-                                     {"n", jf.n},
-                                     {"two_stage_r2", num(r.two_stage_r2[static_cast<std::size_t>(fl)])},
-                                     {"two_stage_rms_deg", num(r.two_stage_rms[static_cast<std::size_t>(fl)])}};
+      j["joint"][kFlankNames[fl]] = {
+          {"terms_a", term_texts(jf.terms_a)},
+          {"coef_a", vec(jf.coef_a)},
+          {"se_a", vec(jf.se_a)},
+          {"terms_b", term_texts(jf.terms_b)},
+          {"coef_b", vec(jf.coef_b)},
+          {"se_b", vec(jf.se_b)},
+          {"r2", num(jf.r2)},
+          {"rms_deg", num(jf.rms)},
+          {"n", jf.n},
+          {"two_stage_r2", num(r.two_stage_r2[static_cast<std::size_t>(fl)])},
+          {"two_stage_rms_deg", num(r.two_stage_rms[static_cast<std::size_t>(fl)])}};
     }
   return j;
 }

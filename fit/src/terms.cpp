@@ -24,21 +24,24 @@ Term Term::parse(const std::string& text_in) {
   Term t;
   t.text_ = trim(text_in);
   const std::string grammar =
-      " (a term is \"1\" or a product of phi0, theta_ch, depth with optional integer powers, e.g. \"phi0^2\", "
+      " (a term is \"1\" or a product of phi0, theta_ch, depth with optional integer powers, e.g. "
+      "\"phi0^2\", "
       "\"phi0*theta_ch\", \"depth\")";
   if (t.text_.empty()) throw std::invalid_argument("empty term" + grammar);
   if (t.text_ == "1") return t;
   std::size_t pos = 0;
   while (pos <= t.text_.size()) {
     const auto star = t.text_.find('*', pos);
-    const std::string factor = trim(t.text_.substr(pos, star == std::string::npos ? std::string::npos : star - pos));
+    const std::string factor =
+        trim(t.text_.substr(pos, star == std::string::npos ? std::string::npos : star - pos));
     std::string var = factor;
     int power = 1;
     if (const auto caret = factor.find('^'); caret != std::string::npos) {
       var = trim(factor.substr(0, caret));
       const std::string p = trim(factor.substr(caret + 1));
       if (p.size() != 1 || p[0] < '1' || p[0] > '4')
-        throw std::invalid_argument("term '" + t.text_ + "': power '" + p + "' must be an integer 1..4" + grammar);
+        throw std::invalid_argument("term '" + t.text_ + "': power '" + p + "' must be an integer 1..4" +
+                                    grammar);
       power = p[0] - '0';
     }
     std::size_t k = 0;
@@ -55,7 +58,8 @@ Term Term::parse(const std::string& text_in) {
     if (t.powers_[static_cast<std::size_t>(k)] == 0) continue;
     if (!canon.empty()) canon += "*";
     canon += term_variables()[static_cast<std::size_t>(k)];
-    if (t.powers_[static_cast<std::size_t>(k)] > 1) canon.append("^").append(std::to_string(t.powers_[static_cast<std::size_t>(k)]));
+    if (t.powers_[static_cast<std::size_t>(k)] > 1)
+      canon.append("^").append(std::to_string(t.powers_[static_cast<std::size_t>(k)]));
   }
   const auto& allowed = angle_law_terms();
   if (std::find(allowed.begin(), allowed.end(), canon) == allowed.end()) {

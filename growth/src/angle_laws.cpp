@@ -7,8 +7,8 @@
 namespace stockline::growth {
 
 const std::vector<std::string>& surface_term_names() {
-  static const std::vector<std::string> names = {"1",          "phi0",         "phi0^2",        "theta_ch",
-                                                 "theta_ch^2", "phi0*theta_ch", "depth",         "depth^2"};
+  static const std::vector<std::string> names = {"1",          "phi0",          "phi0^2", "theta_ch",
+                                                 "theta_ch^2", "phi0*theta_ch", "depth",  "depth^2"};
   return names;
 }
 
@@ -16,14 +16,22 @@ std::string term_name(SurfaceTerm t) { return surface_term_names()[static_cast<s
 
 double term_value(SurfaceTerm t, const CaseParameters& p) {
   switch (t) {
-    case SurfaceTerm::kOne: return 1.0;
-    case SurfaceTerm::kPhi0: return p.phi0_deg;
-    case SurfaceTerm::kPhi0Sq: return p.phi0_deg * p.phi0_deg;
-    case SurfaceTerm::kTheta: return p.theta_ch_deg;
-    case SurfaceTerm::kThetaSq: return p.theta_ch_deg * p.theta_ch_deg;
-    case SurfaceTerm::kPhi0Theta: return p.phi0_deg * p.theta_ch_deg;
-    case SurfaceTerm::kDepth: return p.stock_line_depth_m;
-    case SurfaceTerm::kDepthSq: return p.stock_line_depth_m * p.stock_line_depth_m;
+    case SurfaceTerm::kOne:
+      return 1.0;
+    case SurfaceTerm::kPhi0:
+      return p.phi0_deg;
+    case SurfaceTerm::kPhi0Sq:
+      return p.phi0_deg * p.phi0_deg;
+    case SurfaceTerm::kTheta:
+      return p.theta_ch_deg;
+    case SurfaceTerm::kThetaSq:
+      return p.theta_ch_deg * p.theta_ch_deg;
+    case SurfaceTerm::kPhi0Theta:
+      return p.phi0_deg * p.theta_ch_deg;
+    case SurfaceTerm::kDepth:
+      return p.stock_line_depth_m;
+    case SurfaceTerm::kDepthSq:
+      return p.stock_line_depth_m * p.stock_line_depth_m;
   }
   return 0.0;
 }
@@ -56,7 +64,8 @@ const AngleLawCase* AngleLawFile::find_case(const std::string& name) const {
 
 const AngleLawCase* AngleLawFile::match_case(const CaseParameters& p) const {
   for (const auto& c : cases) {
-    if (std::abs(c.phi0_deg - p.phi0_deg) > 1e-9 || std::abs(c.theta_ch_deg - p.theta_ch_deg) > 1e-9) continue;
+    if (std::abs(c.phi0_deg - p.phi0_deg) > 1e-9 || std::abs(c.theta_ch_deg - p.theta_ch_deg) > 1e-9)
+      continue;
     if (c.stock_line_depth_m && std::abs(*c.stock_line_depth_m - p.stock_line_depth_m) > 1e-9) continue;
     return &c;
   }
@@ -67,10 +76,12 @@ namespace {
 
 CoefficientSurface parse_surface(core::Section& s) {
   CoefficientSurface out;
-  const std::vector<std::string> terms = s.strings_or("terms", {}, "terms of the surface (\"1\", \"phi0\", \"phi0^2\", "
-                                                                   "\"theta_ch\", \"theta_ch^2\", \"phi0*theta_ch\", "
-                                                                   "\"depth\", \"depth^2\")");
-  if (terms.empty()) s.fail("terms", "missing or empty list of terms; expected e.g. [\"phi0^2\", \"phi0\", \"1\"]");
+  const std::vector<std::string> terms = s.strings_or("terms", {},
+                                                      "terms of the surface (\"1\", \"phi0\", \"phi0^2\", "
+                                                      "\"theta_ch\", \"theta_ch^2\", \"phi0*theta_ch\", "
+                                                      "\"depth\", \"depth^2\")");
+  if (terms.empty())
+    s.fail("terms", "missing or empty list of terms; expected e.g. [\"phi0^2\", \"phi0\", \"1\"]");
   const auto& names = surface_term_names();
   for (std::size_t i = 0; i < terms.size(); ++i) {
     auto it = std::find(names.begin(), names.end(), terms[i]);
@@ -86,7 +97,9 @@ CoefficientSurface parse_surface(core::Section& s) {
   }
   out.coefficients = s.numbers("coefficients", core::Range::any(), terms.size(), terms.size(),
                                "coefficient of each term, same order and length as `terms`");
-  if (s.has("r2")) out.r2 = s.number("r2", core::Range::closed(-1e9, 1.0), "coefficient of determination of the surface fit");
+  if (s.has("r2"))
+    out.r2 =
+        s.number("r2", core::Range::closed(-1e9, 1.0), "coefficient of determination of the surface fit");
   s.finish();
   return out;
 }
@@ -108,15 +121,19 @@ AngleLawFile parse_angle_law(core::Section& root) {
     k.name = c.string("name", "case name, e.g. NA-1");
     if (f.find_case(k.name)) c.fail("name", "case \"" + k.name + "\" appears twice");
     k.phi0_deg = c.number("phi0_deg", core::Range{0.0, 90.0, true, true}, "natural repose angle [deg]");
-    k.theta_ch_deg = c.number("theta_ch_deg", core::Range{0.0, 90.0, false, true}, "chute inclination from the vertical [deg]");
+    k.theta_ch_deg = c.number("theta_ch_deg", core::Range{0.0, 90.0, false, true},
+                              "chute inclination from the vertical [deg]");
     if (c.has("stock_line_depth_m"))
-      k.stock_line_depth_m = c.number("stock_line_depth_m", core::Range::positive(), "stock-line depth D_st [m]");
+      k.stock_line_depth_m =
+          c.number("stock_line_depth_m", core::Range::positive(), "stock-line depth D_st [m]");
     k.laws.inner.a = c.number("a_in", core::Range::any(), "quadratic coefficient of the inner law [deg/m^2]");
     k.laws.inner.b = c.number("b_in", core::Range::any(), "linear coefficient of the inner law [deg/m]");
-    k.laws.outer.a = c.number("a_out", core::Range::any(), "quadratic coefficient of the outer law [deg/m^2]");
+    k.laws.outer.a =
+        c.number("a_out", core::Range::any(), "quadratic coefficient of the outer law [deg/m^2]");
     k.laws.outer.b = c.number("b_out", core::Range::any(), "linear coefficient of the outer law [deg/m]");
     if (c.has("r2_in")) k.r2_in = c.number("r2_in", core::Range::closed(-1e9, 1.0), "R^2 of the inner fit");
-    if (c.has("r2_out")) k.r2_out = c.number("r2_out", core::Range::closed(-1e9, 1.0), "R^2 of the outer fit");
+    if (c.has("r2_out"))
+      k.r2_out = c.number("r2_out", core::Range::closed(-1e9, 1.0), "R^2 of the outer fit");
     c.finish();
     f.cases.push_back(std::move(k));
   }
@@ -138,7 +155,9 @@ AngleLawFile parse_angle_law(core::Section& root) {
     root.table_or_empty("surfaces", "coefficient surfaces of Eq. 10-13");
   }
   if (f.cases.empty() && !f.surfaces)
-    root.fail("", "an angle-law file needs per-case coefficients [[cases]] or coefficient surfaces [surfaces], found neither");
+    root.fail("",
+              "an angle-law file needs per-case coefficients [[cases]] or coefficient surfaces [surfaces], "
+              "found neither");
   root.finish();
   return f;
 }

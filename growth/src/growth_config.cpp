@@ -37,59 +37,80 @@ GrowthConfig parse_growth_config(core::Section& root) {
 
   // ---- furnace ----
   core::Section fu = root.table("furnace", "furnace geometry (model scale)");
-  g.throat_radius_m = fu.number("throat_radius_mm", Range::positive(), "throat radius R: the bed ends at this wall [mm]") / 1000.0;
+  g.throat_radius_m =
+      fu.number("throat_radius_mm", Range::positive(), "throat radius R: the bed ends at this wall [mm]") /
+      1000.0;
   g.pivot_height_m = fu.number_or("pivot_height_mm", 259.3, Range::non_negative(),
-                                  "chute pivot height above the zero stock line [mm]") / 1000.0;
+                                  "chute pivot height above the zero stock line [mm]") /
+                     1000.0;
   g.stock_line_depth_m = fu.number("stock_line_depth_mm", Range::non_negative(),
-                                   "initial stock surface (z = 0) below the zero stock line [mm]") / 1000.0;
+                                   "initial stock surface (z = 0) below the zero stock line [mm]") /
+                         1000.0;
   fu.finish();
 
   // ---- material ----
   core::Section ma = root.table("material", "burden material");
-  g.bulk_density = ma.number("bulk_density_kg_per_m3", Range::positive(), "bulk density of the bed: V_k = m_k / rho [kg/m^3]");
+  g.bulk_density = ma.number("bulk_density_kg_per_m3", Range::positive(),
+                             "bulk density of the bed: V_k = m_k / rho [kg/m^3]");
   g.phi0_deg = ma.number("phi0_deg", Range{0.0, 90.0, true, true},
                          "natural repose angle phi0 (coefficient surfaces and both baselines) [deg]");
   ma.finish();
 
   // ---- chute ----
   core::Section ch = root.table("chute", "rotating chute");
-  g.chute.length_m = ch.number("length_mm", Range::positive(), "chute length L from the pivot to the tip [mm]") / 1000.0;
+  g.chute.length_m =
+      ch.number("length_mm", Range::positive(), "chute length L from the pivot to the tip [mm]") / 1000.0;
   g.chute.floor_offset_m = ch.number_or("floor_offset_mm", 0.0, Range::any(),
-                                        "floor offset e below the line through the pivot [mm]") / 1000.0;
-  g.chute.speed_rpm = ch.number("speed_rpm", Range::positive(), "rotation speed n [rpm]; one circle takes 60/n s");
-  g.chute.friction = ch.number("friction", Range::non_negative(), "friction coefficient mu between burden and chute");
+                                        "floor offset e below the line through the pivot [mm]") /
+                           1000.0;
+  g.chute.speed_rpm =
+      ch.number("speed_rpm", Range::positive(), "rotation speed n [rpm]; one circle takes 60/n s");
+  g.chute.friction =
+      ch.number("friction", Range::non_negative(), "friction coefficient mu between burden and chute");
   const bool has_v0 = ch.has("entry_speed_m_per_s"), has_drop = ch.has("feed_drop_mm");
-  if (has_v0 && has_drop) ch.fail("feed_drop_mm", "give either entry_speed_m_per_s or feed_drop_mm, not both");
+  if (has_v0 && has_drop)
+    ch.fail("feed_drop_mm", "give either entry_speed_m_per_s or feed_drop_mm, not both");
   g.chute.entry_speed_m_per_s = ch.number_or("entry_speed_m_per_s", 0.0, Range::non_negative(),
                                              "burden speed along the chute at the pivot, v0 [m/s]");
   if (has_drop)
-    g.feed_drop_m = ch.number("feed_drop_mm", Range::non_negative(),
-                              "free fall from the feeding pipe onto the chute: v0 = cos(alpha) sqrt(2 g h) [mm]") / 1000.0;
-  const std::string nl = ch.choice_or("normal_load", "magnitude", {"floor", "floor-plus-coriolis", "magnitude"},
-                                      "normal load in the friction term: N_b (closed form), N_b + N_s, or "
-                                      "sqrt(N_b^2 + N_s^2) (ODE)");
-  g.chute.normal_load = nl == "floor" ? NormalLoad::kFloor
+    g.feed_drop_m =
+        ch.number("feed_drop_mm", Range::non_negative(),
+                  "free fall from the feeding pipe onto the chute: v0 = cos(alpha) sqrt(2 g h) [mm]") /
+        1000.0;
+  const std::string nl =
+      ch.choice_or("normal_load", "magnitude", {"floor", "floor-plus-coriolis", "magnitude"},
+                   "normal load in the friction term: N_b (closed form), N_b + N_s, or "
+                   "sqrt(N_b^2 + N_s^2) (ODE)");
+  g.chute.normal_load = nl == "floor"                 ? NormalLoad::kFloor
                         : nl == "floor-plus-coriolis" ? NormalLoad::kFloorPlusCoriolis
                                                       : NormalLoad::kMagnitude;
-  g.chute.ode_steps = static_cast<int>(ch.integer_or("ode_steps", 400, 1, 1000000, "RK4 steps along the chute (ODE forms)"));
+  g.chute.ode_steps =
+      static_cast<int>(ch.integer_or("ode_steps", 400, 1, 1000000, "RK4 steps along the chute (ODE forms)"));
   ch.finish();
 
   // ---- trajectory ----
   core::Section tr = root.table_or_empty("trajectory", "free fall and the edges of the stream");
-  std::string dem_file = tr.string_or("dem_file", "", "DEM `charging` HDF5 result (landing radii per circle, "
-                                                      "optional initial stock line)");
-  const std::string edges = tr.choice_or("edges", dem_file.empty() ? "stream" : "dem", {"stream", "dem"},
-                                         "edges of the stream: stream-thickness model, or 3 % points of the DEM "
-                                         "radial mass fraction (default: dem when dem_file is given)");
+  std::string dem_file = tr.string_or("dem_file", "",
+                                      "DEM `charging` HDF5 result (landing radii per circle, "
+                                      "optional initial stock line)");
+  const std::string edges =
+      tr.choice_or("edges", dem_file.empty() ? "stream" : "dem", {"stream", "dem"},
+                   "edges of the stream: stream-thickness model, or 3 % points of the DEM "
+                   "radial mass fraction (default: dem when dem_file is given)");
   g.edges = edges == "dem" ? EdgeSource::kDem : EdgeSource::kStream;
-  g.stream.width_m = tr.number_or("stream_width_mm", 42.0, Range::positive(),
-                                  "channel width in the stream-thickness model d = W / (rho v_c width) [mm]") / 1000.0;
+  g.stream.width_m =
+      tr.number_or("stream_width_mm", 42.0, Range::positive(),
+                   "channel width in the stream-thickness model d = W / (rho v_c width) [mm]") /
+      1000.0;
   g.stream.speed_spread = tr.number_or("speed_spread", 0.0, Range{0.0, 1.0, false, true},
                                        "relative speed spread of the edge lines (lower 1-f, upper 1+f)");
-  cfg.dem_threshold = tr.number_or("dem_threshold", 0.03, Range{0.0, 1.0, true, true},
-                                   "mass fraction per radial bin that marks the stream edges (the seed: 3 %)");
-  g.dem_centroid = tr.boolean_or("dem_centroid", true, "edges = dem: the centroid at the DEM maximum (else the chute model)");
-  const std::string drag = tr.choice_or("drag", "none", {"none", "quadratic"}, "gas drag in free fall (off: the seed's choice)");
+  cfg.dem_threshold =
+      tr.number_or("dem_threshold", 0.03, Range{0.0, 1.0, true, true},
+                   "mass fraction per radial bin that marks the stream edges (the seed: 3 %)");
+  g.dem_centroid = tr.boolean_or("dem_centroid", true,
+                                 "edges = dem: the centroid at the DEM maximum (else the chute model)");
+  const std::string drag =
+      tr.choice_or("drag", "none", {"none", "quadratic"}, "gas drag in free fall (off: the seed's choice)");
   g.drag.on = drag == "quadratic";
   g.drag.coefficient_per_m = tr.number_or("drag_coefficient_per_m", 0.0, Range::non_negative(),
                                           "k in a = g - k |v| v (drag = quadratic) [1/m]");
@@ -101,13 +122,17 @@ GrowthConfig parse_growth_config(core::Section& root) {
 
   // ---- stock line ----
   core::Section sl = root.table_or_empty("stock_line", "stock-line grid and boundaries");
-  g.nodes = static_cast<std::size_t>(sl.integer_or("nodes", 500, 3, 1000000, "nodes from the axis to the wall"));
-  const std::string init = sl.choice_or("initial", "flat", {"flat", "dem"},
-                                        "initial stock line: flat at z = 0, or /initial of trajectory.dem_file");
+  g.nodes =
+      static_cast<std::size_t>(sl.integer_or("nodes", 500, 3, 1000000, "nodes from the axis to the wall"));
+  const std::string init =
+      sl.choice_or("initial", "flat", {"flat", "dem"},
+                   "initial stock line: flat at z = 0, or /initial of trajectory.dem_file");
   cfg.initial_from_dem = init == "dem";
-  if (cfg.initial_from_dem && dem_file.empty()) sl.fail("initial", "initial = \"dem\" needs trajectory.dem_file");
-  const std::string lo = sl.choice_or("landing_outside", "error", {"error", "clip"},
-                                      "a flow line reaching the throat wall above the bed: error, or clip at the wall");
+  if (cfg.initial_from_dem && dem_file.empty())
+    sl.fail("initial", "initial = \"dem\" needs trajectory.dem_file");
+  const std::string lo =
+      sl.choice_or("landing_outside", "error", {"error", "clip"},
+                   "a flow line reaching the throat wall above the bed: error, or clip at the wall");
   g.landing_outside = lo == "clip" ? LandingOutside::kClip : LandingOutside::kError;
   sl.finish();
 
@@ -138,21 +163,27 @@ GrowthConfig parse_growth_config(core::Section& root) {
                                   "a, b from the coefficient surfaces, from the named case, or from the case "
                                   "matching phi0 and each ring's chute angle");
   std::string case_name = an.string_or("case", "", "coefficients = \"case\": the case name (e.g. NA-3)");
-  g.length_scale = an.number_or("length_scale", cfg.law.length_scale, Range::positive(),
-                                "h_law = length_scale * h_model (default: the law file's; 15 for the seed's laws)");
-  g.ceiling_deg = an.number_or("ceiling_deg", cfg.law.angle_ceiling_deg.value_or(90.0), Range::open_closed(0.0, 90.0),
-                               "no predicted repose angle above this (default: the law file's, else 90) [deg]");
-  const std::string ph = an.choice_or("packing_height", "above-initial-line", {"above-initial-line", "above-base-level"},
-                                      "packing height h of the moved centroid point: above the initial stock line, "
-                                      "or above z = 0");
-  g.packing_height = ph == "above-base-level" ? PackingHeight::kAboveBaseLevel : PackingHeight::kAboveInitialLine;
+  g.length_scale =
+      an.number_or("length_scale", cfg.law.length_scale, Range::positive(),
+                   "h_law = length_scale * h_model (default: the law file's; 15 for the seed's laws)");
+  g.ceiling_deg =
+      an.number_or("ceiling_deg", cfg.law.angle_ceiling_deg.value_or(90.0), Range::open_closed(0.0, 90.0),
+                   "no predicted repose angle above this (default: the law file's, else 90) [deg]");
+  const std::string ph =
+      an.choice_or("packing_height", "above-initial-line", {"above-initial-line", "above-base-level"},
+                   "packing height h of the moved centroid point: above the initial stock line, "
+                   "or above z = 0");
+  g.packing_height =
+      ph == "above-base-level" ? PackingHeight::kAboveBaseLevel : PackingHeight::kAboveInitialLine;
   if (cfg.coefficients == "surfaces" && !cfg.law.surfaces)
     an.fail("coefficients", "coefficients = \"surfaces\" but " + cfg.law_origin + " has no [surfaces]");
-  if (cfg.coefficients == "case" && case_name.empty()) an.fail("case", "coefficients = \"case\" needs a case name");
+  if (cfg.coefficients == "case" && case_name.empty())
+    an.fail("case", "coefficients = \"case\" needs a case name");
   if (cfg.coefficients == "case" && !cfg.law.find_case(case_name)) {
     std::string known;
     for (const auto& c : cfg.law.cases) known += (known.empty() ? "" : ", ") + c.name;
-    an.fail("case", "no case \"" + case_name + "\" in " + cfg.law_origin + " (cases: " + (known.empty() ? "none" : known) + ")");
+    an.fail("case", "no case \"" + case_name + "\" in " + cfg.law_origin +
+                        " (cases: " + (known.empty() ? "none" : known) + ")");
   }
   an.finish();
 
@@ -160,7 +191,8 @@ GrowthConfig parse_growth_config(core::Section& root) {
   core::Section so = root.table_or_empty("solver", "mass balance per circle");
   g.volume_tolerance = so.number_or("volume_tolerance", 1e-3, Range{0.0, 0.5, true, false},
                                     "|V - V_k| / V_k accepted (the seed: 1e-3)");
-  g.max_iterations = static_cast<int>(so.integer_or("max_iterations", 200, 5, 100000, "root-finder iterations per circle"));
+  g.max_iterations =
+      static_cast<int>(so.integer_or("max_iterations", 200, 5, 100000, "root-finder iterations per circle"));
   so.finish();
 
   g.models = root.strings_or("models", model_names(), "models to run: self-adaption, one-line, two-line");
@@ -174,18 +206,21 @@ GrowthConfig parse_growth_config(core::Section& root) {
   std::optional<double> batch, rate;
   if (cp.has("batch_mass_kg")) batch = cp.number("batch_mass_kg", Range::positive(), "batch mass [kg]");
   if (cp.has("discharge_rate_kg_per_s"))
-    rate = cp.number("discharge_rate_kg_per_s", Range::positive(), "discharge rate [kg/s]; mass per circle = rate * 60/n");
-  cfg.program_from_dem = cp.boolean_or("from_dem", false,
-                                       "take the program from trajectory.dem_file: its chute angle, circles and "
-                                       "masses (a sector's masses scaled to the full ring)");
+    rate = cp.number("discharge_rate_kg_per_s", Range::positive(),
+                     "discharge rate [kg/s]; mass per circle = rate * 60/n");
+  cfg.program_from_dem =
+      cp.boolean_or("from_dem", false,
+                    "take the program from trajectory.dem_file: its chute angle, circles and "
+                    "masses (a sector's masses scaled to the full ring)");
   auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
   if (cfg.program_from_dem && dem_file.empty())
     cp.fail("from_dem", "from_dem = true needs trajectory.dem_file (a DEM `charging` HDF5 result)");
   if (cfg.program_from_dem && !rings.empty())
     cp.fail("rings", "give either [[charging.rings]] or from_dem = true, not both");
   if (rings.empty() && !cfg.program_from_dem)
-    cp.fail("rings", "the charging program is empty: give at least one [[charging.rings]] with chute_angle_deg and "
-                     "circles");
+    cp.fail("rings",
+            "the charging program is empty: give at least one [[charging.rings]] with chute_angle_deg and "
+            "circles");
   int total_circles = 0;
   struct RingIn {
     double angle;
@@ -195,19 +230,22 @@ GrowthConfig parse_growth_config(core::Section& root) {
   std::vector<RingIn> rin;
   for (auto& r : rings) {
     RingIn x;
-    x.angle = r.number("chute_angle_deg", Range{0.0, 90.0, false, true}, "chute inclination from the vertical [deg]");
+    x.angle = r.number("chute_angle_deg", Range{0.0, 90.0, false, true},
+                       "chute inclination from the vertical [deg]");
     x.circles = static_cast<int>(r.integer("circles", 1, 100000, "number of circles at this angle"));
     if (r.has("mass_per_circle_kg"))
       x.mass = r.number("mass_per_circle_kg", Range::positive(), "mass charged per circle [kg]");
     else if (!batch && !rate)
-      r.fail("mass_per_circle_kg", "no mass for this ring: give mass_per_circle_kg here, or charging.batch_mass_kg "
-                                   "or charging.discharge_rate_kg_per_s");
+      r.fail("mass_per_circle_kg",
+             "no mass for this ring: give mass_per_circle_kg here, or charging.batch_mass_kg "
+             "or charging.discharge_rate_kg_per_s");
     r.finish();
     const double tip = g.chute.length_m * std::sin(x.angle * std::numbers::pi / 180.0) -
                        g.chute.floor_offset_m * std::cos(x.angle * std::numbers::pi / 180.0);
     if (tip >= g.throat_radius_m)
       r.fail("chute_angle_deg", "at " + fmt(x.angle) + " deg the chute tip (r = " + fmt(tip * 1000.0) +
-                                    " mm) is outside the throat (R = " + fmt(g.throat_radius_m * 1000.0) + " mm)");
+                                    " mm) is outside the throat (R = " + fmt(g.throat_radius_m * 1000.0) +
+                                    " mm)");
     total_circles += x.circles;
     rin.push_back(x);
   }
@@ -228,8 +266,9 @@ GrowthConfig parse_growth_config(core::Section& root) {
     }
   }
   if (consume && remaining > 1e-9 * *batch)
-    cp.fail("batch_mass_kg", "the program's " + std::to_string(total_circles) + " circles at " + fmt(*rate * period) +
-                                 " kg each hold less than the batch of " + fmt(*batch) + " kg: add circles");
+    cp.fail("batch_mass_kg", "the program's " + std::to_string(total_circles) + " circles at " +
+                                 fmt(*rate * period) + " kg each hold less than the batch of " + fmt(*batch) +
+                                 " kg: add circles");
   cp.finish();
   root.finish();
 
@@ -254,7 +293,8 @@ InOutLaws laws_for(const GrowthConfig& cfg, double chute_angle_deg) {
   if (!c) {
     // depth-free match as a second try: cases without a depth, or files giving it for information.
     for (const auto& k : cfg.law.cases)
-      if (std::abs(k.phi0_deg - p.phi0_deg) < 1e-9 && std::abs(k.theta_ch_deg - p.theta_ch_deg) < 1e-9) c = &k;
+      if (std::abs(k.phi0_deg - p.phi0_deg) < 1e-9 && std::abs(k.theta_ch_deg - p.theta_ch_deg) < 1e-9)
+        c = &k;
   }
   if (!c)
     throw core::InputError("coefficients = \"match\": no case in " + cfg.law_origin + " has phi0 = " +
@@ -267,12 +307,15 @@ void load_dem_inputs(GrowthConfig& cfg) {
   core::H5Reader h(cfg.dem_file);
   const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
   if (kind != "charging")
-    throw core::InputError(cfg.dem_file.string() + ": expected a DEM `charging` result (root attribute kind = "
-                           "\"charging\"), found kind = \"" + kind + "\"");
+    throw core::InputError(cfg.dem_file.string() +
+                           ": expected a DEM `charging` result (root attribute kind = "
+                           "\"charging\"), found kind = \"" +
+                           kind + "\"");
   GrowthSetup& g = cfg.setup;
   if (cfg.program_from_dem) {
     if (!h.has_attr("/", "theta_ch_deg") || !h.exists("/circles"))
-      throw core::InputError(cfg.dem_file.string() + ": charging.from_dem needs the root attribute theta_ch_deg and "
+      throw core::InputError(cfg.dem_file.string() +
+                             ": charging.from_dem needs the root attribute theta_ch_deg and "
                              "/circles/NNN/mass_charged");
     const double theta = h.attr_double("/", "theta_ch_deg");
     const double factor = h.has_attr("/", "sector_deg") ? 360.0 / h.attr_double("/", "sector_deg") : 1.0;
@@ -284,7 +327,8 @@ void load_dem_inputs(GrowthConfig& cfg) {
       if (!(mass > 0.0)) throw core::InputError(cfg.dem_file.string() + ": " + m + " is not positive");
       g.program.push_back({0, theta, mass});
     }
-    if (g.program.empty()) throw core::InputError(cfg.dem_file.string() + ": /circles is empty (charging.from_dem)");
+    if (g.program.empty())
+      throw core::InputError(cfg.dem_file.string() + ": /circles is empty (charging.from_dem)");
     const double a = theta * std::numbers::pi / 180.0;
     if (g.chute.length_m * std::sin(a) - g.chute.floor_offset_m * std::cos(a) >= g.throat_radius_m)
       throw core::InputError(cfg.dem_file.string() + ": at theta_ch_deg = " + fmt(theta) +
@@ -293,10 +337,12 @@ void load_dem_inputs(GrowthConfig& cfg) {
   }
   if (cfg.initial_from_dem) {
     if (!h.exists("/initial/stock_line_r"))
-      throw core::InputError(cfg.dem_file.string() + ": no /initial/stock_line_r (stock_line.initial = \"dem\")");
+      throw core::InputError(cfg.dem_file.string() +
+                             ": no /initial/stock_line_r (stock_line.initial = \"dem\")");
     const auto r = h.doubles("/initial/stock_line_r"), z = h.doubles("/initial/stock_line_z");
     if (r.size() != z.size() || r.size() < 2)
-      throw core::InputError(cfg.dem_file.string() + ": /initial/stock_line_r and _z differ in length or are too short");
+      throw core::InputError(cfg.dem_file.string() +
+                             ": /initial/stock_line_r and _z differ in length or are too short");
     g.initial = StockLine::resampled(r, z, g.throat_radius_m, g.nodes);
   }
   if (g.edges != EdgeSource::kDem) return;
@@ -311,8 +357,9 @@ void load_dem_inputs(GrowthConfig& cfg) {
     if (!bins.empty() && h.exists(base + "mass_fraction")) {
       const auto f = h.doubles(base + "mass_fraction");
       if (f.size() != bins.size())
-        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction has " + std::to_string(f.size()) +
-                               " values, /radial_bins_r has " + std::to_string(bins.size()));
+        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction has " +
+                               std::to_string(f.size()) + " values, /radial_bins_r has " +
+                               std::to_string(bins.size()));
       try {
         g.dem_landing.push_back(landing_from_mass_fraction(bins, f, cfg.dem_threshold));
       } catch (const core::InputError& e) {
@@ -322,7 +369,8 @@ void load_dem_inputs(GrowthConfig& cfg) {
       g.dem_landing.push_back({h.scalar(base + "landing_r_lower"), h.scalar(base + "landing_r_centroid"),
                                h.scalar(base + "landing_r_upper")});
     } else {
-      throw core::InputError(cfg.dem_file.string() + ": " + base + " has neither mass_fraction nor landing_r_*");
+      throw core::InputError(cfg.dem_file.string() + ": " + base +
+                             " has neither mass_fraction nor landing_r_*");
     }
   }
 }

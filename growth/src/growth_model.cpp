@@ -14,9 +14,11 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 const char* const kLineNames[3] = {"lower", "centroid", "upper"};
 
-// Brent's method on [a, b] with f(a) f(b) <= 0; stops when |f| <= ftol. Returns x; `iters` counts evaluations.
+// Brent's method on [a, b] with f(a) f(b) <= 0; stops when |f| <= ftol. Returns x; `iters` counts
+// evaluations.
 template <class F>
-double brent(F&& f, double a, double b, double fa, double fb, double ftol, int max_iter, int& iters, bool& ok) {
+double brent(F&& f, double a, double b, double fa, double fb, double ftol, int max_iter, int& iters,
+             bool& ok) {
   ok = false;
   if (std::abs(fa) <= ftol) return ok = true, a;
   if (std::abs(fb) <= ftol) return ok = true, b;
@@ -83,7 +85,8 @@ class SelfAdaption final : public StackingModel {
       if (!(raw > 0.0)) {
         std::ostringstream m;
         m << "the " << l.side << " angle law phi = " << l.law->a << " h^2 + " << l.law->b
-          << " h gives a non-positive repose angle (" << raw << " deg) at the packing height reached, h = " << hl
+          << " h gives a non-positive repose angle (" << raw
+          << " deg) at the packing height reached, h = " << hl
           << " m (law scale): check the coefficients (a, b) and the length scale";
         throw core::InputError(m.str());
       }
@@ -183,7 +186,8 @@ std::unique_ptr<StackingModel> make_model(const std::string& name) {
   throw core::InputError("unknown growth model \"" + name + "\" (known: self-adaption, one-line, two-line)");
 }
 
-LandingRadii landing_from_mass_fraction(const std::vector<double>& r, const std::vector<double>& f, double threshold) {
+LandingRadii landing_from_mass_fraction(const std::vector<double>& r, const std::vector<double>& f,
+                                        double threshold) {
   if (r.size() != f.size() || r.size() < 3)
     throw core::InputError("radial mass fraction: need at least 3 bins and as many radii as fractions");
   const std::size_t n = r.size();
@@ -226,14 +230,15 @@ Chute circle_chute(const GrowthSetup& g, const ProgramCircle& pc) {
   Chute c = g.chute;
   c.inclination_rad = pc.chute_angle_deg * kDeg;
   c.pivot_z_m = g.stock_line_depth_m + g.pivot_height_m;
-  if (g.feed_drop_m) c.entry_speed_m_per_s = std::cos(c.inclination_rad) * std::sqrt(2.0 * c.gravity * *g.feed_drop_m);
+  if (g.feed_drop_m)
+    c.entry_speed_m_per_s = std::cos(c.inclination_rad) * std::sqrt(2.0 * c.gravity * *g.feed_drop_m);
   return c;
 }
 
 // Landing radius on `s` of the line released with speed factor f (past the wall: R + height above the stock
 // there, so the function stays monotone for the bracketing).
-double landing_radius(const Chute& c, double v_c, double offset, double f, const GrowthSetup& g, const StockLine& s,
-                      double z_low, double shift = 0.0) {
+double landing_radius(const Chute& c, double v_c, double offset, double f, const GrowthSetup& g,
+                      const StockLine& s, double z_low, double shift = 0.0) {
   FlowLine l(release_at_tip(c, v_c, offset, f), g.drag, c.gravity, z_low);
   l.set_radial_shift(shift);
   const auto h = l.intersect(s, g.throat_radius_m);
@@ -400,8 +405,8 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   if (!ok) {
     std::ostringstream m;
     m << "circle " << circle + 1 << " (" << model.name() << "): the mass balance did not converge to "
-      << g.volume_tolerance << " in " << g.max_iterations << " iterations (|V - V_k| / V_k = "
-      << std::abs(gfun(s)) / target << ")";
+      << g.volume_tolerance << " in " << g.max_iterations
+      << " iterations (|V - V_k| / V_k = " << std::abs(gfun(s)) / target << ")";
     throw core::PhysicsFailure(m.str());
   }
   model.check(s, st);
@@ -435,7 +440,8 @@ CircleResult solve_circle(const GrowthSetup& g, const StackingModel& model, std:
   }
 }
 
-ModelRun run_model(const GrowthSetup& g, const StackingModel& model, const std::function<void(std::size_t)>& progress) {
+ModelRun run_model(const GrowthSetup& g, const StackingModel& model,
+                   const std::function<void(std::size_t)>& progress) {
   ModelRun run;
   run.model = model.name();
   const StockLine initial = g.initial.size() ? g.initial : StockLine::flat(g.throat_radius_m, g.nodes);
@@ -449,7 +455,8 @@ ModelRun run_model(const GrowthSetup& g, const StackingModel& model, const std::
   return run;
 }
 
-GrowthResult run_growth(const GrowthSetup& g, const std::function<void(const std::string&, std::size_t)>& progress) {
+GrowthResult run_growth(const GrowthSetup& g,
+                        const std::function<void(const std::string&, std::size_t)>& progress) {
   GrowthResult out;
   out.initial = g.initial.size() ? g.initial : StockLine::flat(g.throat_radius_m, g.nodes);
   for (const auto& name : g.models) {

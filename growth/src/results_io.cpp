@@ -57,7 +57,8 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
   w.write("/program/set_volume", vset, "m^3", "set volume per circle, m / rho_bulk");
   std::vector<double> a_in, b_in, a_out, b_out;
   for (const auto& l : g.ring_laws) {
-    a_in.push_back(l.inner.a), b_in.push_back(l.inner.b), a_out.push_back(l.outer.a), b_out.push_back(l.outer.b);
+    a_in.push_back(l.inner.a), b_in.push_back(l.inner.b), a_out.push_back(l.outer.a),
+        b_out.push_back(l.outer.b);
   }
   w.write("/program/law_a_in", a_in, "deg/m^2", "inner law a per ring (Eq. 9, law scale)");
   w.write("/program/law_b_in", b_in, "deg/m", "inner law b per ring");
@@ -74,10 +75,12 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
       w.write(b + "stock_line_z", c.line.z, "m", "stock line after this circle: height");
       w.write_scalar(b + "rise", c.rise, "m", "common rise s of the landing points along their flow lines");
       w.write_scalar(b + "packing_height", c.packing_height, "m", "packing height h (model scale)");
-      w.write_scalar(b + "packing_height_law", c.packing_height_law, "m", "packing height at the law's scale");
+      w.write_scalar(b + "packing_height_law", c.packing_height_law, "m",
+                     "packing height at the law's scale");
       w.write_scalar(b + "phi_in", c.phi_in_deg, "deg", "inner repose angle");
       w.write_scalar(b + "phi_out", c.phi_out_deg, "deg", "outer repose angle");
-      w.write_scalar(b + "volume", c.volume, "m^3", "achieved volume between this and the previous stock line");
+      w.write_scalar(b + "volume", c.volume, "m^3",
+                     "achieved volume between this and the previous stock line");
       w.write_scalar(b + "set_volume", c.set_volume, "m^3", "set volume m / rho_bulk");
       w.write_scalar(b + "mass_charged", c.mass_kg, "kg", "mass charged in this circle");
       w.write_scalar(b + "exit_speed", c.exit_speed, "m/s", "chute exit speed v_c");
@@ -85,7 +88,8 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
       std::vector<std::int64_t> clipped;
       for (int j = 0; j < 3; ++j) {
         const std::string l = kLine[j];
-        w.write_scalar(b + "landing_r_" + l, c.landing[j].r, "m", "landing point of the flow line on the previous line");
+        w.write_scalar(b + "landing_r_" + l, c.landing[j].r, "m",
+                       "landing point of the flow line on the previous line");
         w.write_scalar(b + "landing_z_" + l, c.landing[j].z, "m", "");
         w.write_scalar(b + "moved_r_" + l, c.moved[j].r, "m", "landing point after the rise");
         w.write_scalar(b + "moved_z_" + l, c.moved[j].z, "m", "");
@@ -93,11 +97,13 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
         w.write(b + "flow_" + l + "_z", c.flow_z[j], "m", "flow line from the chute tip: height");
         clipped.push_back(c.clipped[j] ? 1 : 0);
       }
-      w.write_scalar(b + "fallback", c.fallback ? 1.0 : 0.0, "1", "1 when the model's fallback (one-line heap) solved this circle");
+      w.write_scalar(b + "fallback", c.fallback ? 1.0 : 0.0, "1",
+                     "1 when the model's fallback (one-line heap) solved this circle");
       w.write(b + "clipped", clipped, "1", "1 where the lower/centroid/upper line was clipped at the wall");
       phi_in.push_back(c.phi_in_deg), phi_out.push_back(c.phi_out_deg), h.push_back(c.packing_height);
       hl.push_back(c.packing_height_law), vol.push_back(c.volume), vs.push_back(c.set_volume);
-      err.push_back((c.volume - c.set_volume) / c.set_volume), rise.push_back(c.rise), rc.push_back(c.landing[1].r);
+      err.push_back((c.volume - c.set_volume) / c.set_volume), rise.push_back(c.rise),
+          rc.push_back(c.landing[1].r);
     }
     w.write(mb + "/phi_in", phi_in, "deg", "inner repose angle per circle");
     w.write(mb + "/phi_out", phi_out, "deg", "outer repose angle per circle");
@@ -116,10 +122,12 @@ std::map<std::string, StockLineSet> read_growth_models(const std::filesystem::pa
   core::H5Reader h(file);
   const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
   if (kind != "growth")
-    throw core::InputError(file.string() + ": expected a `growth` result (stockline growth), found kind = \"" + kind + "\"");
+    throw core::InputError(file.string() +
+                           ": expected a `growth` result (stockline growth), found kind = \"" + kind + "\"");
   std::map<std::string, StockLineSet> out;
   std::vector<std::string> names = h.exists("/models_run") ? h.strings("/models_run") : h.list("/models");
-  const double rho = h.has_attr("/", "bulk_density_kg_per_m3") ? h.attr_double("/", "bulk_density_kg_per_m3") : 0.0;
+  const double rho =
+      h.has_attr("/", "bulk_density_kg_per_m3") ? h.attr_double("/", "bulk_density_kg_per_m3") : 0.0;
   for (const auto& m : names) {
     StockLineSet s;
     s.kind = "growth";
@@ -145,13 +153,15 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
   core::H5Reader h(file);
   const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
   if (kind != "charging")
-    throw core::InputError(file.string() + ": expected a DEM `charging` result, found kind = \"" + kind + "\"");
+    throw core::InputError(file.string() + ": expected a DEM `charging` result, found kind = \"" + kind +
+                           "\"");
   StockLineSet s;
   s.kind = "charging";
   s.file = file;
-  if (h.has_attr("/", "bulk_density_kg_per_m3")) s.bulk_density = h.attr_double("/", "bulk_density_kg_per_m3");
-  // A DEM run of a sector charges sector_deg / 360 of the ring: its masses are scaled to the full ring, which is
-  // what the axisymmetric model and Eq. 16 (2 pi r) describe.
+  if (h.has_attr("/", "bulk_density_kg_per_m3"))
+    s.bulk_density = h.attr_double("/", "bulk_density_kg_per_m3");
+  // A DEM run of a sector charges sector_deg / 360 of the ring: its masses are scaled to the full ring, which
+  // is what the axisymmetric model and Eq. 16 (2 pi r) describe.
   double ring_factor = 1.0;
   if (h.has_attr("/", "sector_deg")) {
     const double sector = h.attr_double("/", "sector_deg");
@@ -174,7 +184,8 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
     l.r = h.doubles(b + "stock_line_r");
     l.z = h.doubles(b + "stock_line_z");
     if (l.r.size() != l.z.size() || l.r.size() < 2)
-      throw core::InputError(file.string() + ": " + b + "stock_line_r and _z differ in length or are too short");
+      throw core::InputError(file.string() + ": " + b +
+                             "stock_line_r and _z differ in length or are too short");
     for (std::size_t i = 1; i < l.r.size(); ++i)
       if (!(l.r[i] > l.r[i - 1]))
         throw core::InputError(file.string() + ": " + b + "stock_line_r is not strictly increasing");
@@ -186,7 +197,8 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
 }
 
 ValidationResult validate_models(const std::map<std::string, StockLineSet>& models,
-                                 const std::vector<std::string>& order, const StockLineSet& dem, std::size_t nodes) {
+                                 const std::vector<std::string>& order, const StockLineSet& dem,
+                                 std::size_t nodes) {
   ValidationResult v;
   v.models = order;
   if (order.empty()) throw core::InputError("validate: the model file holds no model");
@@ -200,9 +212,10 @@ ValidationResult validate_models(const std::map<std::string, StockLineSet>& mode
       << "; comparing the first " << n;
     v.warnings.push_back(w.str());
   }
-  const bool dem_volume = dem.bulk_density > 0.0 && n > 0 &&
-                          std::all_of(dem.circles.begin(), dem.circles.begin() + static_cast<std::ptrdiff_t>(n),
-                                      [](const CircleLine& c) { return c.mass_kg > 0.0; });
+  const bool dem_volume =
+      dem.bulk_density > 0.0 && n > 0 &&
+      std::all_of(dem.circles.begin(), dem.circles.begin() + static_cast<std::ptrdiff_t>(n),
+                  [](const CircleLine& c) { return c.mass_kg > 0.0; });
   v.volume_source = dem_volume ? "dem" : "model";
   for (std::size_t k = 0; k < n; ++k) {
     const double vm = first.circles[k].mass_kg / first.bulk_density;
@@ -252,7 +265,8 @@ void write_validation(core::H5Writer& w, const ValidationResult& v, const std::f
     const auto& first = v.per_model.at(v.models.front())[k];
     w.write(b + "nodes", first.nodes, "m", "common radial nodes");
     w.write(b + "dem_z", first.y_dem, "m", "DEM stock line on the nodes");
-    for (const auto& m : v.models) w.write(b + "model_z/" + m, v.per_model.at(m)[k].y_model, "m", "model stock line");
+    for (const auto& m : v.models)
+      w.write(b + "model_z/" + m, v.per_model.at(m)[k].y_model, "m", "model stock line");
   }
   if (!v.warnings.empty()) w.write_strings("/warnings", v.warnings, "warnings raised while comparing");
 }

@@ -34,7 +34,9 @@ void StockLine::refresh() {
   dr_ = (r.back() - r.front()) / static_cast<double>(r.size() - 1);
   if (!(dr_ > 0.0)) return;
   for (std::size_t i = 0; i < r.size(); ++i)
-    if (std::abs(r[i] - (r.front() + dr_ * static_cast<double>(i))) > 1e-9 * std::max(1.0, std::abs(r.back()))) return;
+    if (std::abs(r[i] - (r.front() + dr_ * static_cast<double>(i))) >
+        1e-9 * std::max(1.0, std::abs(r.back())))
+      return;
   even_ = true;
 }
 

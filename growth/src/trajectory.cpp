@@ -12,9 +12,12 @@ namespace stockline::growth {
 
 const char* normal_load_name(NormalLoad n) {
   switch (n) {
-    case NormalLoad::kFloor: return "floor";
-    case NormalLoad::kFloorPlusCoriolis: return "floor-plus-coriolis";
-    case NormalLoad::kMagnitude: return "magnitude";
+    case NormalLoad::kFloor:
+      return "floor";
+    case NormalLoad::kFloorPlusCoriolis:
+      return "floor-plus-coriolis";
+    case NormalLoad::kMagnitude:
+      return "magnitude";
   }
   return "?";
 }
@@ -30,16 +33,17 @@ double Chute::tip_z() const {
 namespace {
 [[noreturn]] void burden_stops(const Chute& c, double l) {
   std::ostringstream m;
-  m << "the burden stops on the chute at l = " << l << " m of L = " << c.length_m
-    << " m (friction " << c.friction << " too high for the inclination "
-    << c.inclination_rad * 180.0 / std::numbers::pi << " deg from the vertical)";
+  m << "the burden stops on the chute at l = " << l << " m of L = " << c.length_m << " m (friction "
+    << c.friction << " too high for the inclination " << c.inclination_rad * 180.0 / std::numbers::pi
+    << " deg from the vertical)";
   throw core::PhysicsFailure(m.str());
 }
 }  // namespace
 
 double chute_exit_speed_closed_form(const Chute& c) {
   const double a = c.inclination_rad, L = c.length_m, mu = c.friction, w = c.omega(), g = c.gravity;
-  const double v2 = c.entry_speed_m_per_s * c.entry_speed_m_per_s + 2.0 * g * L * (std::cos(a) - mu * std::sin(a)) +
+  const double v2 = c.entry_speed_m_per_s * c.entry_speed_m_per_s +
+                    2.0 * g * L * (std::cos(a) - mu * std::sin(a)) +
                     w * w * L * L * std::sin(a) * (std::sin(a) + mu * std::cos(a));
   if (!(v2 > 0.0)) burden_stops(c, L);
   return std::sqrt(v2);
@@ -74,7 +78,8 @@ double chute_exit_speed_ode(const Chute& c, NormalLoad load) {
 }
 
 double chute_exit_speed(const Chute& c) {
-  return c.normal_load == NormalLoad::kFloor ? chute_exit_speed_closed_form(c) : chute_exit_speed_ode(c, c.normal_load);
+  return c.normal_load == NormalLoad::kFloor ? chute_exit_speed_closed_form(c)
+                                             : chute_exit_speed_ode(c, c.normal_load);
 }
 
 Release release_at_tip(const Chute& c, double v_c, double layer_offset_m, double speed_factor) {
@@ -172,7 +177,9 @@ double FlowLine::time_at_height(double z) const {
   return 2.0 * drop / (w0 + std::sqrt(w0 * w0 + 2.0 * g_ * drop));
 }
 
-double FlowLine::radius_at_height(double z) const { return std::min(radius_at_time(time_at_height(z)), clip_); }
+double FlowLine::radius_at_height(double z) const {
+  return std::min(radius_at_time(time_at_height(z)), clip_);
+}
 
 FlowLine::Hit FlowLine::intersect(const StockLine& s, double wall_radius) const {
   auto f = [&](double t) { return height_at_time(t) - s.height_at(radius_at_time(t)); };
@@ -191,7 +198,8 @@ FlowLine::Hit FlowLine::intersect(const StockLine& s, double wall_radius) const 
     const double t1 = t_end * i / n;
     const double r1 = radius_at_time(t1);
     if (r1 > wall_radius) {
-      // Reaches the wall between t0 and t1: locate the wall crossing, check whether the stock line is met first.
+      // Reaches the wall between t0 and t1: locate the wall crossing, check whether the stock line is met
+      // first.
       double a = t0, b = t1;
       for (int k = 0; k < 100; ++k) {
         const double m = 0.5 * (a + b);

@@ -79,8 +79,8 @@ TEST(CalibrateCli, KilledCalibrationResumesWithTheSameCommand) {
 
   // Same command with a slow objective, SIGKILLed once two evaluations are on disk.
   const std::string slow = " --set analytic.delay_s=0.3 --threads 2";
-  const std::string cmd = std::string(STOCKLINE_BINARY) + " calibrate --quiet " + kConfig.string() + " --out " +
-                          h.string() + slow;
+  const std::string cmd = std::string(STOCKLINE_BINARY) + " calibrate --quiet " + kConfig.string() +
+                          " --out " + h.string() + slow;
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -104,7 +104,8 @@ TEST(CalibrateCli, KilledCalibrationResumesWithTheSameCommand) {
   EXPECT_EQ(j1["evaluations"]["total"], total);
   EXPECT_EQ(j1["evaluations"]["run_now"].get<int>(), total - done);
   EXPECT_EQ(j1["parameters"][0]["value"].get<double>(), j0["parameters"][0]["value"].get<double>());
-  EXPECT_EQ(j1["parameters"][0]["uncertainty"].get<double>(), j0["parameters"][0]["uncertainty"].get<double>());
+  EXPECT_EQ(j1["parameters"][0]["uncertainty"].get<double>(),
+            j0["parameters"][0]["uncertainty"].get<double>());
 }
 
 TEST(CalibrateCli, JsonSummaryAndConvergenceFigure) {

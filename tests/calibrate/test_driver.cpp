@@ -1,12 +1,11 @@
 // The calibration driver on the noisy analytic objective (no DEM).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
-
 #include <atomic>
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 
 #include "stockline/calibrate/analytic_objective.hpp"
 #include "stockline/calibrate/config.hpp"
@@ -127,8 +126,8 @@ TEST(CalibrateDriver, ConvergesToKnownAnswerWithinNoise) {
 TEST(CalibrateDriver, EveryAlgorithmConvergesWithoutScanStart) {
   // Without the scan's interpolated start NLopt does the work from eta_r = 0.32.
   for (const char* alg : {"LN_BOBYQA", "LN_COBYLA", "LN_SBPLX", "GN_DIRECT_L"}) {
-    auto p = problem("", {std::string("optimizer.algorithm=\"") + alg + "\"", "optimizer.start_from_scan=false",
-                          "optimizer.max_evaluations=40"});
+    auto p = problem("", {std::string("optimizer.algorithm=\"") + alg + "\"",
+                          "optimizer.start_from_scan=false", "optimizer.max_evaluations=40"});
     const fs::path h = tmpdir() / (std::string("alg_") + alg + ".h5");
     fs::remove(h);
     Driver d(*p.objective, p.settings, h, prov());
@@ -144,8 +143,8 @@ TEST(CalibrateDriver, ResumesAfterKillWithoutRerunningFinishedEvaluations) {
   for (const char* alg : {"LN_BOBYQA", "LN_COBYLA", "LN_SBPLX", "GN_DIRECT_L"}) {
     // Tight stop so the optimiser takes several steps (the sequence of requested points must repeat).
     const std::vector<std::string> sets = {std::string("optimizer.algorithm=\"") + alg + "\"",
-                                           "optimizer.start_from_scan=false", "optimizer.stop_within_noise=0.2",
-                                           "optimizer.max_evaluations=15"};
+                                           "optimizer.start_from_scan=false",
+                                           "optimizer.stop_within_noise=0.2", "optimizer.max_evaluations=15"};
     auto p = problem("", sets);
     const fs::path ref = tmpdir() / (std::string("ref_") + alg + ".h5");
     fs::remove(ref);
@@ -267,7 +266,8 @@ TEST(CalibrateDriver, TargetOutOfReachStopsAndNamesTheParameterThatReachesIt) {
   EXPECT_EQ(s.suggestion, "mu_r") << s.message;
   ASSERT_FALSE(s.scan.empty());
   EXPECT_TRUE(s.scan[0].identifiable);
-  EXPECT_LT(*std::max_element(s.scan[0].angle_deg.begin(), s.scan[0].angle_deg.end()), 30.0 - s.noise_floor_deg);
+  EXPECT_LT(*std::max_element(s.scan[0].angle_deg.begin(), s.scan[0].angle_deg.end()),
+            30.0 - s.noise_floor_deg);
   EXPECT_NE(s.message.find("out of its reach"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("reaches the target"), std::string::npos) << s.message;
   for (const auto& e : d.history().evaluations()) EXPECT_NE(e.phase, kPhaseOptimise);
@@ -302,7 +302,8 @@ TEST(CalibrateDriver, IdentifiableParameterIsNotFlagged) {
 }
 
 TEST(CalibrateDriver, FailedRunsBecomePenaltiesNotAborts) {
-  // Replicates fail for eta_r >= 0.9 (the scan's upper bound is 1.0): recorded, penalised, calibration goes on.
+  // Replicates fail for eta_r >= 0.9 (the scan's upper bound is 1.0): recorded, penalised, calibration goes
+  // on.
   std::string text = kAnalytic;
   const std::string anchor = "name = \"eta_r\"\nnominal = 0.32\n";
   text.replace(text.find(anchor), anchor.size(), anchor + "fail_interval = [0.9, 1.0]\n");
@@ -342,7 +343,8 @@ TEST(CalibrateDriver, ObjectiveExceptionsArePenaltiesInsideNlopt) {
     const Objective& o_;
   };
   // From eta_r = 0.32 with a first step of 0.1, NLopt's second point is 0.42: inside the throwing region.
-  auto p = problem("", {"optimizer.start_from_scan=false", "optimizer.max_evaluations=20", "optimizer.initial_step=0.1"});
+  auto p = problem(
+      "", {"optimizer.start_from_scan=false", "optimizer.max_evaluations=20", "optimizer.initial_step=0.1"});
   Throwing t(*p.objective);
   const fs::path h = tmpdir() / "throw.h5";
   fs::remove(h);
@@ -352,7 +354,8 @@ TEST(CalibrateDriver, ObjectiveExceptionsArePenaltiesInsideNlopt) {
   EXPECT_NE(s.status, "failed") << s.message;
   bool seen = false;
   for (const auto& e : d.history().evaluations())
-    if (!e.ok() && e.phase == kPhaseOptimise) seen = seen || e.messages[0].find("engine exploded") != std::string::npos;
+    if (!e.ok() && e.phase == kPhaseOptimise)
+      seen = seen || e.messages[0].find("engine exploded") != std::string::npos;
   EXPECT_TRUE(seen) << "no optimise evaluation hit the throwing region";
   EXPECT_NEAR(s.value[0], kEtaStar, 3.0 * s.uncertainty[0]) << s.message;
 }
@@ -381,7 +384,8 @@ TEST(CalibrateConfig, BadInputIsRefusedBeforeAnySimulation) {
       ADD_FAILURE() << "accepted: " << c.extra << (c.sets.empty() ? "" : c.sets[0]);
     } catch (const core::ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(c.sets.empty() ? "test.toml" : "--set"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.sets.empty() ? "test.toml" : "--set"), std::string::npos)
+          << e.what();
     }
   }
   // The driver's own checks (settings built in code).

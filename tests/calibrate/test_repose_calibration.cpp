@@ -31,8 +31,9 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
   fs::create_directories(d);
   const fs::path h = d / (fs::path(config).stem().string() + ".h5");
   fs::remove(h);
-  const std::string cmd = "calibrate --json --threads 2 " + (fs::path(STOCKLINE_SOURCE_DIR) / config).string() +
-                          " --out " + h.string() + " " + extra;
+  const std::string cmd = "calibrate --json --threads 2 " +
+                          (fs::path(STOCKLINE_SOURCE_DIR) / config).string() + " --out " + h.string() + " " +
+                          extra;
   auto r = run_stockline(cmd);
   const auto j = parse_json(r.output);
   ASSERT_TRUE(j.is_object()) << r.output;
@@ -59,7 +60,8 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
   for (const auto& e : hist.evaluations()) {
     if (e.phase != kPhaseScan || !e.ok()) continue;
     ++n_ok;
-    amin = std::min(amin, e.mean_deg()), amax = std::max(amax, e.mean_deg()), se_max = std::max(se_max, e.stderr_deg());
+    amin = std::min(amin, e.mean_deg()), amax = std::max(amax, e.mean_deg()),
+    se_max = std::max(se_max, e.stderr_deg());
   }
   ASSERT_GE(n_ok, 2) << r.output;
   EXPECT_NEAR(scan0["effect_deg"].get<double>(), amax - amin, 1e-9);
@@ -68,12 +70,15 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
 
   if (stopped) {
     for (const auto& e : hist.evaluations()) EXPECT_NE(e.phase, kPhaseOptimise);
-    EXPECT_NE(j["message"].get<std::string>().find(status == "out_of_reach" ? "out of its reach" : "not identifiable"),
+    EXPECT_NE(j["message"].get<std::string>().find(status == "out_of_reach" ? "out of its reach"
+                                                                            : "not identifiable"),
               std::string::npos);
-    if (status == "out_of_reach") {  // recomputed: the scanned angles all miss the target by more than the floor
+    if (status ==
+        "out_of_reach") {  // recomputed: the scanned angles all miss the target by more than the floor
       double miss = 1e9;
       for (const auto& e : hist.evaluations())
-        if (e.phase == kPhaseScan && e.ok()) miss = std::min(miss, std::abs(e.mean_deg() - j["target_angle_deg"].get<double>()));
+        if (e.phase == kPhaseScan && e.ok())
+          miss = std::min(miss, std::abs(e.mean_deg() - j["target_angle_deg"].get<double>()));
       EXPECT_GT(miss, j["noise_floor_deg"].get<double>()) << r.output;
     }
   } else {
@@ -101,7 +106,9 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
 
 #ifdef STOCKLINE_CALIBRATE_SLOW
 // Label slow: the seed's coke on a 120 mm heap (about an hour on 2 cores).
-TEST(ReposeCalibration, SeedCoke120mmHeap) { calibrate_and_check("configs/calibration/repose-coke.toml", ""); }
+TEST(ReposeCalibration, SeedCoke120mmHeap) {
+  calibrate_and_check("configs/calibration/repose-coke.toml", "");
+}
 #else
 TEST(ReposeCalibration, SmallHeap) { calibrate_and_check("configs/calibration/repose-small.toml", ""); }
 #endif

@@ -1,11 +1,11 @@
 // The stockline binary: subcommands, exit codes, check-config on bad files and on every shipped config, and
 // the resume rule of `study accuracy`.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "run_cli.hpp"
 
@@ -14,14 +14,14 @@ namespace fs = std::filesystem;
 TEST(Cli, HelpListsSubcommands) {
   auto r = run_stockline("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char* s : {"check-config", "simulate", "calibrate", "refit", "growth", "validate", "study", "plot",
-                        "demo"})
+  for (const char* s :
+       {"check-config", "simulate", "calibrate", "refit", "growth", "validate", "study", "plot", "demo"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* s : {"check-config", "simulate", "calibrate", "refit", "growth", "validate", "study", "plot",
-                        "demo"}) {
+  for (const char* s :
+       {"check-config", "simulate", "calibrate", "refit", "growth", "validate", "study", "plot", "demo"}) {
     auto r = run_stockline(std::string(s) + " --help");
     EXPECT_EQ(r.code, 0) << s << ": " << r.output;
   }
@@ -89,8 +89,8 @@ TEST(Cli, AccuracyStudyResumesOnlyRunsOfTheSameSetup) {
     const std::string rel = "\"../published/wu2024.toml\"";
     const auto at = t.find(rel);
     ASSERT_NE(at, std::string::npos);
-    std::ofstream(d / "base.toml") << t.substr(0, at) << '"' << (growth / "../published/wu2024.toml").string() << '"'
-                                   << t.substr(at + rel.size());
+    std::ofstream(d / "base.toml") << t.substr(0, at) << '"' << (growth / "../published/wu2024.toml").string()
+                                   << '"' << t.substr(at + rel.size());
   }
   std::ofstream(d / "study.toml") << R"(kind = "accuracy-study"
 name = "tiny"
@@ -109,7 +109,8 @@ knob = "nodes"
 label = "40"
 set = ["stock_line.nodes=40"]
 )";
-  const std::string cmd = "study accuracy " + (d / "study.toml").string() + " --out " + (d / "tiny.h5").string();
+  const std::string cmd =
+      "study accuracy " + (d / "study.toml").string() + " --out " + (d / "tiny.h5").string();
   auto first = run_stockline(cmd);
   ASSERT_EQ(first.code, 0) << first.output;
   EXPECT_TRUE(fs::exists(d / "tiny.h5"));

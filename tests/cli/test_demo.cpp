@@ -23,9 +23,11 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_TRUE(s.at("ok").get<bool>());
   int pngs = 0;
-  for (const auto& f : s.at("figures")) pngs += fs::exists(f.get<std::string>()) && fs::file_size(f.get<std::string>()) > 1000;
+  for (const auto& f : s.at("figures"))
+    pngs += fs::exists(f.get<std::string>()) && fs::file_size(f.get<std::string>()) > 1000;
   EXPECT_GE(pngs, 10);
-  // Validation: mean Er of the self-adaption model below both baselines' (measured: 168 % vs 360 % and 518 %).
+  // Validation: mean Er of the self-adaption model below both baselines' (measured: 168 % vs 360 % and 518
+  // %).
   const auto& steps = s.at("steps");
   const nlohmann::json* val = nullptr;
   for (const auto& st : steps)

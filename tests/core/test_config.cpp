@@ -126,28 +126,41 @@ TEST_P(BadInput, GivesLocatedMessage) {
 }
 
 const BadCase kBadCases[] = {
-    {"misspelt key", "[particle]\nradius_mm = 1\n[chute]\nsped_rpm = 3\n", "chute.sped_rpm", 4, "did you mean 'speed_rpm'"},
+    {"misspelt key", "[particle]\nradius_mm = 1\n[chute]\nsped_rpm = 3\n", "chute.sped_rpm", 4,
+     "did you mean 'speed_rpm'"},
     {"unknown top-level table", "[particle]\nradius_mm = 1\n[chutte]\n", "chutte", 3, "did you mean 'chute'"},
-    {"wrong type string for number", "[particle]\nradius_mm = \"big\"\n", "particle.radius_mm", 2, "found a string"},
-    {"wrong type bool for number", "[particle]\nradius_mm = true\n", "particle.radius_mm", 2, "found a boolean"},
+    {"wrong type string for number", "[particle]\nradius_mm = \"big\"\n", "particle.radius_mm", 2,
+     "found a string"},
+    {"wrong type bool for number", "[particle]\nradius_mm = true\n", "particle.radius_mm", 2,
+     "found a boolean"},
     {"negative radius", "[particle]\nradius_mm = -1.0\n", "particle.radius_mm", 2, "> 0"},
     {"zero radius", "[particle]\nradius_mm = 0\n", "particle.radius_mm", 2, "> 0"},
     {"missing required key", "[particle]\n", "particle.radius_mm", 1, "missing required key"},
     {"missing required table", "[chute]\nspeed_rpm = 3\n", "particle", 0, "missing required table"},
-    {"value out of range", "[particle]\nradius_mm = 1\n[chute]\nspeed_rpm = 600\n", "chute.speed_rpm", 4, "[0.0, 60.0]"},
+    {"value out of range", "[particle]\nradius_mm = 1\n[chute]\nspeed_rpm = 600\n", "chute.speed_rpm", 4,
+     "[0.0, 60.0]"},
     {"NaN", "[particle]\nradius_mm = nan\n", "particle.radius_mm", 2, "found nan"},
     {"infinity", "[particle]\nradius_mm = inf\n", "particle.radius_mm", 2, "found inf"},
     {"huge float", "[particle]\nradius_mm = 1e999\n", "", 2, "could not be interpreted"},
-    {"float for integer", "[particle]\nradius_mm = 1\n[chute]\ncircles = 2.5\n", "chute.circles", 4, "expected an integer"},
-    {"integer out of range", "[particle]\nradius_mm = 1\n[chute]\ncircles = 0\n", "chute.circles", 4, "[1, 1000]"},
-    {"bad choice", "[particle]\nradius_mm = 1\n[chute]\nlaw = \"hertzz\"\n", "chute.law", 4, "did you mean \"hertz\""},
-    {"array too long", "[particle]\nradius_mm = 1\nfractions = [0.1,0.1,0.1,0.1,0.1,0.1,0.1,0.1,0.1]\n", "particle.fractions", 3, "9 elements"},
-    {"array element out of range", "[particle]\nradius_mm = 1\nfractions = [0.5, 1.5]\n", "particle.fractions", 3, "element 1"},
-    {"array element wrong type", "[particle]\nradius_mm = 1\nfractions = [0.5, \"x\"]\n", "particle.fractions", 3, "element 1"},
-    {"scalar where array expected", "[particle]\nradius_mm = 1\nfractions = 0.5\n", "particle.fractions", 3, "found a float"},
-    {"table where value expected", "[particle]\nradius_mm = 1\n[chute.speed_rpm]\n", "chute.speed_rpm", 3, "found a table"},
+    {"float for integer", "[particle]\nradius_mm = 1\n[chute]\ncircles = 2.5\n", "chute.circles", 4,
+     "expected an integer"},
+    {"integer out of range", "[particle]\nradius_mm = 1\n[chute]\ncircles = 0\n", "chute.circles", 4,
+     "[1, 1000]"},
+    {"bad choice", "[particle]\nradius_mm = 1\n[chute]\nlaw = \"hertzz\"\n", "chute.law", 4,
+     "did you mean \"hertz\""},
+    {"array too long", "[particle]\nradius_mm = 1\nfractions = [0.1,0.1,0.1,0.1,0.1,0.1,0.1,0.1,0.1]\n",
+     "particle.fractions", 3, "9 elements"},
+    {"array element out of range", "[particle]\nradius_mm = 1\nfractions = [0.5, 1.5]\n",
+     "particle.fractions", 3, "element 1"},
+    {"array element wrong type", "[particle]\nradius_mm = 1\nfractions = [0.5, \"x\"]\n",
+     "particle.fractions", 3, "element 1"},
+    {"scalar where array expected", "[particle]\nradius_mm = 1\nfractions = 0.5\n", "particle.fractions", 3,
+     "found a float"},
+    {"table where value expected", "[particle]\nradius_mm = 1\n[chute.speed_rpm]\n", "chute.speed_rpm", 3,
+     "found a table"},
     {"value where table expected", "particle = 3\n", "particle", 1, "expected a table"},
-    {"bool as string", "[particle]\nradius_mm = 1\n[chute]\nperiodic = \"yes\"\n", "chute.periodic", 4, "expected true or false"},
+    {"bool as string", "[particle]\nradius_mm = 1\n[chute]\nperiodic = \"yes\"\n", "chute.periodic", 4,
+     "expected true or false"},
     {"duplicated table", "[particle]\nradius_mm = 1\n[particle]\nradius_mm = 2\n", "", 3, "invalid TOML"},
     {"duplicated key", "[particle]\nradius_mm = 1\nradius_mm = 2\n", "", 3, "invalid TOML"},
     {"syntax error", "[particle]\nradius_mm = = 1\n", "", 2, "invalid TOML"},
@@ -155,7 +168,10 @@ const BadCase kBadCases[] = {
     {"integer overflow", "[particle]\nradius_mm = 99999999999999999999999\n", "", 2, "invalid TOML"},
     {"empty file", "", "", 0, "empty"},
     {"whitespace only", "  \n\n\t\n", "", 0, "empty"},
-    {"binary garbage", "\x7f" "ELF\x02\x01\x01\x00\x00\x00\xff\xfe", "", 0, "binary"},
+    {"binary garbage",
+     "\x7f"
+     "ELF\x02\x01\x01\x00\x00\x00\xff\xfe",
+     "", 0, "binary"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Loader, BadInput, ::testing::ValuesIn(kBadCases));
@@ -165,7 +181,8 @@ TEST(Config, MissingFileAndDirectory) {
     Config::load_file("/nonexistent/dir/x.toml");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.toml: no such file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.toml: no such file"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(Config::load_file(std::filesystem::temp_directory_path()), ConfigError);
 }

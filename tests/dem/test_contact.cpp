@@ -22,10 +22,10 @@ constexpr double kR = 1e-3;
 constexpr double kRho = 1000.0;
 
 struct ImpactResult {
-  double e = 0.0;           // measured restitution
-  double contact_time = 0;  // s
-  double max_overlap = 0;   // m
-  double max_force_err = 0; // max relative deviation of F from 4/3 Y* sqrt(R*) d^1.5 (elastic case)
+  double e = 0.0;            // measured restitution
+  double contact_time = 0;   // s
+  double max_overlap = 0;    // m
+  double max_force_err = 0;  // max relative deviation of F from 4/3 Y* sqrt(R*) d^1.5 (elastic case)
 };
 
 // Two equal spheres approaching head-on at relative speed v (or one sphere onto a plane when wall).
@@ -98,7 +98,8 @@ class Restitution : public ::testing::TestWithParam<std::tuple<double, double, d
 TEST_P(Restitution, RecoveredWithinTwoPercent) {
   const auto [e, g, v, wall] = GetParam();
   const ImpactResult r = impact(g, e, v, wall);
-  EXPECT_NEAR(r.e / e, 1.0, 0.02) << "e " << e << " G " << g << " v " << v << " wall " << wall << " got " << r.e;
+  EXPECT_NEAR(r.e / e, 1.0, 0.02) << "e " << e << " G " << g << " v " << v << " wall " << wall << " got "
+                                  << r.e;
 }
 
 // The EDEM/LIGGGHTS formula (DampingMode::kFormula) does not recover e with the no-attraction clamp, but what
@@ -203,7 +204,8 @@ TEST(DemContact, EpsdRollingStops) {
     sim.run(0.5);
     const double v = std::abs(sim.particles().v[0].x);
     if (epsd) {
-      // The rolling torque mu_r R |F_n| decelerates at about (5/7) mu_r g: stop after ~v0^2 / (2 * 5/7 mu_r g).
+      // The rolling torque mu_r R |F_n| decelerates at about (5/7) mu_r g: stop after ~v0^2 / (2 * 5/7 mu_r
+      // g).
       EXPECT_LT(v, 1e-4);
       const double dist = sim.particles().x[0].x;
       const double expect = 0.1 * 0.1 / (2 * 5.0 / 7.0 * 0.3 * 9.81);
@@ -214,8 +216,8 @@ TEST(DemContact, EpsdRollingStops) {
   }
 }
 
-// The EPSD spring torque never exceeds mu_r R_r |F_n|, and with f = 0 neither does the total rolling torque once
-// the spring is fully mobilised. Drives the law directly with random kinematics.
+// The EPSD spring torque never exceeds mu_r R_r |F_n|, and with f = 0 neither does the total rolling torque
+// once the spring is fully mobilised. Drives the law directly with random kinematics.
 TEST(DemContact, RollingTorqueBounded) {
   using Law = HertzMindlinEpsdLaw;
   Material m{"m", 5e6, 0.22, 1000};
@@ -263,8 +265,8 @@ TEST(DemContact, ElasticEnergyDrift) {
   for (Vec3 n : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}, Vec3{0, 0, 1}, Vec3{0, 0, -1}})
     sim.add_wall({PlaneWall{n * (-0.5 * L), n}, Motion::fixed(), a, "box"});
   const std::size_t got =
-      sim.fill_region(BoxRegion{{-0.5 * L, -0.5 * L, -0.5 * L}, {0.5 * L, 0.5 * L, 0.5 * L}}, SizeDistribution::mono(1e-3),
-                      a, 20, 3);
+      sim.fill_region(BoxRegion{{-0.5 * L, -0.5 * L, -0.5 * L}, {0.5 * L, 0.5 * L, 0.5 * L}},
+                      SizeDistribution::mono(1e-3), a, 20, 3);
   ASSERT_EQ(got, 20u);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);

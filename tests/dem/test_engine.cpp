@@ -1,12 +1,12 @@
 // Engine mechanics: determinism, checkpoint/restart, insertion, STL meshes, time-step refusal, effect layout.
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <cmath>
-#include <unistd.h>
 
 #include "dem_test_util.hpp"
 #include "stockline/core/errors.hpp"
@@ -24,12 +24,13 @@ void build_scene(Simulation& sim) {
   sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
   sim.set_interaction(coke, steel, {0.17, 0.50, 0.30, 0.64});
   sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), steel, "floor"});
-  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, 0.05, 0.02, 0.02, true}, Motion::translation({0, 0, 0.05}, 0.05),
-                steel, "cylinder"});
+  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, 0.05, 0.02, 0.02, true},
+                Motion::translation({0, 0, 0.05}, 0.05), steel, "cylinder"});
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->add_triangle({-0.01, -0.002, 0.015}, {0.01, -0.002, 0.015}, {0.01, 0.002, 0.017});
   mesh->add_triangle({-0.01, -0.002, 0.015}, {0.01, 0.002, 0.017}, {-0.01, 0.002, 0.017});
-  sim.add_wall({std::shared_ptr<const TriangleMesh>(mesh), Motion::rotation({0, 0, 0}, {0, 0, 1}, 5.0), steel, "paddle"});
+  sim.add_wall({std::shared_ptr<const TriangleMesh>(mesh), Motion::rotation({0, 0, 0}, {0, 0, 1}, 5.0), steel,
+                "paddle"});
   SourceSpec src;
   src.region = CylinderRegion{{0, 0, 0.03}, 0.015, 0.015};
   src.sizes = SizeDistribution::coke_table2();
@@ -98,12 +99,13 @@ TEST(DemEngine, ParallelForceLoopIsDeterministicAndAgreesWithOneThread) {
     stockline::dem::test::add_box_walls(sim, 0.03, coke);
     return sim;
   };
-  const fs::path file = fs::temp_directory_path() / ("stockline_parallel_" + std::to_string(::getpid()) + ".h5");
+  const fs::path file =
+      fs::temp_directory_path() / ("stockline_parallel_" + std::to_string(::getpid()) + ".h5");
   {
     omp_set_num_threads(2);
     Simulation sim = scene();
-    const std::size_t got =
-        sim.fill_region(BoxRegion{{-0.03, -0.03, 0}, {0.03, 0.03, 0.06}}, SizeDistribution::mono(1.5e-3), 0, 3000, 4);
+    const std::size_t got = sim.fill_region(BoxRegion{{-0.03, -0.03, 0}, {0.03, 0.03, 0.06}},
+                                            SizeDistribution::mono(1.5e-3), 0, 3000, 4);
     ASSERT_EQ(got, 3000u);
     sim.run(0.08);  // fall and pack (contacts everywhere)
     sim.write_checkpoint(file);
@@ -237,7 +239,8 @@ TEST(DemEngine, StlAsciiAndBinaryReadTheSameMesh) {
     o << "solid t\n";
     for (const auto& t : m.triangles) {
       o << " facet normal 0 0 1\n  outer loop\n";
-      for (auto k : t) o << "   vertex " << m.vertices[k].x << " " << m.vertices[k].y << " " << m.vertices[k].z << "\n";
+      for (auto k : t)
+        o << "   vertex " << m.vertices[k].x << " " << m.vertices[k].y << " " << m.vertices[k].z << "\n";
       o << "  endloop\n endfacet\n";
     }
     o << "endsolid t\n";

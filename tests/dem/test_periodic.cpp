@@ -36,8 +36,10 @@ Simulation raft(bool periodic) {
   const MaterialId smooth = sim.add_material({"smooth", 5e6, 0.22, 1000});
   sim.set_interaction(m, smooth, {0.3, 0.0, 0.0, 0.0});
   sim.set_interaction(smooth, smooth, {0.3, 0.0, 0.0, 0.0});
-  sim.add_wall({FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.05, 0.096, 0.096, false}, Motion::fixed(), smooth, "inner"});
-  sim.add_wall({FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.05, 0.104, 0.104, true}, Motion::fixed(), smooth, "outer"});
+  sim.add_wall(
+      {FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.05, 0.096, 0.096, false}, Motion::fixed(), smooth, "inner"});
+  sim.add_wall(
+      {FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.05, 0.104, 0.104, true}, Motion::fixed(), smooth, "outer"});
   const double r = 2.02e-3;
   for (int u = 0; u < 2; ++u)
     for (int w = 0; w < 4; ++w) {
@@ -93,8 +95,8 @@ TEST(DemPeriodic, CrossingASideMatchesFreeSpace) {
   }
   EXPECT_GE(wrapped, 8) << "the train must cross the side for this test to mean anything";
   std::printf("wrapped %d contacts %zu err_x %.3g m err_v %.3g m/s\n", wrapped, contacts, err_x, err_v);
-  EXPECT_LT(err_x, 1e-9);   // m (radius 2 mm)
-  EXPECT_LT(err_v, 1e-7);   // m/s (speed 0.4 m/s)
+  EXPECT_LT(err_x, 1e-9);  // m (radius 2 mm)
+  EXPECT_LT(err_v, 1e-7);  // m/s (speed 0.4 m/s)
   EXPECT_GE(contacts, 20u) << "the raft's particles must touch each other while crossing";
 }
 
@@ -116,8 +118,10 @@ TEST(DemPeriodic, ConservesAxialAngularMomentumAndRestartsBitwise) {
     sim.set_interaction(w, w, {0.9, 0.0, 0.0, 0.0});
     sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), w, "floor"});
     sim.add_wall({PlaneWall{{0, 0, 0.014}, {0, 0, -1}}, Motion::fixed(), w, "lid"});
-    sim.add_wall({FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.04, 0.03, 0.03, false}, Motion::fixed(), w, "inner"});
-    sim.add_wall({FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.04, 0.06, 0.06, true}, Motion::fixed(), w, "outer"});
+    sim.add_wall(
+        {FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.04, 0.03, 0.03, false}, Motion::fixed(), w, "inner"});
+    sim.add_wall(
+        {FrustumWall{{0, 0, -0.01}, {0, 0, 1}, 0.04, 0.06, 0.06, true}, Motion::fixed(), w, "outer"});
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> U(0.0, 1.0);
     int placed = 0;

@@ -16,7 +16,8 @@ using namespace stockline::dem;
 // - A few fines lie alone on the floor spinning about the vertical (up to ~630 rad/s): twisting is not
 //   resisted (as in LIGGGHTS' epsd), so that spin, which is most of the kinetic energy left, never decays
 //   and never moves them.
-// - A few fines rattle in the voids: over the second at rest 8 of the 5 000 (2 threads) move, each in a discrete
+// - A few fines rattle in the voids: over the second at rest 8 of the 5 000 (2 threads) move, each in a
+// discrete
 //   event (a slow roll at ~0.3 mm/s that stops, or a drop of up to 1.4 of its radii into a void below).
 // So the test asserts what creep or an explosion would break: the bed's mass centre does not sink, all but
 // 0.5 % of the particles stay within 0.02 of their radius, none moves farther than the largest diameter,
@@ -30,7 +31,9 @@ TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
   sim.set_interaction(a, a, {0.18, 0.57, 0.35, 0.32});
   const double L = 0.025;
   stockline::dem::test::add_box_walls(sim, L, a);
-  ASSERT_EQ(sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 0.12}}, SizeDistribution::coke_table2(), a, 5000, 1), 5000u);
+  ASSERT_EQ(
+      sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, 0.12}}, SizeDistribution::coke_table2(), a, 5000, 1),
+      5000u);
   ASSERT_TRUE(sim.run(0.5).ok());
   const auto& P = sim.particles();
   const double overlap_settled = sim.max_overlap_ratio();
@@ -62,9 +65,10 @@ TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
     vmax = std::max(vmax, norm(P.v[i]));
   }
   const double dzc = mass_centre_z() - zc0, ke1 = sim.kinetic_energy(), ke_tr = translational_ke() / mass;
-  std::printf("at rest for 1 s: mass centre %+.3e m (%.2e r_min), moved > 0.02 r: %zu of %zu, largest drift %.3f r "
-              "(%.3f mm), kinetic energy %.3e -> %.3e J (translational %.2e J/kg), v_max %.2e m/s\n",
-              dzc, dzc / r_min, moved, P.size(), drift, 1e3 * dist, ke0, ke1, ke_tr, vmax);
+  std::printf(
+      "at rest for 1 s: mass centre %+.3e m (%.2e r_min), moved > 0.02 r: %zu of %zu, largest drift %.3f r "
+      "(%.3f mm), kinetic energy %.3e -> %.3e J (translational %.2e J/kg), v_max %.2e m/s\n",
+      dzc, dzc / r_min, moved, P.size(), drift, 1e3 * dist, ke0, ke1, ke_tr, vmax);
   EXPECT_LT(std::abs(dzc), 1e-3 * r_min);
   EXPECT_LE(moved, P.size() / 200);
   EXPECT_LT(dist, 2.0 * r_max);
@@ -78,4 +82,3 @@ TEST(DemSlow, FiveThousandSettledStayAtRestForOneSecond) {
   EXPECT_LT(sim.max_overlap_ratio(), 1.05 * overlap_settled);
   EXPECT_LT(sim.max_overlap_ratio(), 0.05);
 }
-

@@ -49,13 +49,15 @@ Simulation settle_box(double g_mod, std::size_t count, const SizeDistribution& s
   sim.set_interaction(a, a, {0.18, mu_s, 0.35, 0.32});
   const double L = half_width;
   add_box_walls(sim, L, a);
-  const std::size_t got = sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, height_factor * L}}, sizes, a, count, 17);
+  const std::size_t got =
+      sim.fill_region(BoxRegion{{-L, -L, 0}, {L, L, height_factor * L}}, sizes, a, count, 17);
   EXPECT_EQ(got, count);
   if (watch) watch->e0 = sim.kinetic_energy() + sim.potential_energy();
-  const RunSummary r = watch ? sim.run(settle_s, 5e-4, [&](const Simulation& q) {
-    watch->sample(q);
-    return true;
-  })
+  const RunSummary r = watch ? sim.run(settle_s, 5e-4,
+                                       [&](const Simulation& q) {
+                                         watch->sample(q);
+                                         return true;
+                                       })
                              : sim.run(settle_s);
   EXPECT_TRUE(r.ok()) << r.message;
   return sim;
@@ -77,7 +79,8 @@ double rest_ke_per_mass(const Simulation& sim) {
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3& w = p.w[i];
-    e += 0.5 * p.mass[i] * norm2(p.v[i]) + 0.2 * p.mass[i] * p.radius[i] * p.radius[i] * (w.x * w.x + w.y * w.y);
+    e += 0.5 * p.mass[i] * norm2(p.v[i]) +
+         0.2 * p.mass[i] * p.radius[i] * p.radius[i] * (w.x * w.x + w.y * w.y);
   }
   return e / p.total_mass();
 }
@@ -107,7 +110,8 @@ TEST(DemStability, StiffCokeAutomaticStep) {
 TEST(DemStability, StepAtNinetyPercentOfBound) {
   const auto ts = compute_time_step({{"m", 5e6, 0.22, 1000}}, {0}, 0.6e-3, 3.0, 0.2, 0.0, false);
   EnergyWatch ew;
-  Simulation sim = settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.6, 0.2, 0.9 * ts.bound_s, 0.01, 8.0, &ew);
+  Simulation sim =
+      settle_box(5e6, 400, SizeDistribution::coke_table2(), 0.6, 0.2, 0.9 * ts.bound_s, 0.01, 8.0, &ew);
   EXPECT_TRUE(all_finite(sim));
   EXPECT_LT(sim.max_overlap_ratio(), 0.02);  // soft coke (G = 5 MPa) under its own weight: 1.6 % static
   EXPECT_LT(ew.gain, 1e-9);
@@ -162,7 +166,7 @@ TEST(DemStability, TenMetresPerSecondImpact) {
   EXPECT_TRUE(all_finite(sim));
   const double y = PairTable::combine({"m", g, 0.22, 1000}, {"m", g, 0.22, 1000}, {}).y_star;
   const double elastic_peak = hertz_max_overlap(0.5 * sphere_mass(r, 1000), 0.5 * r, y, v);
-  EXPECT_LT(peak, elastic_peak);              // damping only lowers it
+  EXPECT_LT(peak, elastic_peak);  // damping only lowers it
   EXPECT_GT(peak, 0.7 * elastic_peak);
   EXPECT_LT(peak / r, 0.05);
   EXPECT_GT(sim.particles().v[top()].z, 0.0);  // rebounded
@@ -193,14 +197,15 @@ TEST(DemStability, MeshEdgesAndVertices) {
     const double h = 2e-3;
     for (int i = -5; i < 5; ++i)
       for (int j = -5; j < 5; ++j) {
-        const Vec3 a{i * h, j * h, 0}, b{(i + 1) * h, j * h, 0}, c{(i + 1) * h, (j + 1) * h, 0}, d{i * h, (j + 1) * h, 0};
+        const Vec3 a{i * h, j * h, 0}, b{(i + 1) * h, j * h, 0}, c{(i + 1) * h, (j + 1) * h, 0},
+            d{i * h, (j + 1) * h, 0};
         m->add_triangle(a, b, c);
         m->add_triangle(a, c, d);
       }
     return std::shared_ptr<const TriangleMesh>(m);
   };
-  for (Vec3 at : {Vec3{0.3e-3, 0.7e-3, 0}, Vec3{1e-3, 1e-3, 0} /* diagonal edge */, Vec3{0, 0.5e-3, 0} /* edge */,
-                  Vec3{0, 0, 0} /* vertex shared by 6 triangles */}) {
+  for (Vec3 at : {Vec3{0.3e-3, 0.7e-3, 0}, Vec3{1e-3, 1e-3, 0} /* diagonal edge */,
+                  Vec3{0, 0.5e-3, 0} /* edge */, Vec3{0, 0, 0} /* vertex shared by 6 triangles */}) {
     SimulationSettings s;
     s.model = ContactModel::kHertzMindlin;
     Simulation sim(s);
@@ -282,7 +287,8 @@ TEST(DemStability, SettledBoxStaysAtRestSmall) {
   ASSERT_TRUE(r.ok()) << r.message;
   double drift = 0;
   for (std::size_t i = 0; i < x0.size(); ++i)
-    drift = std::max(drift, norm(sim.particles().x[i] - x0[sim.particles().id[i]]) / sim.particles().radius[i]);
+    drift =
+        std::max(drift, norm(sim.particles().x[i] - x0[sim.particles().id[i]]) / sim.particles().radius[i]);
   EXPECT_LT(drift, 0.01);
   EXPECT_LT(max_speed(sim), 5e-3);
   EXPECT_LT(sim.max_overlap_ratio(), 0.02);  // soft coke (G = 5 MPa) under its own weight: ~1-1.5 %

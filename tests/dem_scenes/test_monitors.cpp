@@ -36,8 +36,8 @@ Cloud cone(double phi_deg, double R, double rad, std::uint64_t seed, std::size_t
   const double t = std::tan(phi_deg * kPi / 180.0), H = t * R;
   while (c.x.size() < n) {
     const double r = R * std::sqrt(u(rng)), th = 2 * kPi * u(rng);
-    const double zs = H - t * r;                  // surface height at r
-    const double top = zs - 2 * rad * u(rng);     // top of the particle, up to one diameter below
+    const double zs = H - t * r;               // surface height at r
+    const double top = zs - 2 * rad * u(rng);  // top of the particle, up to one diameter below
     if (top - 2 * rad < 0) continue;
     c.add(r * std::cos(th), r * std::sin(th), top - rad, rad);
   }

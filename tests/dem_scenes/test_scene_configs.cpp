@@ -59,36 +59,45 @@ TEST(SceneConfig, BadChargingInputIsRefused) {
   refused("kind = \"charging\"\n[feed]\nmass_rate_kg_per_s = 0\n", charging, {"feed.mass_rate_kg_per_s"});
   refused("kind = \"charging\"\n[furnace]\nsector_deg = 0\n", charging, {"furnace.sector_deg"});
   refused("kind = \"charging\"\n[furnace]\nsector_deg = 400\n", charging, {"furnace.sector_deg"});
-  refused("kind = \"charging\"\n[monitors]\nr_max_mm = 300\n", charging, {"monitors.r_max_mm", "outside the bed"});
+  refused("kind = \"charging\"\n[monitors]\nr_max_mm = 300\n", charging,
+          {"monitors.r_max_mm", "outside the bed"});
   refused("kind = \"charging\"\n[monitors]\nr_min_mm = 290\n", charging, {"monitors.r_min_mm"});
-  refused("kind = \"charging\"\n[monitors]\nflank_from = 0.9\nflank_to = 0.5\n", charging, {"monitors.flank_to"});
+  refused("kind = \"charging\"\n[monitors]\nflank_from = 0.9\nflank_to = 0.5\n", charging,
+          {"monitors.flank_to"});
   refused("kind = \"charging\"\n[charge]\nmass_per_circle_kg = 0\n", charging, {"charge.mass_per_circle_kg"});
   refused("kind = \"charging\"\n[furnace]\nsector_deg = 200\n", charging, {"furnace.sector_deg", "180"});
-  refused("kind = \"charging\"\n[feed]\nmass_rate_kg_per_s = 0.1\n", charging, {"feed.mass_rate_kg_per_s", "mass_per_circle"});
+  refused("kind = \"charging\"\n[feed]\nmass_rate_kg_per_s = 0.1\n", charging,
+          {"feed.mass_rate_kg_per_s", "mass_per_circle"});
   refused("kind = \"charging\"\n[chute]\nspeed_rpm = 0\n", charging, {"chute.speed_rpm"});
-  refused("kind = \"charging\"\n[furnace]\nsector_deg = 10\nside = \"periodic\"\ninner_radius_mm = 10\n", charging,
-          {"furnace.inner_radius_mm", "at least"});
+  refused("kind = \"charging\"\n[furnace]\nsector_deg = 10\nside = \"periodic\"\ninner_radius_mm = 10\n",
+          charging, {"furnace.inner_radius_mm", "at least"});
   refused("kind = \"charging\"\n[furnace]\nside = \"mirror\"\n", charging, {"furnace.side", "periodic"});
-  refused("kind = \"charging\"\n[chute]\nlenght_mm = 250\n", charging, {"chute.lenght_mm", "did you mean 'length_mm'"});
+  refused("kind = \"charging\"\n[chute]\nlenght_mm = 250\n", charging,
+          {"chute.lenght_mm", "did you mean 'length_mm'"});
   refused("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 50\n", charging,
           {"material.phi0_deg", "outside the phi0"});
-  refused("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\n[material.particle_particle]\n"
-          "rolling_friction = 0.3\n",
-          charging, {"rolling_friction", "phi0_table"});
+  refused(
+      "kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\n[material.particle_particle]\n"
+      "rolling_friction = 0.3\n",
+      charging, {"rolling_friction", "phi0_table"});
   refused("kind = \"charging\"\n[material]\nradii_mm = [1, 2]\nmass_percent = [50]\n", charging,
           {"material.mass_percent"});
 }
 
 TEST(SceneConfig, Phi0TableSetsRollingFriction) {
-  auto lo = parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 28.5\n", charging);
-  auto mid = parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 34\n", charging);
-  auto hi = parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 37.5\n", charging);
+  auto lo =
+      parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 28.5\n", charging);
+  auto mid =
+      parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 34\n", charging);
+  auto hi =
+      parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 37.5\n", charging);
   EXPECT_NEAR(mid.material.particle_particle.mu_r, 0.35, 1e-12);  // the seed's coke point
   EXPECT_LT(lo.material.particle_particle.mu_r, mid.material.particle_particle.mu_r);
   EXPECT_GT(hi.material.particle_particle.mu_r, mid.material.particle_particle.mu_r);
-  auto own = parse("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 30\n"
-                   "phi0_table_deg = [25, 35]\nphi0_table_mu_r = [0.1, 0.3]\nphi0_table_eta_r = [0.2, 0.4]\n",
-                   charging);
+  auto own = parse(
+      "kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 30\n"
+      "phi0_table_deg = [25, 35]\nphi0_table_mu_r = [0.1, 0.3]\nphi0_table_eta_r = [0.2, 0.4]\n",
+      charging);
   EXPECT_NEAR(own.material.particle_particle.mu_r, 0.2, 1e-12);
   EXPECT_NEAR(own.material.particle_particle.eta_r, 0.3, 1e-12);
 }
@@ -117,8 +126,10 @@ TEST(SceneConfig, BadTrajectoryInputIsRefused) {
 
 TEST(SceneConfig, BadReposeInputIsRefused) {
   refused("kind = \"repose\"\n[pour]\nmass_rate_kg_per_s = 0\n", repose, {"pour.mass_rate_kg_per_s"});
-  refused("kind = \"repose\"\n[pour.funnel]\noutlet_diameter_mm = 120\n", repose, {"outlet_diameter_mm", "narrower"});
-  refused("kind = \"repose\"\n[pour.funnel]\noutlet_diameter_mm = 10\n", repose, {"outlet_diameter_mm", "arch"});
+  refused("kind = \"repose\"\n[pour.funnel]\noutlet_diameter_mm = 120\n", repose,
+          {"outlet_diameter_mm", "narrower"});
+  refused("kind = \"repose\"\n[pour.funnel]\noutlet_diameter_mm = 10\n", repose,
+          {"outlet_diameter_mm", "arch"});
   refused("kind = \"repose\"\n[pour]\nmethod = \"cylinder\"\n[pour.cylinder]\ndiameter_mm = 250\n", repose,
           {"pour.cylinder.diameter_mm", "inside the base"});
   refused("kind = \"repose\"\n[measure]\nflank_from = 0.8\nflank_to = 0.3\n", repose, {"measure.flank_to"});

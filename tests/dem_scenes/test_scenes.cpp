@@ -55,16 +55,17 @@ TEST(Scenes, ChargingWritesTheLayoutAndIsDeterministic) {
   H5Reader a(d / "a.h5"), b(d / "b.h5");
   EXPECT_EQ(a.attr_string("/", "kind"), "charging");
   EXPECT_EQ(a.attr_string("/", "case_name"), "tiny");
-  for (const char* key : {"phi0_deg", "theta_ch_deg", "stock_line_depth_m", "throat_radius_m", "bulk_density_kg_per_m3",
-                          "length_scale"})
+  for (const char* key : {"phi0_deg", "theta_ch_deg", "stock_line_depth_m", "throat_radius_m",
+                          "bulk_density_kg_per_m3", "length_scale"})
     EXPECT_TRUE(a.has_attr("/", key)) << key;
   EXPECT_NEAR(a.attr_double("/", "theta_ch_deg"), 35.0, 1e-12);
   ASSERT_EQ(a.list("/circles").size(), 2u);
   const auto r = a.doubles("/radial_bins_r");
   for (const char* c : {"/circles/001", "/circles/002"}) {
     const std::string g(c);
-    for (const char* key : {"stock_line_r", "stock_line_z", "mass_fraction", "phi_in", "phi_out", "packing_height",
-                            "mass_charged", "landing_r_lower", "landing_r_centroid", "landing_r_upper", "wall_time"})
+    for (const char* key :
+         {"stock_line_r", "stock_line_z", "mass_fraction", "phi_in", "phi_out", "packing_height",
+          "mass_charged", "landing_r_lower", "landing_r_centroid", "landing_r_upper", "wall_time"})
       EXPECT_TRUE(a.exists(g + "/" + key)) << g << "/" << key;
     EXPECT_EQ(a.doubles(g + "/stock_line_z").size(), r.size());
     double sum = 0;
@@ -95,7 +96,8 @@ TEST(Scenes, ChargingWritesTheLayoutAndIsDeterministic) {
 // sides; every circle still charges its share and the bed grows.
 TEST(Scenes, ChargingInAPeriodicSector) {
   const fs::path d = scratch("charging-periodic");
-  auto r = run_stockline("simulate " + kData + "tiny-charging.toml --set furnace.side=periodic --threads 1 -q --out " +
+  auto r = run_stockline("simulate " + kData +
+                         "tiny-charging.toml --set furnace.side=periodic --threads 1 -q --out " +
                          (d / "p.h5").string());
   ASSERT_EQ(r.code, 0) << r.output;
   H5Reader a(d / "p.h5");
@@ -115,11 +117,13 @@ TEST(Scenes, ChargingInAPeriodicSector) {
 TEST(Scenes, SweepOnTwoRanksEqualsSerialSweep) {
   if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   const fs::path d = scratch("sweep");
-  auto s = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --json --out " + (d / "serial").string());
+  auto s = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --json --out " +
+                         (d / "serial").string());
   ASSERT_EQ(s.code, 0) << s.output;
-  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 ";
-  const std::string cmd = mpirun + STOCKLINE_BINARY + " study sweep " + kData + "tiny-sweep.toml --threads 1 --json --out " +
-                          (d / "mpi").string() + " 2>&1";
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 ";
+  const std::string cmd = mpirun + STOCKLINE_BINARY + " study sweep " + kData +
+                          "tiny-sweep.toml --threads 1 --json --out " + (d / "mpi").string() + " 2>&1";
   std::string out;
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
@@ -142,7 +146,8 @@ TEST(Scenes, SweepOnTwoRanksEqualsSerialSweep) {
 
 TEST(Scenes, SweepCaseIndexRunsOneCase) {
   const fs::path d = scratch("index");
-  auto r = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --case-index 1 --out " + d.string());
+  auto r = run_stockline("study sweep " + kData + "tiny-sweep.toml --threads 1 -q --case-index 1 --out " +
+                         d.string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "tiny-charging-b.h5"));
   EXPECT_FALSE(fs::exists(d / "tiny-charging.h5"));
@@ -160,7 +165,8 @@ TEST(Scenes, BadSceneInputIsRefusedWithFileAndKey) {
   };
   const Case cases[] = {
       {"kind = \"charging\"\n[chute]\nlength_mm = 400\n", "chute.length_mm", "longer than the furnace"},
-      {"kind = \"trajectory\"\n[capture]\nplane_z_mm = 900\n", "capture.plane_z_mm", "not below the chute tip"},
+      {"kind = \"trajectory\"\n[capture]\nplane_z_mm = 900\n", "capture.plane_z_mm",
+       "not below the chute tip"},
       {"kind = \"trajectory\"\n[feed]\nmass_rate_kg_per_s = 0\n", "feed.mass_rate_kg_per_s", "> 0"},
       {"kind = \"charging\"\n[furnace]\nsector_deg = 0\n", "furnace.sector_deg", "(0.0, 360.0]"},
       {"kind = \"charging\"\n[furnace]\nsector_deg = 361\n", "furnace.sector_deg", "(0.0, 360.0]"},
@@ -187,7 +193,8 @@ TEST(Scenes, BadSceneInputIsRefusedWithFileAndKey) {
 // (the stream's release region and speed spread widen it, but do not shift it).
 TEST(Scenes, TrajectorySourceLandsAtTheChuteModelRadius) {
   const fs::path d = scratch("trajectory");
-  auto r = run_stockline("simulate " + kData + "tiny-trajectory.toml --threads 1 -q --json --out " + (d / "t.h5").string());
+  auto r = run_stockline("simulate " + kData + "tiny-trajectory.toml --threads 1 -q --json --out " +
+                         (d / "t.h5").string());
   ASSERT_EQ(r.code, 0) << r.output;
   H5Reader h(d / "t.h5");
   EXPECT_EQ(h.attr_string("/", "kind"), "trajectory");
@@ -205,7 +212,8 @@ TEST(Scenes, TrajectorySourceLandsAtTheChuteModelRadius) {
 TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
   const fs::path d = scratch("recorded");
   // The chute of tiny-charging (35 deg), so that the recorded velocities belong to the same chute.
-  auto r = run_stockline("simulate " + kData + "tiny-trajectory.toml --set chute.inclination_deg=35 --threads 1 -q --out " +
+  auto r = run_stockline("simulate " + kData +
+                         "tiny-trajectory.toml --set chute.inclination_deg=35 --threads 1 -q --out " +
                          (d / "t.h5").string());
   ASSERT_EQ(r.code, 0) << r.output;
   H5Reader h(d / "t.h5");
@@ -217,12 +225,15 @@ TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
   const double v_c = h.scalar("/model/v_c");
   const double theta = 35.0 * std::acos(-1.0) / 180.0;
   // Jitter: uniform, rms 5 % of v_c per axis; 3 standard errors of the mean.
-  EXPECT_NEAR(mean, v_c * std::sin(theta), 3.0 * 0.05 * v_c / std::sqrt(static_cast<double>(ur.size())) + 1e-3);
+  EXPECT_NEAR(mean, v_c * std::sin(theta),
+              3.0 * 0.05 * v_c / std::sqrt(static_cast<double>(ur.size())) + 1e-3);
   for (double v : vz) EXPECT_LT(v, 0.0);  // falling
-  const std::string base = "simulate " + kData + "tiny-charging.toml --set charge.circles=1 --threads 1 -q --out ";
+  const std::string base =
+      "simulate " + kData + "tiny-charging.toml --set charge.circles=1 --threads 1 -q --out ";
   auto a = run_stockline(base + (d / "model.h5").string());
   ASSERT_EQ(a.code, 0) << a.output;
-  auto b = run_stockline(base + (d / "rec.h5").string() + " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
+  auto b = run_stockline(base + (d / "rec.h5").string() +
+                         " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
                          (d / "t.h5").string() + "\"");
   ASSERT_EQ(b.code, 0) << b.output;
   // The mass-weighted mean radius of the circle's material. (Not the centroid, the maximum of the radial
@@ -235,12 +246,16 @@ TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
     return s / w;
   };
   const double ca = mean_radius(d / "model.h5"), cb = mean_radius(d / "rec.h5");
-  EXPECT_NEAR(cb, ca, 0.03 * ca);  // a 40 deg chute lands ~18 % farther out (docs/scenes.md: 185 mm at 35 deg, 253 mm at 45 deg)
+  EXPECT_NEAR(
+      cb, ca,
+      0.03 *
+          ca);  // a 40 deg chute lands ~18 % farther out (docs/scenes.md: 185 mm at 35 deg, 253 mm at 45 deg)
   // Refused: recorded without a file, and a file that is not a trajectory result.
   auto c = run_stockline(base + (d / "x.h5").string() + " --set feed.exit_velocity=\"recorded\"");
   EXPECT_EQ(c.code, 2);
   EXPECT_NE(c.output.find("feed.recorded_stream"), std::string::npos) << c.output;
-  auto e = run_stockline(base + (d / "y.h5").string() + " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
+  auto e = run_stockline(base + (d / "y.h5").string() +
+                         " --set feed.exit_velocity=\"recorded\" --set feed.recorded_stream=\"" +
                          (d / "model.h5").string() + "\"");
   EXPECT_EQ(e.code, 2);
   EXPECT_NE(e.output.find("not a trajectory-test result"), std::string::npos) << e.output;
@@ -251,9 +266,10 @@ TEST(Scenes, RecordedStreamIsReplayedByTheChargingSource) {
 // base, with a coke-like angle (40 g, 5 seeds: docs/scenes.md).
 TEST(Scenes, LiftedCylinderPourSlumpsIntoAHeap) {
   const fs::path d = scratch("cylinder");
-  auto r = run_stockline("simulate " + std::string(STOCKLINE_SOURCE_DIR) +
-                         "/configs/scenes/repose-coke-cylinder-quick.toml --set pour.mass_kg=0.02 --threads 1 -q --out " +
-                         (d / "c.h5").string());
+  auto r = run_stockline(
+      "simulate " + std::string(STOCKLINE_SOURCE_DIR) +
+      "/configs/scenes/repose-coke-cylinder-quick.toml --set pour.mass_kg=0.02 --threads 1 -q --out " +
+      (d / "c.h5").string());
   ASSERT_EQ(r.code, 0) << r.output;
   H5Reader h(d / "c.h5");
   EXPECT_EQ(h.attr_string("/", "status"), "ok");

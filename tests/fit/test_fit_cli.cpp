@@ -54,7 +54,8 @@ TEST(RefitCli, SixteenCasesEndToEnd) {
   EXPECT_EQ(rd.doubles("/cases/001/inner/residual").size(), 15u);
   EXPECT_TRUE(rd.exists("/joint/outer/coef_b"));
   // The 8 Table 9 cases were sampled with 0.3 deg noise: their refitted a_in lies within 4 se of Table 9.
-  const auto pub = stockline::fit::load_angle_law(std::string(STOCKLINE_SOURCE_DIR) + "/configs/published/wu2024.toml");
+  const auto pub =
+      stockline::fit::load_angle_law(std::string(STOCKLINE_SOURCE_DIR) + "/configs/published/wu2024.toml");
   for (std::size_t i = 0; i < pub.cases.size(); ++i) {
     const double se = rd.scalar("/cases/00" + std::to_string(i + 1) + "/inner/se_a");
     EXPECT_EQ(law.cases[i].name, pub.cases[i].name);
@@ -107,7 +108,8 @@ TEST(RefitCli, PlotDrawsTheReport) {
 TEST(RefitCli, ChargingHdf5InputsCarryTheirLengthScale) {
   // Six charging files (model-scale heights, length_scale 15) on exact Eq. 9 curves from Eq. 10-13.
   std::string args;
-  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40}, {37.5, 45}, {30, 45}, {36, 30}};
+  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40},
+                                           {37.5, 45}, {30, 45},   {36, 30}};
   int k = 0;
   for (auto [p, t] : pts) {
     ++k;
@@ -119,7 +121,8 @@ TEST(RefitCli, ChargingHdf5InputsCarryTheirLengthScale) {
     w.attr("/", "theta_ch_deg", t);
     w.attr("/", "stock_line_depth_m", 1.8);
     w.attr("/", "length_scale", 15.0);
-    const double ai = 0.27 * p * p - 18.13 * p - 1.61 * t + 310.36, bi = -0.26 * p * p + 19.45 * p + 1.23 * t - 323.76;
+    const double ai = 0.27 * p * p - 18.13 * p - 1.61 * t + 310.36,
+                 bi = -0.26 * p * p + 19.45 * p + 1.23 * t - 323.76;
     const double ao = 0.15 * p * p - 11.63 * p + 203.28, bo = -0.12 * p * p + 9.4 * p - 143.47;
     for (int c = 1; c <= 8; ++c) {
       char g[32];

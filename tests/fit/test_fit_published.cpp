@@ -16,7 +16,8 @@ using namespace stockline::fit;
 namespace {
 
 const AngleLaw& wu2024() {
-  static const AngleLaw law = load_angle_law(std::string(STOCKLINE_SOURCE_DIR) + "/configs/published/wu2024.toml");
+  static const AngleLaw law =
+      load_angle_law(std::string(STOCKLINE_SOURCE_DIR) + "/configs/published/wu2024.toml");
   return law;
 }
 
@@ -25,7 +26,8 @@ LawCoefficients coef_of(const LawCase& c) { return {c.a_in, c.b_in, c.a_out, c.b
 
 double surface_value(const std::string& name, const CaseParams& p) {
   const LawSurface& s = wu2024().surfaces.at(name);
-  Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(s.coefficients.data(), static_cast<Eigen::Index>(s.coefficients.size()));
+  Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(s.coefficients.data(),
+                                                        static_cast<Eigen::Index>(s.coefficients.size()));
   return eval_surface(parse_terms(s.terms), c, p);
 }
 
@@ -81,8 +83,8 @@ TEST(Published, NoisyRefitConfidenceIntervalsCoverPrintedValues) {
     }
     RecordProperty(lc.name + "_coverage_counts", std::to_string(hit[0]) + " " + std::to_string(hit[1]) + " " +
                                                      std::to_string(hit[2]) + " " + std::to_string(hit[3]));
-    std::printf("%s coverage counts of 400: a_in %d b_in %d a_out %d b_out %d\n", lc.name.c_str(), hit[0], hit[1],
-                hit[2], hit[3]);
+    std::printf("%s coverage counts of 400: a_in %d b_in %d a_out %d b_out %d\n", lc.name.c_str(), hit[0],
+                hit[1], hit[2], hit[3]);
     for (int q = 0; q < 4; ++q) {
       EXPECT_GE(hit[q], 360) << lc.name << " coefficient " << q;
       EXPECT_LE(hit[q], 400) << lc.name << " coefficient " << q;
@@ -96,8 +98,8 @@ TEST(Published, NoisyRefitConfidenceIntervalsCoverPrintedValues) {
   EXPECT_NEAR(rate, 0.95, 0.01);
 }
 
-// Fact: Eq. 10-12 reproduce the printed Table 9 values within ~10 % (spec section 5). Measured on the 8 printed
-// cases the largest deviation is 13.0 % (a_in of NA-4); tolerance 15 %.
+// Fact: Eq. 10-12 reproduce the printed Table 9 values within ~10 % (spec section 5). Measured on the 8
+// printed cases the largest deviation is 13.0 % (a_in of NA-4); tolerance 15 %.
 TEST(Published, Eq10to12PredictTable9WithinFifteenPercent) {
   double worst = 0.0;
   for (const auto& lc : wu2024().cases) {
@@ -145,7 +147,8 @@ TEST(Published, SurfacesRefittedToPrintedCasesVersusEq10to13) {
   for (std::size_t s = 0; s < 4; ++s) {
     const std::string name = kSurfaceNames[s];
     std::vector<double> v;
-    for (const auto& lc : wu2024().cases) v.push_back(s == 0 ? lc.a_in : s == 1 ? lc.b_in : s == 2 ? lc.a_out : lc.b_out);
+    for (const auto& lc : wu2024().cases)
+      v.push_back(s == 0 ? lc.a_in : s == 1 ? lc.b_in : s == 2 ? lc.a_out : lc.b_out);
     const SurfaceFit sf = fit_surface(name, parse_terms(default_terms(name)), cases, v);
     EXPECT_GT(sf.r2, 0.95) << name;
     for (std::size_t i = 0; i < cases.size(); ++i) {

@@ -68,8 +68,8 @@ std::string csv_cases(const std::vector<std::pair<double, double>>& pt, int poin
     ++k;
     for (int i = 1; i <= points; ++i) {
       const double h = 0.1 * i;
-      s << "C" << k << "," << phi0 << "," << th << ",1.8," << h << "," << (-50 * h * h + 80 * h + 0.01 * k * i * i)
-        << "," << (-20 * h * h + 45 * h + 0.01 * k * i) << "\n";
+      s << "C" << k << "," << phi0 << "," << th << ",1.8," << h << ","
+        << (-50 * h * h + 80 * h + 0.01 * k * i * i) << "," << (-20 * h * h + 45 * h + 0.01 * k * i) << "\n";
     }
   }
   return s.str();
@@ -141,16 +141,19 @@ TEST(BadInput, NaNNamesFileLineAndColumn) {
 }
 
 TEST(BadInput, HeightsNotInMetres) {
-  const auto f = write_file("mm.csv", "case,phi0_deg,theta_ch_deg,h,h_unit,phi_in_deg,phi_out_deg\nA,30,35,100,mm,5,3\n");
+  const auto f = write_file(
+      "mm.csv", "case,phi0_deg,theta_ch_deg,h,h_unit,phi_in_deg,phi_out_deg\nA,30,35,100,mm,5,3\n");
   std::string msg = input_error([&] { read_csv(f); });
   EXPECT_NE(msg.find(f.string() + ":2"), std::string::npos) << msg;
   EXPECT_NE(msg.find("h_unit"), std::string::npos) << msg;
   EXPECT_NE(msg.find("metres"), std::string::npos) << msg;
-  const auto g = write_file("hmm.csv", "case,phi0_deg,theta_ch_deg,h_mm,phi_in_deg,phi_out_deg\nA,30,35,100,5,3\n");
+  const auto g =
+      write_file("hmm.csv", "case,phi0_deg,theta_ch_deg,h_mm,phi_in_deg,phi_out_deg\nA,30,35,100,5,3\n");
   msg = input_error([&] { read_csv(g); });
   EXPECT_NE(msg.find("unknown column 'h_mm'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("metres"), std::string::npos) << msg;
-  const auto u = write_file("nounit.csv", "case,phi0_deg,theta_ch_deg,h,phi_in_deg,phi_out_deg\nA,30,35,0.1,5,3\n");
+  const auto u =
+      write_file("nounit.csv", "case,phi0_deg,theta_ch_deg,h,phi_in_deg,phi_out_deg\nA,30,35,0.1,5,3\n");
   msg = input_error([&] { read_csv(u); });
   EXPECT_NE(msg.find("needs a unit"), std::string::npos) << msg;
 }
@@ -162,7 +165,8 @@ TEST(BadInput, UnknownColumnSuggestsNearest) {
 }
 
 TEST(BadInput, InconsistentCaseParametersAndDuplicateNames) {
-  const auto f = write_file("incons.csv", std::string(kHeader) + "A,30,35,1.8,0.1,5,3\nA,31,35,1.8,0.2,9,6\n");
+  const auto f =
+      write_file("incons.csv", std::string(kHeader) + "A,30,35,1.8,0.1,5,3\nA,31,35,1.8,0.2,9,6\n");
   std::string msg = input_error([&] { read_csv(f); });
   EXPECT_NE(msg.find("different parameters"), std::string::npos) << msg;
   const auto g1 = write_file("dup1.csv", std::string(kHeader) + "A,30,35,1.8,0.1,5,3\n");
@@ -173,7 +177,8 @@ TEST(BadInput, InconsistentCaseParametersAndDuplicateNames) {
 
 TEST(BadInput, CollinearCasesMakeTheSurfaceUnidentifiable) {
   // Four cases, all at theta_ch = 35: theta_ch and 1 cannot be separated in a_in, b_in.
-  const auto f = write_file("collinear.csv", csv_cases({{28.5, 35}, {31.5, 35}, {34.5, 35}, {37.5, 35}, {40.5, 35}}));
+  const auto f =
+      write_file("collinear.csv", csv_cases({{28.5, 35}, {31.5, 35}, {34.5, 35}, {37.5, 35}, {40.5, 35}}));
   const std::string msg = input_error([&] { refit(read_inputs({f.string()}), default_options()); });
   EXPECT_NE(msg.find("surface a_in"), std::string::npos) << msg;
   EXPECT_NE(msg.find("theta_ch, 1 cannot be separated"), std::string::npos) << msg;
@@ -205,7 +210,8 @@ TEST(BadInput, DepthTermNeedsDepth) {
   std::ostringstream s;
   s << "case,phi0_deg,theta_ch_deg,h_m,phi_in_deg,phi_out_deg\n";
   for (int k = 0; k < 5; ++k)
-    for (int i = 1; i <= 4; ++i) s << "C" << k << "," << 30 + k << ",35," << 0.1 * i << "," << 5 * i + 0.1 * k * i * i << ",3\n";
+    for (int i = 1; i <= 4; ++i)
+      s << "C" << k << "," << 30 + k << ",35," << 0.1 * i << "," << 5 * i + 0.1 * k * i * i << ",3\n";
   const auto f = write_file("nodepth.csv", s.str());
   RefitOptions o;
   o.terms[3] = parse_terms({"phi0", "depth", "1"});
@@ -215,7 +221,9 @@ TEST(BadInput, DepthTermNeedsDepth) {
 }
 
 TEST(BadInput, SameHeightEverywhereCannotSeparateAandB) {
-  const auto f = write_file("sameh.csv", std::string(kHeader) + "A,30,35,1.8,0.3,5,3\nA,30,35,1.8,0.3,5.1,3\nA,30,35,1.8,0.3,4.9,3\n");
+  const auto f =
+      write_file("sameh.csv", std::string(kHeader) +
+                                  "A,30,35,1.8,0.3,5,3\nA,30,35,1.8,0.3,5.1,3\nA,30,35,1.8,0.3,4.9,3\n");
   const std::string msg = input_error([&] { fit_flank(read_csv(f)[0], kInner); });
   EXPECT_NE(msg.find("1 distinct non-zero value"), std::string::npos) << msg;
 }
@@ -276,7 +284,8 @@ TEST(BadInput, ChargingHdf5WrongUnitsAndNaN) {
 
 TEST(Fits, WeightsAndRobustLoss) {
   // One gross outlier: plain LSQ is pulled away, Huber and Cauchy much less; weight 1e-6 removes it.
-  CaseData c = synthetic_case("R", {34.5, 35, 1.8}, {-53.514, 85.694, -21.035, 46.447}, even_heights(15, 0.05, 0.75), 0.2, 7);
+  CaseData c = synthetic_case("R", {34.5, 35, 1.8}, {-53.514, 85.694, -21.035, 46.447},
+                              even_heights(15, 0.05, 0.75), 0.2, 7);
   c.flank[kInner][7].phi_deg += 15.0;
   const FlankFit plain = fit_flank(c, kInner);
   const FlankFit huber = fit_flank(c, kInner, {"huber", 0.5});
@@ -294,20 +303,25 @@ TEST(Fits, JointEqualsTwoStageWhenEveryCaseHasTheSameHeights) {
   // least-squares estimate equals the two-stage one (seemingly unrelated regressions with identical
   // regressors); with different heights per case they differ.
   std::vector<CaseData> cases;
-  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40}, {37.5, 45}, {30, 45}, {36, 30}};
+  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40},
+                                           {37.5, 45}, {30, 45},   {36, 30}};
   int k = 0;
   for (auto [p, t] : pts) {
     const CaseParams cp{p, t, 1.8};
-    LawCoefficients lc{0.27 * p * p - 18.13 * p - 1.61 * t + 310.36, -0.26 * p * p + 19.45 * p + 1.23 * t - 323.76,
-                       0.15 * p * p - 11.63 * p + 203.28, -0.12 * p * p + 9.4 * p - 143.47};
-    cases.push_back(synthetic_case(std::string("J").append(std::to_string(k)), cp, lc, even_heights(10, 0.05, 0.75), 0.5, 100 + k));
+    LawCoefficients lc{0.27 * p * p - 18.13 * p - 1.61 * t + 310.36,
+                       -0.26 * p * p + 19.45 * p + 1.23 * t - 323.76, 0.15 * p * p - 11.63 * p + 203.28,
+                       -0.12 * p * p + 9.4 * p - 143.47};
+    cases.push_back(synthetic_case(std::string("J").append(std::to_string(k)), cp, lc,
+                                   even_heights(10, 0.05, 0.75), 0.5, 100 + k));
     ++k;
   }
   RefitResult same = refit(cases, default_options());
   for (Eigen::Index i = 0; i < same.joint[0].coef_a.size(); ++i)
-    EXPECT_NEAR(same.joint[0].coef_a(i), same.surfaces[0].coefficients(i), 1e-6 * (1 + std::fabs(same.surfaces[0].coefficients(i))));
+    EXPECT_NEAR(same.joint[0].coef_a(i), same.surfaces[0].coefficients(i),
+                1e-6 * (1 + std::fabs(same.surfaces[0].coefficients(i))));
   for (auto& c : cases)
-    for (std::size_t i = 0; i < c.flank[kInner].size(); ++i) c.flank[kInner][i].h_m *= 1.0 + 0.05 * (&c - &cases[0]);
+    for (std::size_t i = 0; i < c.flank[kInner].size(); ++i)
+      c.flank[kInner][i].h_m *= 1.0 + 0.05 * (&c - &cases[0]);
   RefitResult diff = refit(cases, default_options());
   EXPECT_GT((diff.joint[0].coef_a - diff.surfaces[0].coefficients).norm(), 1e-3);
   // The joint fit minimises the point residuals, so it is never worse than two-stage on them.
@@ -316,12 +330,14 @@ TEST(Fits, JointEqualsTwoStageWhenEveryCaseHasTheSameHeights) {
 
 TEST(AngleLaw, WriterRoundTripsThroughTheReaders) {
   std::vector<CaseData> cases;
-  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40}, {37.5, 45}, {30, 45}, {36, 30}};
+  const std::pair<double, double> pts[] = {{28.5, 30}, {31.5, 35}, {34.5, 40},
+                                           {37.5, 45}, {30, 45},   {36, 30}};
   int k = 0;
   for (auto [p, t] : pts) {
     ++k;
-    cases.push_back(synthetic_case(std::string("RT-").append(std::to_string(k)), {p, t, 1.6 + 0.1 * k}, {-50, 80, -20, 45},
-                                   even_heights(8, 0.05, 0.75), 0.3, static_cast<std::uint64_t>(50 + k)));
+    cases.push_back(synthetic_case(std::string("RT-").append(std::to_string(k)), {p, t, 1.6 + 0.1 * k},
+                                   {-50, 80, -20, 45}, even_heights(8, 0.05, 0.75), 0.3,
+                                   static_cast<std::uint64_t>(50 + k)));
   }
   RefitOptions o;
   o.terms[3] = parse_terms({"phi0^2", "phi0", "depth", "1"});
@@ -362,7 +378,8 @@ TEST(AngleLaw, WriterRoundTripsThroughTheReaders) {
   // The surfaces evaluate to the same a, b in growth/ as in fit/.
   const growth::CaseParameters gp{33.0, 38.0, 1.7};
   const CaseParams fp{33.0, 38.0, 1.7};
-  EXPECT_NEAR(g.surfaces->b_out.evaluate(gp), eval_surface(r.surfaces[3].terms, r.surfaces[3].coefficients, fp), 1e-9);
+  EXPECT_NEAR(g.surfaces->b_out.evaluate(gp),
+              eval_surface(r.surfaces[3].terms, r.surfaces[3].coefficients, fp), 1e-9);
 #else
   GTEST_SKIP() << "growth/ not built: round trip checked with fit's reader only";
 #endif
@@ -379,10 +396,13 @@ TEST(AngleLaw, ReaderRefusesBadFiles) {
   };
   const std::string head = "kind = \"angle-law\"\n";
   EXPECT_NE(bad(head).find("needs [[cases]] or [surfaces]"), std::string::npos);
-  EXPECT_NE(bad(head + "[surfaces.a_in]\nterms = [\"phi0\"]\ncoefficients = [1.0]\n").find("all four"), std::string::npos);
-  EXPECT_NE(bad(head + "[surfaces.a_in]\nterms = [\"theta_ch*phi0\"]\ncoefficients = [1.0]\n").find("must be spelt"),
+  EXPECT_NE(bad(head + "[surfaces.a_in]\nterms = [\"phi0\"]\ncoefficients = [1.0]\n").find("all four"),
             std::string::npos);
-  EXPECT_NE(bad(head + "[[cases]]\nname = \"x\"\nphi0_deg = 30\ntheta_ch_deg = 35\na_in = 1\nb_in = 1\na_out = 1\nb_out = 1\nc = 1\n")
+  EXPECT_NE(bad(head + "[surfaces.a_in]\nterms = [\"theta_ch*phi0\"]\ncoefficients = [1.0]\n")
+                .find("must be spelt"),
+            std::string::npos);
+  EXPECT_NE(bad(head + "[[cases]]\nname = \"x\"\nphi0_deg = 30\ntheta_ch_deg = 35\na_in = 1\nb_in = 1\na_out "
+                       "= 1\nb_out = 1\nc = 1\n")
                 .find("unknown key"),
             std::string::npos);
 }

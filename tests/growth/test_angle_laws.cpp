@@ -86,7 +86,8 @@ TEST(AngleLaws, EveryTermEvaluates) {
   const CaseParameters p{30.0, 40.0, 2.0};
   const double expect[] = {1.0, 30.0, 900.0, 40.0, 1600.0, 1200.0, 2.0, 4.0};
   ASSERT_EQ(surface_term_names().size(), 8u);
-  for (std::size_t i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ(term_value(static_cast<SurfaceTerm>(i), p), expect[i]) << i;
+  for (std::size_t i = 0; i < 8; ++i)
+    EXPECT_DOUBLE_EQ(term_value(static_cast<SurfaceTerm>(i), p), expect[i]) << i;
 }
 
 TEST(AngleLaws, VertexClampAndCeiling) {
@@ -96,7 +97,8 @@ TEST(AngleLaws, VertexClampAndCeiling) {
   const double top = l.raw_deg(hv);
   EXPECT_NEAR(l.angle_deg(0.5, 90.0), -53.514 * 0.25 + 85.694 * 0.5, 1e-12);
   EXPECT_NEAR(l.angle_deg(hv, 90.0), top, 1e-12);
-  EXPECT_NEAR(l.angle_deg(2.0 * hv, 90.0), top, 1e-12);  // beyond the vertex the raw law falls; the clamp holds
+  EXPECT_NEAR(l.angle_deg(2.0 * hv, 90.0), top,
+              1e-12);  // beyond the vertex the raw law falls; the clamp holds
   EXPECT_LT(l.raw_deg(2.0 * hv), top - 1.0);
   EXPECT_NEAR(l.angle_deg(2.0 * hv, 30.0), 30.0, 1e-12);
   EXPECT_EQ(l.angle_deg(-1.0, 90.0), 0.0);
@@ -111,7 +113,8 @@ TEST(AngleLaws, StrictErrorsNameFileKeyAndWhat) {
     s.replace(s.find(from), from.size(), to);
     return s;
   };
-  std::string e = error_of(with("\"phi0^2\", \"phi0\", \"1\"]\ncoefficients = [0.15", "\"phi0^3\", \"phi0\", \"1\"]\ncoefficients = [0.15"));
+  std::string e = error_of(with("\"phi0^2\", \"phi0\", \"1\"]\ncoefficients = [0.15",
+                                "\"phi0^3\", \"phi0\", \"1\"]\ncoefficients = [0.15"));
   EXPECT_NE(e.find("law.toml:"), std::string::npos) << e;
   EXPECT_NE(e.find("surfaces.a_out.terms"), std::string::npos) << e;
   EXPECT_NE(e.find("phi0^3"), std::string::npos) << e;
@@ -127,10 +130,12 @@ TEST(AngleLaws, StrictErrorsNameFileKeyAndWhat) {
   EXPECT_NE(e.find("cases[0].phi0_deg"), std::string::npos) << e;
   e = error_of("kind = \"angle-law\"\nlength_scale = 15.0\n");
   EXPECT_NE(e.find("neither"), std::string::npos) << e;
-  e = error_of(std::string(kDocExample) + "[[cases]]\nname = \"NA-1\"\nphi0_deg = 30.0\ntheta_ch_deg = 35.0\n"
-                                           "a_in = 1\nb_in = 1\na_out = 1\nb_out = 1\n");
+  e = error_of(std::string(kDocExample) +
+               "[[cases]]\nname = \"NA-1\"\nphi0_deg = 30.0\ntheta_ch_deg = 35.0\n"
+               "a_in = 1\nb_in = 1\na_out = 1\nb_out = 1\n");
   EXPECT_NE(e.find("twice"), std::string::npos) << e;
-  e = error_of(with("[surfaces.b_out]\nterms = [\"phi0^2\", \"phi0\", \"1\"]\ncoefficients = [-0.12, 9.4, -143.47]\n", ""));
+  e = error_of(with(
+      "[surfaces.b_out]\nterms = [\"phi0^2\", \"phi0\", \"1\"]\ncoefficients = [-0.12, 9.4, -143.47]\n", ""));
   EXPECT_NE(e.find("surfaces.b_out"), std::string::npos) << e;
 }
 

@@ -27,9 +27,9 @@ nlohmann::json last_json(const std::string& out) {
   return nlohmann::json::parse(out.substr(b, e - b + 1));
 }
 
-// A DEM charging file whose stock lines are the model's own self-adaption lines raised by `offset` (m), on the
-// model's nodes, with Gaussian radial mass fractions around `centre`; a 90 deg sector (as the DEM scene runs it),
-// so its mass per circle is a quarter of the model's.
+// A DEM charging file whose stock lines are the model's own self-adaption lines raised by `offset` (m), on
+// the model's nodes, with Gaussian radial mass fractions around `centre`; a 90 deg sector (as the DEM scene
+// runs it), so its mass per circle is a quarter of the model's.
 void write_synthetic_charging(const fs::path& file, const fs::path& model, double offset, double centre) {
   H5Reader m(model);
   H5Writer w(file);
@@ -93,15 +93,16 @@ TEST(GrowthCli, ShippedScaledFurnaceCaseRunsWithCsvAndJson) {
 
 TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
   const fs::path d = growth_test::temp_dir("val");
-  ASSERT_EQ(run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " -q").code, 0);
+  ASSERT_EQ(run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " -q").code,
+            0);
   const double c = 0.004;  // the DEM lines are the self-adaption lines raised by 4 mm
   write_synthetic_charging(d / "dem.h5", d / "model.h5", c, 0.23);
   auto r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "dem.h5").string() + " --out " +
                          (d / "validation.h5").string() + " --json");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = last_json(r.output);
-  // Eq. 14-18 for a constant gap c over [0, R] on the same nodes: V_n = pi c R^2 (midpoint rule exact), V = m / rho
-  // with m the sector's mass scaled to the full ring (x 360 / 90).
+  // Eq. 14-18 for a constant gap c over [0, R] on the same nodes: V_n = pi c R^2 (midpoint rule exact), V = m
+  // / rho with m the sector's mass scaled to the full ring (x 360 / 90).
   const double R = 0.2765, V = 0.25 / 600.0;
   const double hand = std::numbers::pi * c * R * R / V;
   ASSERT_EQ(j["er"]["self-adaption"].size(), 15u);
@@ -130,16 +131,19 @@ TEST(GrowthCli, ValidateOnASyntheticChargingFileGivesTheHandComputedEr) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("expected a `growth` result"), std::string::npos) << r.output;
   // The same charging file drives the DEM edges of the growth model.
-  r = run_stockline("growth " + kShipped.string() + " --set trajectory.edges=\\\"dem\\\" --set trajectory.dem_file=\\\"" +
+  r = run_stockline("growth " + kShipped.string() +
+                    " --set trajectory.edges=\\\"dem\\\" --set trajectory.dem_file=\\\"" +
                     (d / "dem.h5").string() + "\\\" --out " + (d / "dem_edges.h5").string() + " -q --json");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NEAR(last_json(r.output)["models"]["self-adaption"]["landing_r_centroid_m"][0].get<double>(), 0.23, 1e-4);
+  EXPECT_NEAR(last_json(r.output)["models"]["self-adaption"]["landing_r_centroid_m"][0].get<double>(), 0.23,
+              1e-4);
   // The program taken from the DEM file: one circle per DEM circle at its chute angle, the 90 deg sector's
   // masses scaled by 4 to the full ring.
   std::string cfg = growth_test::growth_config("from_dem = true\n");
   cfg.replace(cfg.find("[trajectory]\n"), 13, "[trajectory]\ndem_file = \"dem.h5\"\n");
   growth_test::write_file(d / "from_dem.toml", cfg);
-  r = run_stockline("growth " + (d / "from_dem.toml").string() + " --out " + (d / "from_dem.h5").string() + " -q");
+  r = run_stockline("growth " + (d / "from_dem.toml").string() + " --out " + (d / "from_dem.h5").string() +
+                    " -q");
   ASSERT_EQ(r.code, 0) << r.output;
   H5Reader fd(d / "from_dem.h5");
   const auto masses = fd.doubles("/program/mass_charged");

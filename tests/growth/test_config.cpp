@@ -49,18 +49,24 @@ TEST(GrowthConfig, ParsesTheDefaultsAndTheSurfaces) {
 }
 
 TEST(GrowthConfig, CaseAndMatchSelection) {
-  GrowthConfig c = parse_text(growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
-                                            "coefficients = \"case\"\ncase = \"NA-3\"\n"));
+  GrowthConfig c = parse_text(
+      growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
+                    "coefficients = \"case\"\ncase = \"NA-3\"\n"));
   EXPECT_DOUBLE_EQ(c.setup.ring_laws[0].inner.a, -53.514);
-  c = parse_text(growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
-                               "coefficients = \"match\"\n"));
+  c = parse_text(
+      growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
+                    "coefficients = \"match\"\n"));
   EXPECT_DOUBLE_EQ(c.setup.ring_laws[0].outer.b, 46.447);
-  const std::string e = error_of(growth_config("[[charging.rings]]\nchute_angle_deg = 30.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
-                                               "coefficients = \"match\"\n"));
+  const std::string e = error_of(
+      growth_config("[[charging.rings]]\nchute_angle_deg = 30.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
+                    "coefficients = \"match\"\n"));
   EXPECT_NE(e.find("theta_ch = 30"), std::string::npos) << e;
-  EXPECT_NE(error_of(growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
-                                   "coefficients = \"case\"\ncase = \"XX-1\"\n")).find("no case \"XX-1\""),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          growth_config("[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\nmass_per_circle_kg = 0.1\n",
+                        "coefficients = \"case\"\ncase = \"XX-1\"\n"))
+          .find("no case \"XX-1\""),
+      std::string::npos);
 }
 
 TEST(GrowthConfig, ChargingProgramMassesFromRingRateOrBatch) {
@@ -76,15 +82,18 @@ TEST(GrowthConfig, ChargingProgramMassesFromRingRateOrBatch) {
   EXPECT_EQ(c.setup.ring_laws.size(), 2u);
   EXPECT_NE(c.setup.ring_laws[0].inner.a, c.setup.ring_laws[1].inner.a);  // Eq. 10 depends on theta_ch
   // Batch alone: spread evenly over the circles.
-  c = parse_text(growth_config("batch_mass_kg = 1.0\n[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 4\n"));
+  c = parse_text(
+      growth_config("batch_mass_kg = 1.0\n[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 4\n"));
   EXPECT_NEAR(c.setup.program[2].mass_kg, 0.25, 1e-12);
   // Batch and rate: circles at rate * period until the batch is used; the last one is partial.
-  c = parse_text(growth_config("batch_mass_kg = 0.4\ndischarge_rate_kg_per_s = 0.02\n"
+  c =
+      parse_text(growth_config("batch_mass_kg = 0.4\ndischarge_rate_kg_per_s = 0.02\n"
                                "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 5\n"));
   ASSERT_EQ(c.setup.program.size(), 3u);
   EXPECT_NEAR(c.setup.program[2].mass_kg, 0.1, 1e-12);
-  const std::string e = error_of(growth_config("batch_mass_kg = 1.0\ndischarge_rate_kg_per_s = 0.02\n"
-                                               "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\n"));
+  const std::string e =
+      error_of(growth_config("batch_mass_kg = 1.0\ndischarge_rate_kg_per_s = 0.02\n"
+                             "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 2\n"));
   EXPECT_NE(e.find("charging.batch_mass_kg"), std::string::npos) << e;
   EXPECT_NE(e.find("add circles"), std::string::npos) << e;
 }
@@ -95,15 +104,18 @@ TEST(GrowthConfig, BadInputIsRefusedWithAClearMessage) {
   };
   const std::string ring = "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 3\n";
   const Case cases[] = {
-      {growth_config(ring + "mass_per_circle_kg = -0.1\n"), "charging.rings[0].mass_per_circle_kg", "expected"},
+      {growth_config(ring + "mass_per_circle_kg = -0.1\n"), "charging.rings[0].mass_per_circle_kg",
+       "expected"},
       {growth_config("[[charging.rings]]\nchute_angle_deg = 95.0\ncircles = 3\nmass_per_circle_kg = 0.1\n"),
        "charging.rings[0].chute_angle_deg", "expected"},
       {growth_config("[[charging.rings]]\nchute_angle_deg = -5.0\ncircles = 3\nmass_per_circle_kg = 0.1\n"),
        "charging.rings[0].chute_angle_deg", "expected"},
       {growth_config(""), "charging.rings", "charging program is empty"},
       {growth_config(ring), "charging.rings[0].mass_per_circle_kg", "no mass for this ring"},
-      {growth_config(ring + "mass_per_circle_kg = 0.1\nmass_per_circl_kg = 0.1\n"), "mass_per_circl_kg", "did you mean"},
-      {growth_config(ring + "mass_per_circle_kg = 0.1\n", "coefficients = \"surfaces\"\nlaw_file = \"nope.toml\"\n"),
+      {growth_config(ring + "mass_per_circle_kg = 0.1\nmass_per_circl_kg = 0.1\n"), "mass_per_circl_kg",
+       "did you mean"},
+      {growth_config(ring + "mass_per_circle_kg = 0.1\n",
+                     "coefficients = \"surfaces\"\nlaw_file = \"nope.toml\"\n"),
        "angles", "exactly one"},
   };
   for (const auto& c : cases) {

@@ -25,8 +25,8 @@ GrowthSetup setup_from(const std::string& text) {
 }
 
 std::string ring(double angle, int circles, double mass) {
-  return "[[charging.rings]]\nchute_angle_deg = " + std::to_string(angle) + "\ncircles = " + std::to_string(circles) +
-         "\nmass_per_circle_kg = " + std::to_string(mass) + "\n";
+  return "[[charging.rings]]\nchute_angle_deg = " + std::to_string(angle) +
+         "\ncircles = " + std::to_string(circles) + "\nmass_per_circle_kg = " + std::to_string(mass) + "\n";
 }
 
 void expect_mass_balance(const GrowthSetup& g, const ModelRun& run) {
@@ -34,10 +34,12 @@ void expect_mass_balance(const GrowthSetup& g, const ModelRun& run) {
   const StockLine* prev = &initial;
   for (std::size_t k = 0; k < run.circles.size(); ++k) {
     const CircleResult& c = run.circles[k];
-    EXPECT_LT(std::abs(c.volume - c.set_volume) / c.set_volume, g.volume_tolerance) << run.model << " circle " << k + 1;
+    EXPECT_LT(std::abs(c.volume - c.set_volume) / c.set_volume, g.volume_tolerance)
+        << run.model << " circle " << k + 1;
     // The stored line itself holds that volume (recomputed independently), and no node went down.
     EXPECT_NEAR(revolved_volume(c.line, *prev), c.volume, 1e-12 * c.volume);
-    for (std::size_t i = 0; i < c.line.size(); ++i) ASSERT_GE(c.line.z[i], prev->z[i]) << run.model << " " << k + 1;
+    for (std::size_t i = 0; i < c.line.size(); ++i)
+      ASSERT_GE(c.line.z[i], prev->z[i]) << run.model << " " << k + 1;
     prev = &c.line;
   }
 }
@@ -57,7 +59,8 @@ TEST(Growth, EveryCircleHoldsTheSetVolumeToTheTolerance) {
   t.volume_tolerance = 1e-6;
   t.models = {"self-adaption"};
   const GrowthResult tight = run_growth(t);
-  for (const auto& c : tight.runs[0].circles) EXPECT_LT(std::abs(c.volume - c.set_volume) / c.set_volume, 1e-6);
+  for (const auto& c : tight.runs[0].circles)
+    EXPECT_LT(std::abs(c.volume - c.set_volume) / c.set_volume, 1e-6);
 }
 
 TEST(Growth, SelfAdaptionAnglesFollowTheLawAtThePackingHeight) {
@@ -91,15 +94,16 @@ TEST(Growth, OneLineBaselineIsATriangularHeapAtTheNaturalAngle) {
   EXPECT_EQ(c.phi_in_deg, 34.5);
   EXPECT_EQ(c.phi_out_deg, 34.5);
   const double t = std::tan(34.5 * kDeg);
-  // On a flat bed the heap is a ring with a triangular cross-section of height H and apex at r_a: check the line.
+  // On a flat bed the heap is a ring with a triangular cross-section of height H and apex at r_a: check the
+  // line.
   const double H = c.moved[1].z, ra = c.moved[1].r;
   for (std::size_t i = 0; i < c.line.size(); i += 7)
     EXPECT_NEAR(c.line.z[i], std::max(0.0, H - std::abs(c.line.r[i] - ra) * t), 1e-12);
 }
 
 TEST(Growth, HundredCirclesRunWithoutFailure) {
-  const GrowthSetup g = setup_from(growth_config(ring(38.0, 25, 0.06) + ring(33.0, 25, 0.06) + ring(28.0, 25, 0.06) +
-                                                 ring(23.0, 25, 0.06)));
+  const GrowthSetup g = setup_from(growth_config(ring(38.0, 25, 0.06) + ring(33.0, 25, 0.06) +
+                                                 ring(28.0, 25, 0.06) + ring(23.0, 25, 0.06)));
   ASSERT_EQ(g.program.size(), 100u);
   const GrowthResult r = run_growth(g);
   for (const auto& run : r.runs) {
@@ -155,7 +159,7 @@ TEST(Growth, LandingOutsideTheThroatIsAnErrorOrADocumentedClip) {
   EXPECT_TRUE(c.clipped[2]);
   EXPECT_NEAR(c.landing[2].r, g.throat_radius_m, 1e-15);  // put at the wall on the stock line
   EXPECT_NEAR(c.landing[2].z, 0.0, 1e-15);
-  EXPECT_LE(c.moved[2].r, g.throat_radius_m);             // and it rises along the wall
+  EXPECT_LE(c.moved[2].r, g.throat_radius_m);  // and it rises along the wall
 }
 
 TEST(Growth, LawsGivingNegativeAnglesAtTheHeightsReachedAreRefused) {
@@ -201,7 +205,8 @@ TEST(Growth, LandingRadiiFromAMassFraction) {
   const double mu = 0.2, s = 0.02, dr = 0.2765 / 64;
   std::vector<double> r, f;
   double sum = 0.0;
-  for (int i = 0; i < 64; ++i) r.push_back((i + 0.5) * dr), f.push_back(std::exp(-0.5 * std::pow((r.back() - mu) / s, 2)));
+  for (int i = 0; i < 64; ++i)
+    r.push_back((i + 0.5) * dr), f.push_back(std::exp(-0.5 * std::pow((r.back() - mu) / s, 2)));
   for (double x : f) sum += x;
   for (double& x : f) x /= sum;
   const double peak = 1.0 / sum;  // the Gaussian's value at mu, normalised like the bins

@@ -11,7 +11,8 @@
 namespace growth_test {
 
 inline std::filesystem::path temp_dir(const std::string& tag) {
-  const auto d = std::filesystem::temp_directory_path() / ("stockline_growth_" + tag + "_" + std::to_string(::getpid()));
+  const auto d =
+      std::filesystem::temp_directory_path() / ("stockline_growth_" + tag + "_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d;
 }
@@ -48,8 +49,9 @@ coefficients = [-0.12, 9.4, -143.47]
 
 // A complete growth config for the seed's scaled furnace; `extra_angles` goes into [angles], `rings` replaces
 // the charging program, `tail` is appended (other tables).
-inline std::string growth_config(const std::string& rings = "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 15\n"
-                                                            "mass_per_circle_kg = 0.25\n",
+inline std::string growth_config(const std::string& rings =
+                                     "[[charging.rings]]\nchute_angle_deg = 35.0\ncircles = 15\n"
+                                     "mass_per_circle_kg = 0.25\n",
                                  const std::string& extra_angles = "coefficients = \"surfaces\"\n",
                                  const std::string& tail = "") {
   return std::string(R"(kind = "growth"
@@ -68,7 +70,8 @@ friction = 0.5
 [trajectory]
 speed_spread = 0.15
 [angles]
-)") + extra_angles + published_inline_law() + tail + "\n[charging]\n" + rings;
+)") + extra_angles +
+         published_inline_law() + tail + "\n[charging]\n" + rings;
 }
 
 }  // namespace growth_test

@@ -20,10 +20,14 @@ struct Row {
 };
 // Table 9 (the column printed "a_out a_out" is a_out, b_out).
 const Row kTable9[] = {
-    {"NA-1", 28.5, 35, -44.845, 69.445, -6.433, 31.756},  {"NA-2", 31.5, 35, -50.876, 76.548, -15.628, 40.796},
-    {"NA-3", 34.5, 35, -53.514, 85.694, -21.035, 46.447}, {"NA-4", 37.5, 35, -53.075, 88.967, -23.169, 49.712},
-    {"CA-1", 34.5, 30, -46.462, 79.655, -20.364, 46.042}, {"CA-2", 34.5, 35, -53.514, 85.694, -20.415, 45.768},
-    {"CA-3", 34.5, 40, -59.267, 91.391, -21.017, 46.871}, {"CA-4", 34.5, 45, -72.655, 100.630, -20.398, 46.413},
+    {"NA-1", 28.5, 35, -44.845, 69.445, -6.433, 31.756},
+    {"NA-2", 31.5, 35, -50.876, 76.548, -15.628, 40.796},
+    {"NA-3", 34.5, 35, -53.514, 85.694, -21.035, 46.447},
+    {"NA-4", 37.5, 35, -53.075, 88.967, -23.169, 49.712},
+    {"CA-1", 34.5, 30, -46.462, 79.655, -20.364, 46.042},
+    {"CA-2", 34.5, 35, -53.514, 85.694, -20.415, 45.768},
+    {"CA-3", 34.5, 40, -59.267, 91.391, -21.017, 46.871},
+    {"CA-4", 34.5, 45, -72.655, 100.630, -20.398, 46.413},
 };
 
 CoefficientSurfaces published_surfaces() {
@@ -46,9 +50,9 @@ GrowthSetup setup_from(const std::string& text) {
 }  // namespace
 
 TEST(Published, SurfacesReproduceTable9AsTheSpecStates) {
-  // Fact: Eq. 10-12 reproduce Table 9 "within ~10 %" (worst case measured here: a_in of NA-4, 13 %), and Eq. 13
-  // gives b_out ~ 38 where Table 9 has ~ 46 (15-20 % low for every case), since 8 of the 16 fitted cases are
-  // not in the text.
+  // Fact: Eq. 10-12 reproduce Table 9 "within ~10 %" (worst case measured here: a_in of NA-4, 13 %), and Eq.
+  // 13 gives b_out ~ 38 where Table 9 has ~ 46 (15-20 % low for every case), since 8 of the 16 fitted cases
+  // are not in the text.
   const CoefficientSurfaces s = published_surfaces();
   for (const Row& r : kTable9) {
     const InOutLaws l = s.evaluate({r.phi0, r.theta, 1.8});
@@ -63,15 +67,16 @@ TEST(Published, SurfacesReproduceTable9AsTheSpecStates) {
 }
 
 TEST(Published, TheInnerAngleFromTheSurfacesMatchesTable9AtTypicalHeights) {
-  // Consequence of the facts above for the angle itself (what the growth model uses): coefficient errors of up
-  // to 13 % (a_in) and 10 % (b_in) combine to at most ~17 % in the angle between h = 0.2 and 0.8 m (worst case
-  // NA-1, 16.5 % at 0.8 m); checked at 20 % for every Table 9 case.
+  // Consequence of the facts above for the angle itself (what the growth model uses): coefficient errors of
+  // up to 13 % (a_in) and 10 % (b_in) combine to at most ~17 % in the angle between h = 0.2 and 0.8 m (worst
+  // case NA-1, 16.5 % at 0.8 m); checked at 20 % for every Table 9 case.
   const CoefficientSurfaces s = published_surfaces();
   for (const Row& r : kTable9) {
     const InOutLaws l = s.evaluate({r.phi0, r.theta, 1.8});
     const QuadraticLaw t{r.a_in, r.b_in};
     for (double h : {0.2, 0.5, 0.8})
-      EXPECT_NEAR(l.inner.angle_deg(h, 90.0), t.angle_deg(h, 90.0), 0.20 * t.angle_deg(h, 90.0)) << r.name << " h " << h;
+      EXPECT_NEAR(l.inner.angle_deg(h, 90.0), t.angle_deg(h, 90.0), 0.20 * t.angle_deg(h, 90.0))
+          << r.name << " h " << h;
   }
 }
 
@@ -90,21 +95,23 @@ TEST(Published, ShippedLawFileHoldsTable9AndTheSurfaces) {
     EXPECT_DOUBLE_EQ(c->laws.outer.b, r.b_out) << r.name;
   }
   ASSERT_TRUE(law.surfaces);
-  const InOutLaws a = law.surfaces->evaluate({34.5, 35.0, 1.8}), b = published_surfaces().evaluate({34.5, 35.0, 1.8});
+  const InOutLaws a = law.surfaces->evaluate({34.5, 35.0, 1.8}),
+                  b = published_surfaces().evaluate({34.5, 35.0, 1.8});
   EXPECT_NEAR(a.inner.a, b.inner.a, 1e-12);
   EXPECT_NEAR(a.outer.b, b.outer.b, 1e-12);
 }
 
 TEST(Published, PackingHeightTrendsOfSection3) {
-  // Section 3.2: "a packing height of 0.5 m required 11 circles with a natural repose angle of 28.5 deg, but only
-  // seven circles with 37.5 deg"; Conclusion (2): "the packing height decreases as the chute inclination angle
-  // increases". The masses per circle are not published, so only the ordering is checked, at equal masses.
-  // Only the phi0 trend is asserted: for the chute angle the model gives the opposite ordering in this geometry
-  // (reported in docs/growth-model.md: the stream lands close to the wall, which confines the outer flank, and
-  // Eq. 10-11 give steeper inner angles at larger theta_ch).
+  // Section 3.2: "a packing height of 0.5 m required 11 circles with a natural repose angle of 28.5 deg, but
+  // only seven circles with 37.5 deg"; Conclusion (2): "the packing height decreases as the chute inclination
+  // angle increases". The masses per circle are not published, so only the ordering is checked, at equal
+  // masses. Only the phi0 trend is asserted: for the chute angle the model gives the opposite ordering in
+  // this geometry (reported in docs/growth-model.md: the stream lands close to the wall, which confines the
+  // outer flank, and Eq. 10-11 give steeper inner angles at larger theta_ch).
   auto circles_to = [](double phi0, double theta, double h_law) {
-    std::string t = growth_test::growth_config(
-        "[[charging.rings]]\nchute_angle_deg = " + std::to_string(theta) + "\ncircles = 30\nmass_per_circle_kg = 0.25\n");
+    std::string t =
+        growth_test::growth_config("[[charging.rings]]\nchute_angle_deg = " + std::to_string(theta) +
+                                   "\ncircles = 30\nmass_per_circle_kg = 0.25\n");
     t.replace(t.find("phi0_deg = 34.5"), 15, "phi0_deg = " + std::to_string(phi0));
     GrowthSetup g = setup_from(t);
     const ModelRun run = run_model(g, *make_self_adaption());

@@ -31,7 +31,8 @@ TEST(Trajectory, NoRotationNoFrictionIsPlainProjectileMotion) {
   c.speed_rpm = 0.0;
   c.friction = 0.0;
   const double a = c.inclination_rad, L = c.length_m;
-  // Sliding without friction down an incline of length L: v^2 = v0^2 + 2 g L cos(a) (the chute drops L cos a).
+  // Sliding without friction down an incline of length L: v^2 = v0^2 + 2 g L cos(a) (the chute drops L cos
+  // a).
   const double v = std::sqrt(0.16 + 2.0 * kGravity * L * std::cos(a));
   for (NormalLoad n : {NormalLoad::kFloor, NormalLoad::kFloorPlusCoriolis, NormalLoad::kMagnitude}) {
     EXPECT_NEAR(chute_exit_speed_ode(c, n), v, 1e-9 * v) << normal_load_name(n);
@@ -66,13 +67,16 @@ TEST(Trajectory, ClosedFormEqualsIntegratedOdeForFloorLoad) {
       c.speed_rpm = rpm;
       c.ode_steps = 400;
       const double cf = chute_exit_speed_closed_form(c);
-      EXPECT_NEAR(chute_exit_speed_ode(c, NormalLoad::kFloor), cf, 1e-9 * cf) << alpha << " deg " << rpm << " rpm";
+      EXPECT_NEAR(chute_exit_speed_ode(c, NormalLoad::kFloor), cf, 1e-9 * cf)
+          << alpha << " deg " << rpm << " rpm";
     }
   }
-  // The Coriolis load adds friction: N_b + N_s >= sqrt(N_b^2 + N_s^2) >= N_b, so the speeds order the other way.
+  // The Coriolis load adds friction: N_b + N_s >= sqrt(N_b^2 + N_s^2) >= N_b, so the speeds order the other
+  // way.
   Chute c = seed_chute(35.0);
   c.speed_rpm = 30.0;
-  const double vf = chute_exit_speed_ode(c, NormalLoad::kFloor), vm = chute_exit_speed_ode(c, NormalLoad::kMagnitude),
+  const double vf = chute_exit_speed_ode(c, NormalLoad::kFloor),
+               vm = chute_exit_speed_ode(c, NormalLoad::kMagnitude),
                vs = chute_exit_speed_ode(c, NormalLoad::kFloorPlusCoriolis);
   EXPECT_GT(vf, vm);
   EXPECT_GT(vm, vs);

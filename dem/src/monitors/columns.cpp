@@ -51,14 +51,15 @@ ColumnSample sample_columns(const ParticleView& p, const ColumnGrid& g, std::spa
   double sum = 0;
   for (double m : s.mass) sum += m;
   if (sum > 0)
-    for (int i = 0; i < nr; ++i) s.mass_fraction[static_cast<std::size_t>(i)] = s.mass[static_cast<std::size_t>(i)] / sum;
+    for (int i = 0; i < nr; ++i)
+      s.mass_fraction[static_cast<std::size_t>(i)] = s.mass[static_cast<std::size_t>(i)] / sum;
   return s;
 }
 
 namespace {
 // Fit the points of one flank (indices idx, walking away from the apex) inside the height window.
-LineFit fit_window(const std::vector<double>& r, const std::vector<double>& z, const std::vector<std::size_t>& idx,
-                   double z_apex, double z_low, const FlankOptions& o) {
+LineFit fit_window(const std::vector<double>& r, const std::vector<double>& z,
+                   const std::vector<std::size_t>& idx, double z_apex, double z_low, const FlankOptions& o) {
   const double drop = z_apex - z_low;
   std::vector<double> rr, zz;
   if (drop > 0)
@@ -75,7 +76,8 @@ LineFit fit_window(const std::vector<double>& r, const std::vector<double>& z, c
 }
 }  // namespace
 
-FlankFit fit_flanks(const std::vector<double>& r, const std::vector<double>& z, double base_z, const FlankOptions& o) {
+FlankFit fit_flanks(const std::vector<double>& r, const std::vector<double>& z, double base_z,
+                    const FlankOptions& o) {
   FlankFit f;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   f.phi_in_deg = f.phi_out_deg = nan;

@@ -26,8 +26,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
   sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), mat.wall, "bed floor"});
-  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(), mat.wall,
-                "throat wall"});
+  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(),
+                mat.wall, "throat wall"});
   if (cfg.sector_deg < 360.0 && !periodic) {
     // Side walls with the particles' own contact properties (seed's quarter model).
     sim.add_wall({PlaneWall{{0, 0, 0}, {0, 1, 0}}, Motion::fixed(), mat.particle, "side wall 0"});
@@ -35,8 +35,10 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                   "side wall 1"});
   }
   if (cfg.inner_radius_m > 0)
-    sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m, cfg.inner_radius_m, cfg.inner_radius_m, false},
-                  Motion::fixed(), mat.wall, "inner wall"});
+    sim.add_wall(
+        {FrustumWall{
+             {0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m, cfg.inner_radius_m, cfg.inner_radius_m, false},
+         Motion::fixed(), mat.wall, "inner wall"});
   sim.initialise();
   res.dt_s = sim.dt();
 
@@ -54,10 +56,12 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   const double W = cfg.feed.mass_rate_kg_per_s;
   const double sweep_s = s_rad / cfg.chute.omega_rad_per_s;
   const bool tangential = periodic || cfg.sector_deg >= 45.0;  // periodic: the stream may cross a side
-  const double src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * res.exit.v_c) /
-                                                                             cfg.feed.stream_width_m));
+  const double src_r =
+      std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * res.exit.v_c) /
+                                                          cfg.feed.stream_width_m));
   const int K = std::max(1, static_cast<int>(std::ceil(s_rad * res.exit.rho_t / (2.0 * src_r + 2.0 * rmax))));
-  const double margin = (src_r + rmax) / std::max(res.exit.rho_t, 1e-9);  // keep release regions off the side walls
+  const double margin =
+      (src_r + rmax) / std::max(res.exit.rho_t, 1e-9);  // keep release regions off the side walls
   std::vector<Vec3> recorded;
   if (cfg.feed.exit_velocity == "recorded") recorded = read_recorded_stream(cfg.feed.recorded_stream);
   SnapshotSeries snaps;
@@ -75,13 +79,15 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     const ParticleId first_id = sim.particles().next_id;
     for (int j = 0; j < K; ++j) {
       double az = (j + 0.5) / K * s_rad;
-      if (cfg.sector_deg < 360.0) az = std::clamp(az, std::min(margin, 0.5 * s_rad), std::max(s_rad - margin, 0.5 * s_rad));
+      if (cfg.sector_deg < 360.0)
+        az = std::clamp(az, std::min(margin, 0.5 * s_rad), std::max(s_rad - margin, 0.5 * s_rad));
       sim.add_source(tip_source(res.exit, cfg.feed, cfg.material, mat.particle, az, tangential, W,
                                 cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false,
                                 recorded.empty() ? nullptr : &recorded));
     }
     s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0);
-    if (s.ok()) s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);
+    if (s.ok())
+      s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);
     if (!s.ok()) {
       snaps.write(sim, "failed");
       break;
@@ -103,8 +109,9 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     res.circles.push_back(std::move(c));
     const auto& b = res.circles.back();
     char line[200];
-    std::snprintf(line, sizeof line, "h %.1f mm, phi_in %.1f, phi_out %.1f deg, %lld particles", 1e3 * b.flanks.packing_height_m,
-                  b.flanks.phi_in_deg, b.flanks.phi_out_deg, static_cast<long long>(b.particles));
+    std::snprintf(line, sizeof line, "h %.1f mm, phi_in %.1f, phi_out %.1f deg, %lld particles",
+                  1e3 * b.flanks.packing_height_m, b.flanks.phi_in_deg, b.flanks.phi_out_deg,
+                  static_cast<long long>(b.particles));
     progress.update(k + 1, line);
     char label[32];
     std::snprintf(label, sizeof label, "circle_%03d", k + 1);
@@ -120,7 +127,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     double vol = 0, mass = 0;
     for (int i = 0; i < grid.radial; ++i) {
       const double ri = grid.r_min + i * dr, ro = ri + dr;
-      vol += (last.height[static_cast<std::size_t>(i)] - grid.base_z) * 0.5 * grid.span_rad * (ro * ro - ri * ri);
+      vol += (last.height[static_cast<std::size_t>(i)] - grid.base_z) * 0.5 * grid.span_rad *
+             (ro * ro - ri * ri);
     }
     Snapshot p = snapshot(sim);
     for (std::size_t q = 0; q < p.id.size(); ++q) {
@@ -173,19 +181,29 @@ void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const Cha
     std::snprintf(g, sizeof g, "/circles/%03zu/", k + 1);
     const std::string p(g);
     w.write(p + "stock_line_r", ci.columns.r, "m", "stock line after this circle: radius");
-    w.write(p + "stock_line_z", ci.columns.height, "m", "stock line after this circle: height above the initial bed");
-    w.write(p + "mass_fraction", ci.columns.mass_fraction, "1", "radial mass fraction of this circle's material");
+    w.write(p + "stock_line_z", ci.columns.height, "m",
+            "stock line after this circle: height above the initial bed");
+    w.write(p + "mass_fraction", ci.columns.mass_fraction, "1",
+            "radial mass fraction of this circle's material");
     w.write_scalar(p + "phi_in", ci.flanks.phi_in_deg, "deg", "inner repose angle (least-squares flank fit)");
-    w.write_scalar(p + "phi_out", ci.flanks.phi_out_deg, "deg", "outer repose angle (least-squares flank fit)");
-    w.write_scalar(p + "packing_height", ci.flanks.packing_height_m, "m", "packing height (apex above the initial bed)");
+    w.write_scalar(p + "phi_out", ci.flanks.phi_out_deg, "deg",
+                   "outer repose angle (least-squares flank fit)");
+    w.write_scalar(p + "packing_height", ci.flanks.packing_height_m, "m",
+                   "packing height (apex above the initial bed)");
     w.write_scalar(p + "r_apex", ci.flanks.r_apex_m, "m", "radius of the apex");
-    w.write_scalar(p + "mass_charged", ci.mass_charged_kg, "kg", "mass charged in this circle (simulated sector)");
-    w.write_scalar(p + "landing_r_lower", ci.landing.r_lower, "m", "lower edge: mass fraction 3 % (inner side)");
-    w.write_scalar(p + "landing_r_centroid", ci.landing.r_centroid, "m", "radius of the maximum mass fraction");
-    w.write_scalar(p + "landing_r_upper", ci.landing.r_upper, "m", "upper edge: mass fraction 3 % (outer side)");
+    w.write_scalar(p + "mass_charged", ci.mass_charged_kg, "kg",
+                   "mass charged in this circle (simulated sector)");
+    w.write_scalar(p + "landing_r_lower", ci.landing.r_lower, "m",
+                   "lower edge: mass fraction 3 % (inner side)");
+    w.write_scalar(p + "landing_r_centroid", ci.landing.r_centroid, "m",
+                   "radius of the maximum mass fraction");
+    w.write_scalar(p + "landing_r_upper", ci.landing.r_upper, "m",
+                   "upper edge: mass fraction 3 % (outer side)");
     w.write_scalar(p + "wall_time", ci.wall_time_s, "s", "wall time of this circle");
-    w.write_scalar(p + "simulated_time", ci.simulated_time_s, "s", "simulated time of this circle (charge + settle)");
-    w.write_scalar(p + "particles", static_cast<double>(ci.particles), "1", "particles in the bed after this circle");
+    w.write_scalar(p + "simulated_time", ci.simulated_time_s, "s",
+                   "simulated time of this circle (charge + settle)");
+    w.write_scalar(p + "particles", static_cast<double>(ci.particles), "1",
+                   "particles in the bed after this circle");
   }
 }
 

@@ -15,7 +15,8 @@ ChuteExit chute_exit(const ChuteGeometry& g, double gravity) {
   if (!(v2 > 0)) {
     std::ostringstream m;
     m << "the chute model gives no exit speed (v_c^2 = " << v2 << " m2/s2) at inclination "
-      << a * 180.0 / 3.141592653589793 << " deg with friction " << mu << ": the burden would stay on the chute";
+      << a * 180.0 / 3.141592653589793 << " deg with friction " << mu
+      << ": the burden would stay on the chute";
     throw core::InputError(m.str());
   }
   ChuteExit e;

@@ -14,7 +14,8 @@ Phi0Table Phi0Table::provisional() {
   Phi0Table t;
   t.phi0_deg = {26.0, 28.5, 31.5, 34.0, 34.5, 37.5, 40.0};
   for (double p : t.phi0_deg) {
-    t.mu_r.push_back(0.35 * std::tan(p * std::numbers::pi / 180.0) / std::tan(34.0 * std::numbers::pi / 180.0));
+    t.mu_r.push_back(0.35 * std::tan(p * std::numbers::pi / 180.0) /
+                     std::tan(34.0 * std::numbers::pi / 180.0));
     t.eta_r.push_back(0.32);
   }
   return t;
@@ -51,13 +52,16 @@ namespace {
 ContactPair parse_pair(core::Section& s, ContactPair d, bool rolling_from_table) {
   using core::Range;
   ContactPair p;
-  p.restitution = s.number_or("restitution", d.restitution, Range::open_closed(0.0, 1.0), "restitution coefficient e");
+  p.restitution =
+      s.number_or("restitution", d.restitution, Range::open_closed(0.0, 1.0), "restitution coefficient e");
   p.mu_s = s.number_or("sliding_friction", d.mu_s, Range::non_negative(), "sliding (static) friction mu_s");
   if (rolling_from_table) {
     for (const char* k : {"rolling_friction", "rolling_damping"})
       if (s.has(k))
-        s.fail(k, "given together with contact_from = \"phi0_table\", which sets it from the natural repose angle; "
-                  "remove it or set contact_from = \"explicit\"");
+        s.fail(
+            k,
+            "given together with contact_from = \"phi0_table\", which sets it from the natural repose angle; "
+            "remove it or set contact_from = \"explicit\"");
     p.mu_r = d.mu_r;
     p.eta_r = d.eta_r;
   } else {
@@ -82,8 +86,9 @@ MaterialConfig parse_material(core::Section& s) {
   if (pct.size() != radii_mm.size())
     s.fail("mass_percent", "has " + std::to_string(pct.size()) + " entries but radii_mm has " +
                                std::to_string(radii_mm.size()));
-  const double min_r = s.number_or("min_radius_mm", 0.0, Range::non_negative(),
-                                   "truncate the distribution: drop classes below this radius (mm) and renormalise");
+  const double min_r =
+      s.number_or("min_radius_mm", 0.0, Range::non_negative(),
+                  "truncate the distribution: drop classes below this radius (mm) and renormalise");
   m.radius_scale = s.number_or("radius_scale", 1.0, Range::closed(1.0, 20.0),
                                "coarse graining: multiply every radius by this factor (1: none)");
   double sum = 0;
@@ -96,18 +101,22 @@ MaterialConfig parse_material(core::Section& s) {
   if (m.radii_m.empty() || !(sum > 0))
     s.fail("min_radius_mm", "leaves no size class with a positive mass percentage");
   for (double& f : m.mass_fractions) f /= sum;
-  m.shear_modulus_pa = 1e6 * s.number_or("shear_modulus_MPa", 5.0, Range::positive(), "shear modulus G (MPa)");
+  m.shear_modulus_pa =
+      1e6 * s.number_or("shear_modulus_MPa", 5.0, Range::positive(), "shear modulus G (MPa)");
   m.poisson = s.number_or("poisson_ratio", 0.22, {-1.0, 0.5, true, true}, "Poisson ratio nu");
-  m.density_kg_per_m3 = s.number_or("density_kg_per_m3", 1000.0, Range::positive(), "particle density (kg/m3)");
-  m.phi0_deg = s.number_or("phi0_deg", 34.0, Range::closed(10.0, 60.0),
-                           "natural repose angle of the material (deg; recorded, and drives contact_from = phi0_table)");
+  m.density_kg_per_m3 =
+      s.number_or("density_kg_per_m3", 1000.0, Range::positive(), "particle density (kg/m3)");
+  m.phi0_deg = s.number_or(
+      "phi0_deg", 34.0, Range::closed(10.0, 60.0),
+      "natural repose angle of the material (deg; recorded, and drives contact_from = phi0_table)");
   m.contact_from = s.choice_or("contact_from", "explicit", {"explicit", "phi0_table"},
                                "where the coke-coke rolling parameters come from");
   m.rolling_f = s.number_or("rolling_f", 0.0, Range::closed(0.0, 1.0), "EPSD factor f of Eq. 6 (seed: 0)");
   const bool table = m.contact_from == "phi0_table";
   Phi0Table t = Phi0Table::provisional();
   if (s.has("phi0_table_deg") || s.has("phi0_table_mu_r") || s.has("phi0_table_eta_r")) {
-    t.phi0_deg = s.numbers("phi0_table_deg", Range::closed(0.0, 90.0), 1, 64, "phi0 rows of the contact table (deg)");
+    t.phi0_deg =
+        s.numbers("phi0_table_deg", Range::closed(0.0, 90.0), 1, 64, "phi0 rows of the contact table (deg)");
     t.mu_r = s.numbers("phi0_table_mu_r", Range::non_negative(), t.phi0_deg.size(), t.phi0_deg.size(),
                        "coke-coke mu_r for each phi0 row");
     t.eta_r = s.numbers("phi0_table_eta_r", Range::non_negative(), t.phi0_deg.size(), t.phi0_deg.size(),

@@ -27,7 +27,8 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   SimulationSettings st = make_settings(cfg.material, cfg.run, seed);
   st.kill_below_z = -cfg.kill_depth_m;
   const double top = cfg.pour_height_m + std::max(cfg.funnel_height_m, cfg.cylinder_height_m) + 0.2;
-  st.domain = Box{{-2 * R - 0.1, -2 * R - 0.1, -cfg.kill_depth_m - 0.1}, {2 * R + 0.1, 2 * R + 0.1, top + 0.5}};
+  st.domain =
+      Box{{-2 * R - 0.1, -2 * R - 0.1, -cfg.kill_depth_m - 0.1}, {2 * R + 0.1, 2 * R + 0.1, top + 0.5}};
   st.remove_escaped = true;
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
@@ -44,17 +45,22 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   std::optional<WallId> cylinder;
   if (cfg.pour == "funnel") {
     const double z0 = cfg.pour_height_m;
-    sim.add_wall({FrustumWall{{0, 0, z0}, {0, 0, 1}, cfg.funnel_height_m, 0.5 * cfg.funnel_outlet_diameter_m,
-                              0.5 * cfg.funnel_top_diameter_m, true},
+    sim.add_wall({FrustumWall{{0, 0, z0},
+                              {0, 0, 1},
+                              cfg.funnel_height_m,
+                              0.5 * cfg.funnel_outlet_diameter_m,
+                              0.5 * cfg.funnel_top_diameter_m,
+                              true},
                   Motion::fixed(), mat.wall, "funnel"});
     // Fill region: a cylinder above the funnel mouth, inside its top radius.
-    src.region = CylinderRegion{{0, 0, z0 + cfg.funnel_height_m + 2 * rmax},
-                                0.5 * cfg.funnel_top_diameter_m - 2 * rmax, 0.03};
+    src.region = CylinderRegion{
+        {0, 0, z0 + cfg.funnel_height_m + 2 * rmax}, 0.5 * cfg.funnel_top_diameter_m - 2 * rmax, 0.03};
   } else {
     const double rc = 0.5 * cfg.cylinder_diameter_m;
-    cylinder = sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.cylinder_height_m, rc, rc, true}, Motion::fixed(),
-                             mat.wall, "cylinder"});
-    src.region = CylinderRegion{{0, 0, cfg.cylinder_height_m * 0.6}, rc - 2 * rmax, cfg.cylinder_height_m * 0.35};
+    cylinder = sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.cylinder_height_m, rc, rc, true},
+                             Motion::fixed(), mat.wall, "cylinder"});
+    src.region =
+        CylinderRegion{{0, 0, cfg.cylinder_height_m * 0.6}, rc - 2 * rmax, cfg.cylinder_height_m * 0.35};
   }
   sim.add_source(src);
 
@@ -118,7 +124,8 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   // The heap foot: where the surface stands two largest diameters above the base; never beyond the base.
   res.heap_radius_m = std::min(R, monitors::heap_foot_radius(surf, 0.0, 4 * rmax));
   if (!(res.heap_radius_m > 0)) res.heap_radius_m = R;
-  const auto m = monitors::measure_repose(surf, cfg.flank_from * res.heap_radius_m, cfg.flank_to * res.heap_radius_m);
+  const auto m =
+      monitors::measure_repose(surf, cfg.flank_from * res.heap_radius_m, cfg.flank_to * res.heap_radius_m);
   res.angle_deg = m.angle_deg;
   res.sector_angles_deg = m.sector_angles_deg;
   res.spread_deg = m.spread_deg;
@@ -134,7 +141,8 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
     // A blocked funnel (an arch over the outlet, e.g. at high sliding friction) leaves a small heap whose
     // angle says nothing about the material: not a measurement.
     res.status = RunStatus::kUnmeasurable;
-    res.status_message = "funnel blocked: " + std::to_string(res.mass_held_kg) + " kg of the " + std::to_string(cfg.mass_kg) +
+    res.status_message = "funnel blocked: " + std::to_string(res.mass_held_kg) + " kg of the " +
+                         std::to_string(cfg.mass_kg) +
                          " kg poured still rest in or on the funnel (above its outlet) after settling; widen "
                          "pour.funnel.outlet_diameter_mm";
   } else if (m.valid_sectors == 0) {
@@ -153,12 +161,14 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
   w.attr("/", "phi0_deg", c.material.phi0_deg);
   w.attr("/", "pour", c.pour);
   w.write_scalar("/angle", r.angle_deg, "deg", "angle of repose: mean of the sector flank-fit angles");
-  w.write("/sector_angles", r.sector_angles_deg, "deg", "flank-fit angle of each sector (NaN: too few points)");
+  w.write("/sector_angles", r.sector_angles_deg, "deg",
+          "flank-fit angle of each sector (NaN: too few points)");
   w.write_scalar("/spread", r.spread_deg, "deg", "sample standard deviation of the sector angles");
   w.write_scalar("/residual", r.residual_m, "m", "pooled rms vertical residual of the sector line fits");
   w.write_scalar("/heap_radius", r.heap_radius_m, "m", "heap foot radius (flank window is a fraction of it)");
   w.write_scalar("/heap_height", r.heap_height_m, "m", "highest surface point above the base");
-  w.write_scalar("/cone_angle", r.cone_angle_deg, "deg", "atan(heap_height / heap_radius): apex-to-foot cone angle");
+  w.write_scalar("/cone_angle", r.cone_angle_deg, "deg",
+                 "atan(heap_height / heap_radius): apex-to-foot cone angle");
   w.write_scalar("/flank_from", c.flank_from * r.heap_radius_m, "m", "inner end of the fitted flank");
   w.write_scalar("/flank_to", c.flank_to * r.heap_radius_m, "m", "outer end of the fitted flank");
   w.write("/surface/r", r.surface_r_m, "m", "free-surface points: radius of the top particle of each bin");
@@ -167,7 +177,8 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
   w.write_scalar("/base_diameter", c.base_diameter_m, "m", "diameter of the base disk");
   w.write_scalar("/mass_on_base", r.mass_on_base_kg, "kg", "mass resting on the base at the end");
   w.write_scalar("/mass_held", r.mass_held_kg, "kg", "funnel pour: mass left at or above the funnel outlet");
-  w.write_scalar("/particles_on_base", static_cast<double>(r.particles_on_base), "1", "particles on the base");
+  w.write_scalar("/particles_on_base", static_cast<double>(r.particles_on_base), "1",
+                 "particles on the base");
   w.write_scalar("/particles_inserted", static_cast<double>(r.particles_inserted), "1", "particles inserted");
   w.write_scalar("/simulated_time", r.simulated_time_s, "s", "simulated time");
   w.write_scalar("/wall_time", r.wall_time_s, "s", "wall-clock time of the run");

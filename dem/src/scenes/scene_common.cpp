@@ -4,11 +4,16 @@ namespace stockline::dem::scenes {
 
 const char* to_string(RunStatus s) {
   switch (s) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kEscaped: return "escaped";
-    case RunStatus::kTimeout: return "timeout";
-    case RunStatus::kUnmeasurable: return "unmeasurable";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kEscaped:
+      return "escaped";
+    case RunStatus::kTimeout:
+      return "timeout";
+    case RunStatus::kUnmeasurable:
+      return "unmeasurable";
   }
   return "unknown";
 }
@@ -31,8 +36,8 @@ RunControl parse_run_control(core::Section& s) {
   r.max_time_s = s.number_or("max_time_s", r.max_time_s, Range::positive(),
                              "simulated-time limit; beyond it the run ends with status timeout (s)");
   r.max_wall_s = s.number_or("max_wall_s", 0.0, Range::non_negative(), "wall-clock limit (s, 0: none)");
-  r.snapshots = static_cast<int>(s.integer_or("snapshots", 0, 0, 1000,
-                                              "particle snapshots (XDMF + HDF5 for ParaView); 0: none"));
+  r.snapshots = static_cast<int>(
+      s.integer_or("snapshots", 0, 0, 1000, "particle snapshots (XDMF + HDF5 for ParaView); 0: none"));
   s.finish();
   return r;
 }

@@ -1,7 +1,7 @@
 // Parsers of the scene configs (kind = "repose", "trajectory", "charging"): strict, every key read through
 // a core::Section, semantic checks with Section::fail so the message names file, line and key.
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <sstream>
 
@@ -29,7 +29,8 @@ std::string fmt_deg(double d) {
 }
 
 std::uint64_t read_seed(core::Section& root) {
-  return static_cast<std::uint64_t>(root.integer_or("seed", 1, 0, std::int64_t{1} << 62, "random seed of the insertion"));
+  return static_cast<std::uint64_t>(
+      root.integer_or("seed", 1, 0, std::int64_t{1} << 62, "random seed of the insertion"));
 }
 
 MaterialConfig read_material(core::Section& root) {
@@ -50,32 +51,38 @@ ReposeConfig parse_repose_config(core::Section& root) {
   c.material = read_material(root);
 
   auto base = root.table_or_empty("base", "the disk the heap forms on (free edge)");
-  c.base_diameter_m = 1e-3 * base.number_or("diameter_mm", 200.0, Range::positive(), "base disk diameter (mm)");
+  c.base_diameter_m =
+      1e-3 * base.number_or("diameter_mm", 200.0, Range::positive(), "base disk diameter (mm)");
   c.kill_depth_m = 1e-3 * base.number_or("kill_depth_mm", 50.0, Range::positive(),
-                                          "particles below this depth under the base are removed (mm)");
+                                         "particles below this depth under the base are removed (mm)");
   base.finish();
 
   auto pour = root.table_or_empty("pour", "how the material is poured");
-  c.pour = pour.choice_or("method", "funnel", {"funnel", "cylinder"}, "funnel pour or lifted hollow cylinder");
+  c.pour =
+      pour.choice_or("method", "funnel", {"funnel", "cylinder"}, "funnel pour or lifted hollow cylinder");
   c.pour_height_m = 1e-3 * pour.number_or("height_mm", 100.0, Range::positive(),
                                           "funnel outlet height above the base (mm); cylinder: lift height");
   c.mass_kg = pour.number_or("mass_kg", 0.10, Range::positive(), "mass poured (kg)");
   c.mass_rate_kg_per_s = pour.number_or("mass_rate_kg_per_s", 0.2, Range::positive(), "pour rate (kg/s)");
   auto funnel = pour.table_or_empty("funnel", "funnel geometry (cone frustum, outlet down)");
-  c.funnel_top_diameter_m = 1e-3 * funnel.number_or("top_diameter_mm", 100.0, Range::positive(), "funnel top diameter (mm)");
+  c.funnel_top_diameter_m =
+      1e-3 * funnel.number_or("top_diameter_mm", 100.0, Range::positive(), "funnel top diameter (mm)");
   c.funnel_outlet_diameter_m =
       1e-3 * funnel.number_or("outlet_diameter_mm", 30.0, Range::positive(), "funnel outlet diameter (mm)");
-  c.funnel_height_m = 1e-3 * funnel.number_or("height_mm", 60.0, Range::positive(), "funnel cone height (mm)");
+  c.funnel_height_m =
+      1e-3 * funnel.number_or("height_mm", 60.0, Range::positive(), "funnel cone height (mm)");
   if (!(c.funnel_outlet_diameter_m < c.funnel_top_diameter_m))
     funnel.fail("outlet_diameter_mm", "the outlet (" + mm(c.funnel_outlet_diameter_m) +
-                                           ") must be narrower than the top (" + mm(c.funnel_top_diameter_m) + ")");
+                                          ") must be narrower than the top (" + mm(c.funnel_top_diameter_m) +
+                                          ")");
   if (c.pour == "funnel" && c.funnel_outlet_diameter_m < 6.0 * c.material.max_radius())
     funnel.fail("outlet_diameter_mm", "the outlet (" + mm(c.funnel_outlet_diameter_m) +
                                           ") is narrower than three largest particle diameters (" +
                                           mm(6.0 * c.material.max_radius()) + "): it would arch");
   funnel.finish();
   auto cyl = pour.table_or_empty("cylinder", "hollow cylinder geometry and lift");
-  c.cylinder_diameter_m = 1e-3 * cyl.number_or("diameter_mm", 60.0, Range::positive(), "cylinder inner diameter (mm)");
+  c.cylinder_diameter_m =
+      1e-3 * cyl.number_or("diameter_mm", 60.0, Range::positive(), "cylinder inner diameter (mm)");
   c.cylinder_height_m = 1e-3 * cyl.number_or("height_mm", 120.0, Range::positive(), "cylinder height (mm)");
   c.cylinder_lift_speed_m_per_s =
       1e-3 * cyl.number_or("lift_speed_mm_per_s", 50.0, Range::positive(), "lifting speed (mm/s)");
@@ -86,7 +93,8 @@ ReposeConfig parse_repose_config(core::Section& root) {
   pour.finish();
 
   auto meas = root.table_or_empty("measure", "free surface and flank fit");
-  c.radial_bins = static_cast<int>(meas.integer_or("radial_bins", 20, 4, 1000, "rings of the free-surface grid"));
+  c.radial_bins =
+      static_cast<int>(meas.integer_or("radial_bins", 20, 4, 1000, "rings of the free-surface grid"));
   c.sectors = static_cast<int>(meas.integer_or("sectors", 8, 1, 360, "angular sectors (one flank fit each)"));
   c.flank_from = meas.number_or("flank_from", 0.25, Range::closed(0.0, 1.0),
                                 "inner end of the fitted flank, fraction of the heap foot radius");
@@ -109,29 +117,34 @@ ReposeConfig load_repose_config(const std::string& path) {
 
 FeedConfig parse_feed(core::Section& s) {
   FeedConfig f;
-  f.mode = s.choice_or("mode", "source", {"source", "chute"},
-                       "source: particle source at the chute tip (closed-form exit); chute: simulate pipe + chute");
-  f.pipe_diameter_m = 1e-3 * s.number_or("pipe_diameter_mm", 42.0, Range::positive(), "feeding pipe diameter (mm)");
+  f.mode = s.choice_or(
+      "mode", "source", {"source", "chute"},
+      "source: particle source at the chute tip (closed-form exit); chute: simulate pipe + chute");
+  f.pipe_diameter_m =
+      1e-3 * s.number_or("pipe_diameter_mm", 42.0, Range::positive(), "feeding pipe diameter (mm)");
   f.pipe_distance_m = 1e-3 * s.number_or("pipe_distance_mm", 650.0, Range::positive(),
-                                          "distance of the feeding pipe (mm; seed Table 1)");
-  f.mass_rate_kg_per_s = s.number_or("mass_rate_kg_per_s", 0.02, Range::positive(),
-                                     "burden mass flow through the chute (kg/s)");
+                                         "distance of the feeding pipe (mm; seed Table 1)");
+  f.mass_rate_kg_per_s =
+      s.number_or("mass_rate_kg_per_s", 0.02, Range::positive(), "burden mass flow through the chute (kg/s)");
   f.stream_width_m = 1e-3 * s.number_or("stream_width_mm", 42.0, Range::positive(),
-                                         "stream width at the chute tip (mm; source mode)");
+                                        "stream width at the chute tip (mm; source mode)");
   f.stream_bulk_density = s.number_or("stream_bulk_density_kg_per_m3", 550.0, Range::positive(),
                                       "bulk density of the stream at the tip, for its thickness (kg/m3)");
   f.speed_spread = s.number_or("speed_spread", 0.05, Range::closed(0.0, 0.5),
                                "relative rms spread of the release speed (source mode)");
   if (f.stream_width_m > f.pipe_diameter_m * 4)
     s.fail("stream_width_mm", "is more than four feeding-pipe diameters; the chute could not carry it");
-  f.exit_velocity = s.choice_or("exit_velocity", "chute_model", {"chute_model", "recorded"},
-                                "source mode: release velocity from the closed-form chute model, or sampled from "
-                                "the stream a trajectory test recorded at the chute tip (recorded_stream)");
-  const std::string rec = s.string_or("recorded_stream", "",
-                                      "trajectory-test result (HDF5, kind trajectory) whose /stream velocities the "
-                                      "source replays (exit_velocity = \"recorded\"; relative to this config)");
+  f.exit_velocity =
+      s.choice_or("exit_velocity", "chute_model", {"chute_model", "recorded"},
+                  "source mode: release velocity from the closed-form chute model, or sampled from "
+                  "the stream a trajectory test recorded at the chute tip (recorded_stream)");
+  const std::string rec =
+      s.string_or("recorded_stream", "",
+                  "trajectory-test result (HDF5, kind trajectory) whose /stream velocities the "
+                  "source replays (exit_velocity = \"recorded\"; relative to this config)");
   if (f.exit_velocity == "recorded") {
-    if (f.mode != "source") s.fail("exit_velocity", "\"recorded\" replaces the chute: it needs mode = \"source\"");
+    if (f.mode != "source")
+      s.fail("exit_velocity", "\"recorded\" replaces the chute: it needs mode = \"source\"");
     if (rec.empty()) s.fail("recorded_stream", "is required with exit_velocity = \"recorded\"");
     std::filesystem::path p(rec);
     if (p.is_relative()) p = std::filesystem::path(s.source_name()).parent_path() / p;
@@ -150,11 +163,14 @@ ChuteGeometry parse_chute(core::Section& s, double default_friction) {
   g.length_m = 1e-3 * s.number_or("length_mm", 259.3, Range::positive(), "chute length (mm; seed Table 1)");
   g.inclination_rad = kDeg * s.number_or("inclination_deg", 35.0, Range::closed(0.0, 80.0),
                                          "chute inclination from the vertical (deg; seed 0-52)");
-  g.omega_rad_per_s = 2.0 * std::numbers::pi / 60.0 *
-                      s.number_or("speed_rpm", 8.0, Range::non_negative(), "chute rotation speed (rpm; seed 8)");
-  g.friction = s.number_or("friction", default_friction, Range::non_negative(),
-                           "burden-chute friction mu of the chute model (default: particle-wall sliding friction)");
-  g.floor_offset_m = 1e-3 * s.number_or("floor_offset_mm", 0.0, Range::any(), "chute floor offset e from the pivot (mm)");
+  g.omega_rad_per_s =
+      2.0 * std::numbers::pi / 60.0 *
+      s.number_or("speed_rpm", 8.0, Range::non_negative(), "chute rotation speed (rpm; seed 8)");
+  g.friction =
+      s.number_or("friction", default_friction, Range::non_negative(),
+                  "burden-chute friction mu of the chute model (default: particle-wall sliding friction)");
+  g.floor_offset_m =
+      1e-3 * s.number_or("floor_offset_mm", 0.0, Range::any(), "chute floor offset e from the pivot (mm)");
   g.entry_speed_m_per_s = s.number_or("entry_speed_m_per_s", 1.0, Range::non_negative(),
                                       "speed along the chute at its entry, v0 (m/s; the seed gives none)");
   g.width_m = 1e-3 * s.number_or("width_mm", 60.0, Range::positive(), "trough width (mm; feed.mode = chute)");
@@ -169,15 +185,16 @@ TrajectoryConfig parse_trajectory_config(core::Section& root) {
   c.seed = read_seed(root);
   c.material = read_material(root);
   auto fur = root.table_or_empty("furnace", "furnace throat");
-  c.throat_radius_m = 0.5e-3 * fur.number_or("throat_diameter_mm", 553.0, Range::positive(), "throat diameter (mm)");
+  c.throat_radius_m =
+      0.5e-3 * fur.number_or("throat_diameter_mm", 553.0, Range::positive(), "throat diameter (mm)");
   fur.finish();
   auto ch = root.table_or_empty("chute", "rotating chute");
   c.chute = parse_chute(ch, c.material.particle_wall.mu_s);
-  c.chute.pivot_z_m = 1e-3 * ch.number_or("pivot_height_mm", 500.0, Range::positive(),
-                                          "chute pivot height above z = 0 (mm)");
+  c.chute.pivot_z_m =
+      1e-3 * ch.number_or("pivot_height_mm", 500.0, Range::positive(), "chute pivot height above z = 0 (mm)");
   if (!(c.chute.length_m < c.throat_radius_m))
-    ch.fail("length_mm", "the chute (" + mm(c.chute.length_m) + ") is longer than the furnace throat radius (" +
-                             mm(c.throat_radius_m) + ")");
+    ch.fail("length_mm", "the chute (" + mm(c.chute.length_m) +
+                             ") is longer than the furnace throat radius (" + mm(c.throat_radius_m) + ")");
   ch.finish();
   auto feed = root.table_or_empty("feed", "feeding pipe / source at the chute tip");
   c.mass_kg = feed.number_or("mass_kg", 0.2, Range::positive(), "mass released in the test (kg)");
@@ -187,16 +204,17 @@ TrajectoryConfig parse_trajectory_config(core::Section& root) {
   c.landing.bins = static_cast<int>(cap.integer_or("bins", 64, 4, 10000, "radial bins (seed: 64)"));
   c.landing.edge_fraction = 0.01 * cap.number_or("edge_percent", 3.0, Range::open_closed(0.0, 50.0),
                                                  "edge threshold of the mass fraction (%; seed: 3)");
-  c.landing.method = cap.choice_or("method", "bin", {"bin", "cumulative"},
-                                   "bin: seed's 3 % of the binned distribution; cumulative: 3 %/97 % quantiles");
+  c.landing.method =
+      cap.choice_or("method", "bin", {"bin", "cumulative"},
+                    "bin: seed's 3 % of the binned distribution; cumulative: 3 %/97 % quantiles");
   c.landing.r_min = 0.0;
   c.landing.r_max = 1e-3 * cap.number_or("r_max_mm", c.throat_radius_m * 1e3, Range::positive(),
                                          "outer radius of the binned range (mm; default: throat radius)");
   const double tip_z = c.chute.pivot_z_m - c.chute.length_m * std::cos(c.chute.inclination_rad) -
                        c.chute.floor_offset_m * std::sin(c.chute.inclination_rad);
   if (!(c.capture_z_m < tip_z))
-    cap.fail("plane_z_mm", "the capture plane (z = " + mm(c.capture_z_m) + ") is not below the chute tip (z = " +
-                               mm(tip_z) + ")");
+    cap.fail("plane_z_mm", "the capture plane (z = " + mm(c.capture_z_m) +
+                               ") is not below the chute tip (z = " + mm(tip_z) + ")");
   cap.finish();
   c.run = read_run(root);
   root.finish();
@@ -210,8 +228,10 @@ ChargingConfig parse_charging_config(core::Section& root) {
   c.seed = read_seed(root);
   c.material = read_material(root);
   auto fur = root.table_or_empty("furnace", "scaled furnace (seed Table 1)");
-  c.throat_radius_m = 0.5e-3 * fur.number_or("throat_diameter_mm", 553.0, Range::positive(), "throat diameter (mm)");
-  c.length_scale = fur.number_or("length_scale", 15.0, Range::positive(), "model-to-law length factor (seed: 15)");
+  c.throat_radius_m =
+      0.5e-3 * fur.number_or("throat_diameter_mm", 553.0, Range::positive(), "throat diameter (mm)");
+  c.length_scale =
+      fur.number_or("length_scale", 15.0, Range::positive(), "model-to-law length factor (seed: 15)");
   c.stock_line_depth_m = fur.number_or("stock_line_depth_m", 1.8, Range::positive(),
                                        "stock line depth D_st as the seed states it (full-scale m)");
   const double pivot_above_zero =
@@ -219,16 +239,19 @@ ChargingConfig parse_charging_config(core::Section& root) {
                            "chute pivot height above the zero stock line (mm; our reading, docs/scenes.md)");
   c.sector_deg = fur.number_or("sector_deg", 90.0, Range::open_closed(0.0, 360.0),
                                "angular extent of the simulated bed (deg; 90: the seed's quarter model)");
-  c.side = fur.choice_or("side", "particle_walls", {"particle_walls", "periodic"},
-                         "side boundaries of a sector: \"particle_walls\" (plane walls with the particles' own "
-                         "contact properties, the seed's quarter model) or \"periodic\" (a particle leaving one side "
-                         "re-enters through the other; contacts act across the sides; needs inner_radius_mm)");
+  c.side = fur.choice_or(
+      "side", "particle_walls", {"particle_walls", "periodic"},
+      "side boundaries of a sector: \"particle_walls\" (plane walls with the particles' own "
+      "contact properties, the seed's quarter model) or \"periodic\" (a particle leaving one side "
+      "re-enters through the other; contacts act across the sides; needs inner_radius_mm)");
   if (c.sector_deg > 180.0 && c.sector_deg < 360.0)
-    fur.fail("sector_deg", "sectors between 180 and 360 deg are not supported (the side walls are planes); use "
-                           "<= 180 or 360");
-  c.inner_radius_m = 1e-3 * fur.number_or("inner_radius_mm", 0.0, Range::non_negative(),
-                                          "inner cylinder wall around the axis (mm; 0: none) that keeps particles "
-                                          "out of the narrow wedge of a thin sector");
+    fur.fail("sector_deg",
+             "sectors between 180 and 360 deg are not supported (the side walls are planes); use "
+             "<= 180 or 360");
+  c.inner_radius_m =
+      1e-3 * fur.number_or("inner_radius_mm", 0.0, Range::non_negative(),
+                           "inner cylinder wall around the axis (mm; 0: none) that keeps particles "
+                           "out of the narrow wedge of a thin sector");
   if (!(c.inner_radius_m < 0.5 * c.throat_radius_m))
     fur.fail("inner_radius_mm", "must be below half the throat radius");
   if (c.side == "periodic") {
@@ -238,42 +261,51 @@ ChargingConfig parse_charging_config(core::Section& root) {
     const double cut = 2.0 * c.material.max_radius() + 0.5 * c.material.min_radius();
     const double r_need = cut / std::sin(std::min(c.sector_deg, 90.0) * kDeg);
     if (c.inner_radius_m < r_need)
-      fur.fail("inner_radius_mm", "with side = \"periodic\" and sector_deg = " + fmt_deg(c.sector_deg) +
-                                      " it must be at least " + mm(r_need) +
-                                      " (the sector must be wider than the neighbour cut-off 2 r_max + skin there)");
+      fur.fail("inner_radius_mm",
+               "with side = \"periodic\" and sector_deg = " + fmt_deg(c.sector_deg) +
+                   " it must be at least " + mm(r_need) +
+                   " (the sector must be wider than the neighbour cut-off 2 r_max + skin there)");
   }
   fur.finish();
   auto ch = root.table_or_empty("chute", "rotating chute");
   c.chute = parse_chute(ch, c.material.particle_wall.mu_s);
   c.chute.pivot_z_m = c.stock_line_depth_m / c.length_scale + pivot_above_zero;
   if (!(c.chute.length_m < c.throat_radius_m))
-    ch.fail("length_mm", "the chute (" + mm(c.chute.length_m) + ") is longer than the furnace throat radius (" +
-                             mm(c.throat_radius_m) + ")");
+    ch.fail("length_mm", "the chute (" + mm(c.chute.length_m) +
+                             ") is longer than the furnace throat radius (" + mm(c.throat_radius_m) + ")");
   const double tip_z = c.chute.pivot_z_m - c.chute.length_m * std::cos(c.chute.inclination_rad) -
                        c.chute.floor_offset_m * std::sin(c.chute.inclination_rad);
   if (!(tip_z > 0))
-    ch.fail("inclination_deg", "the chute tip (z = " + mm(tip_z) + ") would be below the initial bed surface");
+    ch.fail("inclination_deg",
+            "the chute tip (z = " + mm(tip_z) + ") would be below the initial bed surface");
   ch.finish();
-  if (!(c.chute.omega_rad_per_s > 0)) ch.fail("speed_rpm", "must be > 0: the chute sweeps the bed circle by circle");
+  if (!(c.chute.omega_rad_per_s > 0))
+    ch.fail("speed_rpm", "must be > 0: the chute sweeps the bed circle by circle");
   auto feed = root.table_or_empty("feed", "feeding pipe / source at the chute tip");
   if (feed.has("mass_rate_kg_per_s"))
-    feed.fail("mass_rate_kg_per_s", "is set by charge.mass_per_circle_kg and chute.speed_rpm in a charging scene; remove it");
+    feed.fail("mass_rate_kg_per_s",
+              "is set by charge.mass_per_circle_kg and chute.speed_rpm in a charging scene; remove it");
   c.feed = parse_feed(feed);
   auto charge = root.table_or_empty("charge", "circles and mass");
-  c.circles = static_cast<int>(charge.integer_or("circles", 15, 1, 1000, "number of charging circles (seed: 15)"));
+  c.circles =
+      static_cast<int>(charge.integer_or("circles", 15, 1, 1000, "number of charging circles (seed: 15)"));
   c.mass_per_circle_kg = charge.number_or("mass_per_circle_kg", 0.15, Range::positive(),
                                           "mass charged per circle over the full 360 deg (kg)");
   c.feed.mass_rate_kg_per_s = c.mass_per_circle_kg * c.chute.omega_rad_per_s / (2.0 * std::numbers::pi);
   charge.finish();
   auto mon = root.table_or_empty("monitors", "cuboid monitors (seed: 64 radial x 15 circumferential)");
-  c.columns.radial = static_cast<int>(mon.integer_or("radial", 64, 2, 10000, "monitor columns along the radius"));
-  // The seed's 15 monitors span its 90 deg quarter (6 deg each); a thinner sector keeps that width by default.
+  c.columns.radial =
+      static_cast<int>(mon.integer_or("radial", 64, 2, 10000, "monitor columns along the radius"));
+  // The seed's 15 monitors span its 90 deg quarter (6 deg each); a thinner sector keeps that width by
+  // default.
   const auto circ_default = std::max<std::int64_t>(1, std::llround(15.0 * c.sector_deg / 90.0));
-  c.columns.circumferential = static_cast<int>(mon.integer_or(
-      "circumferential", circ_default, 1, 10000, "monitors around the sector per column (default: 15 per 90 deg)"));
-  c.columns.r_min = 1e-3 * mon.number_or("r_min_mm", 0.0, Range::non_negative(), "inner radius of the monitors (mm)");
+  c.columns.circumferential =
+      static_cast<int>(mon.integer_or("circumferential", circ_default, 1, 10000,
+                                      "monitors around the sector per column (default: 15 per 90 deg)"));
+  c.columns.r_min =
+      1e-3 * mon.number_or("r_min_mm", 0.0, Range::non_negative(), "inner radius of the monitors (mm)");
   c.columns.r_max = 1e-3 * mon.number_or("r_max_mm", c.throat_radius_m * 1e3, Range::positive(),
-                                          "outer radius of the monitors (mm; default: throat radius)");
+                                         "outer radius of the monitors (mm; default: throat radius)");
   if (c.columns.r_max > c.throat_radius_m * (1 + 1e-12))
     mon.fail("r_max_mm", "the monitors reach " + mm(c.columns.r_max) + ", outside the bed (throat radius " +
                              mm(c.throat_radius_m) + ")");

@@ -51,10 +51,14 @@ SizeDistribution sizes_of(const MaterialConfig& m) {
 
 RunStatus status_of(const RunSummary& s) {
   switch (s.status) {
-    case dem::RunStatus::kOk: return RunStatus::kOk;
-    case dem::RunStatus::kDiverged: return RunStatus::kDiverged;
-    case dem::RunStatus::kEscaped: return RunStatus::kEscaped;
-    case dem::RunStatus::kTimeout: return RunStatus::kTimeout;
+    case dem::RunStatus::kOk:
+      return RunStatus::kOk;
+    case dem::RunStatus::kDiverged:
+      return RunStatus::kDiverged;
+    case dem::RunStatus::kEscaped:
+      return RunStatus::kEscaped;
+    case dem::RunStatus::kTimeout:
+      return RunStatus::kTimeout;
   }
   return RunStatus::kDiverged;
 }
@@ -95,7 +99,8 @@ double ke_per_mass(const Simulation& s) {
 // Throttled progress line of a stage (see set_progress_label).
 class StageProgress {
  public:
-  StageProgress(const char* stage, double until_s, double threshold) : stage_(stage), until_(until_s), threshold_(threshold) {}
+  StageProgress(const char* stage, double until_s, double threshold)
+      : stage_(stage), until_(until_s), threshold_(threshold) {}
   void operator()(const Simulation& s) {
     const std::string& label = progress_label_storage();
     if (label.empty() || !core::Progress::enabled()) return;
@@ -106,7 +111,9 @@ class StageProgress {
     char thr[48] = "";
     if (threshold_ > 0) std::snprintf(thr, sizeof thr, " (settled below %.1e)", threshold_);
     char line[512];
-    std::snprintf(line, sizeof line, "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg%s, %.0f s in this stage\n",
+    std::snprintf(line, sizeof line,
+                  "[%s] %s: t = %.3f of at most %.3g s simulated, %zu particles, KE/m = %.2e J/kg%s, %.0f s "
+                  "in this stage\n",
                   label.c_str(), stage_, s.time(), until_, s.particles().size(), ke_per_mass(s), thr,
                   std::chrono::duration<double>(now - start_).count());
     std::fputs(line, stderr);
@@ -130,14 +137,16 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
   auto cb = [&](const Simulation& s) {
     if (s.time() < not_before_s) return true;
     progress(s);
-    // An empty scene has nothing to settle (ke_per_mass is then 0; the check stays explicit for a 0 threshold).
+    // An empty scene has nothing to settle (ke_per_mass is then 0; the check stays explicit for a 0
+    // threshold).
     return s.particles().size() > 0 && ke_per_mass(s) >= rc.settle_ke_per_mass;
   };
   RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
   if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
     r.status = dem::RunStatus::kTimeout;
-    r.message = "not settled (translational kinetic energy per mass above " + std::to_string(rc.settle_ke_per_mass) +
-                " J/kg) by the time limit " + std::to_string(until_s) + " s";
+    r.message = "not settled (translational kinetic energy per mass above " +
+                std::to_string(rc.settle_ke_per_mass) + " J/kg) by the time limit " +
+                std::to_string(until_s) + " s";
   }
   return r;
 }
@@ -197,11 +206,14 @@ void SnapshotSeries::write_xdmf() const {
         << "    <Time Value=\"" << e.time << "\"/>\n"
         << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\"/>\n"
         << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << e.n
-        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/position</DataItem></Geometry>\n"
-        << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"" << e.n
-        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/radius</DataItem></Attribute>\n"
-        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"" << e.n
-        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file << ":/velocity</DataItem></Attribute>\n"
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
+        << ":/position</DataItem></Geometry>\n"
+        << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\""
+        << e.n << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
+        << ":/radius</DataItem></Attribute>\n"
+        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\""
+        << e.n << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
+        << ":/velocity</DataItem></Attribute>\n"
         << "   </Grid>\n";
     }
     o << "  </Grid>\n </Domain>\n</Xdmf>\n";

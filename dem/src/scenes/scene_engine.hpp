@@ -62,7 +62,6 @@ class SnapshotSeries {
   std::vector<std::filesystem::path> files_;
 };
 
-
 double seconds_since(std::chrono::steady_clock::time_point t0);
 
 // A particle source at the chute tip releasing the stream with the closed-form exit velocity (feed.mode =
@@ -72,8 +71,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0);
 // `stream` (optional): velocities recorded at the tip (radial, tangential, vertical; m/s) that the source
 // samples instead of the closed-form velocity and its jitter.
 SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialConfig& m, MaterialId mat,
-                      double azimuth, bool tangential, double mass_rate, double total_mass, double start_s, bool box,
-                      const std::vector<Vec3>* stream = nullptr);
+                      double azimuth, bool tangential, double mass_rate, double total_mass, double start_s,
+                      bool box, const std::vector<Vec3>* stream = nullptr);
 // The stream a trajectory test recorded (/stream/u_r, u_t, v_z of a kind = "trajectory" file), as
 // (radial, tangential, vertical) velocities. Throws core::InputError naming the file and what is missing.
 std::vector<Vec3> read_recorded_stream(const std::string& file);

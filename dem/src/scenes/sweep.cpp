@@ -13,9 +13,11 @@ SweepConfig parse_sweep_config(core::Section& root) {
   std::set<std::string> stems;
   for (const auto& c : cases) {
     std::filesystem::path p = std::filesystem::path(c).is_absolute() ? std::filesystem::path(c) : base / c;
-    if (!std::filesystem::exists(p)) root.fail("cases", "case file '" + c + "' not found (looked at " + p.string() + ")");
+    if (!std::filesystem::exists(p))
+      root.fail("cases", "case file '" + c + "' not found (looked at " + p.string() + ")");
     if (!stems.insert(p.stem().string()).second)
-      root.fail("cases", "two cases share the file name '" + p.stem().string() + "'; their outputs would collide");
+      root.fail("cases",
+                "two cases share the file name '" + p.stem().string() + "'; their outputs would collide");
     s.cases.push_back(p.lexically_normal());
   }
   s.sets = root.strings_or("set", {}, "overrides applied to every case, key.path=value (like --set)");
@@ -23,7 +25,8 @@ SweepConfig parse_sweep_config(core::Section& root) {
   return s;
 }
 
-std::filesystem::path sweep_output(const SweepConfig& s, std::size_t i, const std::filesystem::path& out_dir) {
+std::filesystem::path sweep_output(const SweepConfig& s, std::size_t i,
+                                   const std::filesystem::path& out_dir) {
   return out_dir / (s.cases.at(i).stem().string() + ".h5");
 }
 

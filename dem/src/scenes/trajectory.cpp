@@ -29,8 +29,8 @@ SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialCon
     s.region = BoxRegion{{e.rho_t - 0.5 * thick, -0.5 * f.stream_width_m, e.z_t - 2 * rmax},
                          {e.rho_t + 0.5 * thick, 0.5 * f.stream_width_m, e.z_t + 2 * rmax}};
   } else {  // any azimuth: a short vertical cylinder around the tip
-    s.region = CylinderRegion{{e.rho_t * c, e.rho_t * sn, e.z_t - 2 * rmax}, std::max(2.0 * rmax, 0.5 * thick),
-                              4.0 * rmax};
+    s.region = CylinderRegion{
+        {e.rho_t * c, e.rho_t * sn, e.z_t - 2 * rmax}, std::max(2.0 * rmax, 0.5 * thick), 4.0 * rmax};
   }
   const double ut = tangential ? e.u_t : 0.0;
   s.velocity = {e.u_r * c - ut * sn, e.u_r * sn + ut * c, -e.w_down};
@@ -54,10 +54,12 @@ SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialCon
 std::vector<Vec3> read_recorded_stream(const std::string& file) {
   core::H5Reader r(file);
   if (!r.has_attr("/", "kind") || r.attr_string("/", "kind") != "trajectory")
-    throw core::InputError(file + ": not a trajectory-test result (root attribute kind = \"trajectory\" expected)");
+    throw core::InputError(file +
+                           ": not a trajectory-test result (root attribute kind = \"trajectory\" expected)");
   for (const char* d : {"/stream/u_r", "/stream/u_t", "/stream/v_z"})
     if (!r.exists(d))
-      throw core::InputError(file + ": no dataset " + d + " (written by stockline simulate on a trajectory config)");
+      throw core::InputError(file + ": no dataset " + d +
+                             " (written by stockline simulate on a trajectory config)");
   const auto ur = r.doubles("/stream/u_r"), ut = r.doubles("/stream/u_t"), vz = r.doubles("/stream/v_z");
   if (ur.empty() || ur.size() != ut.size() || ur.size() != vz.size())
     throw core::InputError(file + ": /stream holds no particles (or datasets of different lengths)");
@@ -90,10 +92,10 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
     // Feeding pipe on the axis above the pivot, rotating chute below it.
     const double rp = 0.5 * cfg.feed.pipe_diameter_m;
     const double z_pipe = cfg.chute.pivot_z_m + 0.5 * cfg.chute.width_m;
-    sim.add_wall({FrustumWall{{0, 0, z_pipe}, {0, 0, 1}, cfg.feed.pipe_distance_m, rp, rp, true}, Motion::fixed(),
-                  mat.wall, "feeding pipe"});
-    sim.add_wall({chute_mesh(cfg.chute), Motion::rotation({0, 0, 0}, {0, 0, 1}, cfg.chute.omega_rad_per_s), mat.wall,
-                  "chute"});
+    sim.add_wall({FrustumWall{{0, 0, z_pipe}, {0, 0, 1}, cfg.feed.pipe_distance_m, rp, rp, true},
+                  Motion::fixed(), mat.wall, "feeding pipe"});
+    sim.add_wall({chute_mesh(cfg.chute), Motion::rotation({0, 0, 0}, {0, 0, 1}, cfg.chute.omega_rad_per_s),
+                  mat.wall, "chute"});
     SourceSpec s;
     s.region = CylinderRegion{{0, 0, z_pipe + cfg.feed.pipe_distance_m - 0.04}, rp - 2 * rmax, 0.03};
     s.sizes = sizes_of(cfg.material);
@@ -116,30 +118,34 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
   double empty_since = -1;
   std::vector<std::uint64_t> recorded;  // ids already recorded at the tip radius (sorted)
   while (!done) {
-    s = sim.run(std::min(cfg.run.max_time_s, sim.time() + 0.05), every, [&](const Simulation& sm) {
-      Snapshot p = snapshot(sm);
-      for (std::size_t k = 0; k < p.id.size(); ++k) {
-        const double rho = std::hypot(p.x[k], p.y[k]);
-        if (rho < res.exit.rho_t || std::binary_search(recorded.begin(), recorded.end(), p.id[k])) continue;
-        recorded.insert(std::upper_bound(recorded.begin(), recorded.end(), p.id[k]), p.id[k]);
-        const double er_x = p.x[k] / rho, er_y = p.y[k] / rho;
-        res.stream_u_r.push_back(p.vx[k] * er_x + p.vy[k] * er_y);
-        res.stream_u_t.push_back(-p.vx[k] * er_y + p.vy[k] * er_x);
-        res.stream_v_z.push_back(p.vz[k]);
-        res.stream_radius.push_back(p.r[k]);
-        res.stream_z.push_back(p.z[k]);
-      }
-      const auto hit = plane.observe(p.id, p.view(), p.vx, p.vy, p.vz, sm.time());
-      if (!hit.empty()) {
-        std::vector<std::uint64_t> gone;
-        for (auto k : hit) gone.push_back(p.id[k]);
-        std::sort(gone.begin(), gone.end());
-        sim.remove_if([&](const ParticleStore& ps, std::size_t i) {
-          return std::binary_search(gone.begin(), gone.end(), ps.id[i]);
-        });
-      }
-      return true;
-    }, cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0);
+    s = sim.run(
+        std::min(cfg.run.max_time_s, sim.time() + 0.05), every,
+        [&](const Simulation& sm) {
+          Snapshot p = snapshot(sm);
+          for (std::size_t k = 0; k < p.id.size(); ++k) {
+            const double rho = std::hypot(p.x[k], p.y[k]);
+            if (rho < res.exit.rho_t || std::binary_search(recorded.begin(), recorded.end(), p.id[k]))
+              continue;
+            recorded.insert(std::upper_bound(recorded.begin(), recorded.end(), p.id[k]), p.id[k]);
+            const double er_x = p.x[k] / rho, er_y = p.y[k] / rho;
+            res.stream_u_r.push_back(p.vx[k] * er_x + p.vy[k] * er_y);
+            res.stream_u_t.push_back(-p.vx[k] * er_y + p.vy[k] * er_x);
+            res.stream_v_z.push_back(p.vz[k]);
+            res.stream_radius.push_back(p.r[k]);
+            res.stream_z.push_back(p.z[k]);
+          }
+          const auto hit = plane.observe(p.id, p.view(), p.vx, p.vy, p.vz, sm.time());
+          if (!hit.empty()) {
+            std::vector<std::uint64_t> gone;
+            for (auto k : hit) gone.push_back(p.id[k]);
+            std::sort(gone.begin(), gone.end());
+            sim.remove_if([&](const ParticleStore& ps, std::size_t i) {
+              return std::binary_search(gone.begin(), gone.end(), ps.id[i]);
+            });
+          }
+          return true;
+        },
+        cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0);
     if (!s.ok()) break;
     if (sim.sources_done() && sim.particles().size() == 0) {
       if (empty_since < 0) empty_since = sim.time();
@@ -149,8 +155,9 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
       if (!done) {
         // Particles left on the chute or in the pipe at the limit: report, but keep what landed.
         s.status = dem::RunStatus::kTimeout;
-        s.message = std::to_string(sim.particles().size()) + " particles had not reached the capture plane by " +
-                    std::to_string(cfg.run.max_time_s) + " s";
+        s.message = std::to_string(sim.particles().size()) +
+                    " particles had not reached the capture plane by " + std::to_string(cfg.run.max_time_s) +
+                    " s";
       }
       break;
     }
@@ -183,22 +190,26 @@ void write_trajectory_result(core::H5Writer& w, const TrajectoryConfig& c, const
   w.write_scalar("/capture_z", c.capture_z_m, "m", "height of the capture plane");
   w.write("/bin_r", r.landing.bin_r, "m", "centres of the radial bins");
   w.write("/mass_fraction", r.landing.mass_fraction, "1", "radial mass fraction of the captured stream");
-  w.write_scalar("/landing_r_lower", r.landing.r_lower, "m", "lower (inner) edge: mass fraction falls to the edge fraction");
+  w.write_scalar("/landing_r_lower", r.landing.r_lower, "m",
+                 "lower (inner) edge: mass fraction falls to the edge fraction");
   w.write_scalar("/landing_r_centroid", r.landing.r_centroid, "m", "radius of the maximum mass fraction");
   w.write_scalar("/landing_r_upper", r.landing.r_upper, "m", "upper (outer) edge");
   w.write("/crossing_r", r.crossing_r_m, "m", "crossing radius of each captured particle");
   w.write("/crossing_mass", r.crossing_mass_kg, "kg", "mass of each captured particle");
   w.write("/crossing_t", r.crossing_t_s, "s", "crossing time of each captured particle");
   w.write_scalar("/captured_mass", r.landing.total_mass, "kg", "captured mass inside the binned range");
-  w.write("/stream/u_r", r.stream_u_r, "m/s", "radial velocity of each particle where it first passed the tip radius rho_t");
-  w.write("/stream/u_t", r.stream_u_t, "m/s", "tangential velocity there (positive: counter-clockwise about z)");
+  w.write("/stream/u_r", r.stream_u_r, "m/s",
+          "radial velocity of each particle where it first passed the tip radius rho_t");
+  w.write("/stream/u_t", r.stream_u_t, "m/s",
+          "tangential velocity there (positive: counter-clockwise about z)");
   w.write("/stream/v_z", r.stream_v_z, "m/s", "vertical velocity there");
   w.write("/stream/radius", r.stream_radius, "m", "particle radius");
   w.write("/stream/z", r.stream_z, "m", "height where it was observed beyond rho_t");
   w.write_scalar("/model/v_c", r.exit.v_c, "m/s", "closed-form chute exit speed (growth-model.md section 1)");
   w.write_scalar("/model/rho_t", r.exit.rho_t, "m", "release radius");
   w.write_scalar("/model/z_t", r.exit.z_t, "m", "release height");
-  w.write_scalar("/model/landing_r_centroid", r.model_centroid_m, "m", "closed-form centroid landing radius on the plane");
+  w.write_scalar("/model/landing_r_centroid", r.model_centroid_m, "m",
+                 "closed-form centroid landing radius on the plane");
   w.write_scalar("/particles_inserted", static_cast<double>(r.particles_inserted), "1", "particles inserted");
   w.write_scalar("/simulated_time", r.simulated_time_s, "s", "simulated time");
   w.write_scalar("/wall_time", r.wall_time_s, "s", "wall-clock time");

@@ -19,7 +19,7 @@ struct AnalyticTerm {
   ParameterSpec spec;
   double gain_deg = 0.0;  // half the angle change across the tanh (deg)
   double center = 0.0;
-  double width = 1.0;     // > 0
+  double width = 1.0;                                      // > 0
   std::optional<std::pair<double, double>> fail_interval;  // runs fail for x in [a, b]
 };
 

@@ -16,16 +16,15 @@
 // answers already finished evaluations from the history (NLopt's derivative-free algorithms are
 // deterministic, so it asks for the same points again) and continues where the run stopped.
 #include <chrono>
-#include <deque>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stockline/calibrate/history.hpp"
 #include "stockline/calibrate/objective.hpp"
@@ -55,17 +54,18 @@ struct Settings {
   std::vector<std::uint64_t> recheck_seeds;  // fresh seeds for the final re-check (disjoint from seeds)
   // Optimiser.
   std::string algorithm = "LN_BOBYQA";
-  int max_evaluations = 12;      // NLopt's budget (optimise phase); > 0
-  double max_time_s = 0.0;       // NLopt wall-time budget of this invocation; 0: none
-  double initial_step = 0.1;     // fraction of each parameter's range
-  double stop_within_noise = 1.0;  // stop when |mean - target| <= this x noise floor (2 standard errors; 0: never)
-  bool start_from_scan = true;   // one free parameter: start where the scan line crosses the target
+  int max_evaluations = 12;   // NLopt's budget (optimise phase); > 0
+  double max_time_s = 0.0;    // NLopt wall-time budget of this invocation; 0: none
+  double initial_step = 0.1;  // fraction of each parameter's range
+  double stop_within_noise =
+      1.0;  // stop when |mean - target| <= this x noise floor (2 standard errors; 0: never)
+  bool start_from_scan = true;  // one free parameter: start where the scan line crosses the target
   // Sensitivity scan.
   bool scan = true;
   int scan_points = 2;               // points across [lower, upper] incl. both bounds (>= 2), plus the start
   double identifiable_factor = 2.0;  // identifiable iff effect >= factor x noise
   std::vector<std::size_t> candidates;  // other parameters to scan when one is not identifiable
-  bool force = false;                // optimise even when not identifiable
+  bool force = false;                   // optimise even when not identifiable
   // Execution.
   int threads = 0;  // replicates run in parallel on this many threads (0: hardware concurrency)
 };
@@ -101,15 +101,18 @@ struct Summary {
   // Re-check with fresh seeds.
   bool rechecked = false;
   double recheck_mean_deg = 0.0, recheck_stderr_deg = 0.0;
-  bool recheck_agrees = false;  // |recheck - best| <= 3 sqrt(se_fresh^2 + se_common^2): fresh seeds confirm the best
-  // Per free parameter: calibrated value, uncertainty sqrt(se_fresh^2 + (best - target)^2) / |local slope|, slope.
+  bool recheck_agrees =
+      false;  // |recheck - best| <= 3 sqrt(se_fresh^2 + se_common^2): fresh seeds confirm the best
+  // Per free parameter: calibrated value, uncertainty sqrt(se_fresh^2 + (best - target)^2) / |local slope|,
+  // slope.
   std::vector<double> value, uncertainty, slope_deg_per_unit;
   std::vector<std::string> slope_source;
   // Counts.
-  int evaluations_total = 0;       // in the history
-  int evaluations_run = 0;         // run in this invocation (the rest were replayed)
+  int evaluations_total = 0;  // in the history
+  int evaluations_run = 0;    // run in this invocation (the rest were replayed)
   int evaluations_replayed = 0;
-  int evaluations_to_target = 0;   // evaluations (all phases, in order) until one was within the noise floor; 0: never
+  int evaluations_to_target =
+      0;  // evaluations (all phases, in order) until one was within the noise floor; 0: never
   int replicate_runs_total = 0;
   int failed_evaluations = 0;
   double wall_s = 0.0;  // this invocation
@@ -133,7 +136,8 @@ class Driver {
  public:
   // `history_path`: where the history lives; an existing file there is resumed (InputError if it belongs
   // to another problem). `prov`: provenance written into the file.
-  Driver(const Objective& objective, Settings settings, std::filesystem::path history_path, core::Provenance prov);
+  Driver(const Objective& objective, Settings settings, std::filesystem::path history_path,
+         core::Provenance prov);
   // Check settings against the objective (bounds, names, budget...); InputError with a clear message.
   // Called by run() before anything is evaluated.
   void validate() const;
@@ -143,8 +147,8 @@ class Driver {
  private:
   Evaluation evaluate(const std::vector<double>& values, const std::vector<std::uint64_t>& seeds,
                       const std::string& phase, bool& replayed);
-  const Evaluation& evaluate_logged(const std::vector<double>& values, const std::vector<std::uint64_t>& seeds,
-                                    const std::string& phase);
+  const Evaluation& evaluate_logged(const std::vector<double>& values,
+                                    const std::vector<std::uint64_t>& seeds, const std::string& phase);
   void save(const Summary* summary) const;
   std::vector<double> full(const std::vector<double>& x) const;
   double objective_value(const Evaluation& e) const;
@@ -154,7 +158,8 @@ class Driver {
   std::filesystem::path path_;
   core::Provenance prov_;
   History history_;
-  std::deque<Evaluation> session_;  // evaluations of this invocation in request order (incl. replays); stable references
+  std::deque<Evaluation>
+      session_;  // evaluations of this invocation in request order (incl. replays); stable references
   Hooks hooks_;
   int run_count_ = 0, replay_count_ = 0;
 };

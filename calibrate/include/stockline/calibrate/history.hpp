@@ -16,26 +16,27 @@
 namespace stockline::calibrate {
 
 // Phases of a calibration, in the order they run.
-inline constexpr const char* kPhaseScan = "scan";                  // sensitivity scan of the calibrated parameters
-inline constexpr const char* kPhaseCandidates = "candidate-scan";  // scan of the other candidates (not identifiable case)
-inline constexpr const char* kPhaseOptimise = "optimise";          // points NLopt asked for
-inline constexpr const char* kPhaseRecheck = "recheck";            // best point with fresh seeds
+inline constexpr const char* kPhaseScan = "scan";  // sensitivity scan of the calibrated parameters
+inline constexpr const char* kPhaseCandidates =
+    "candidate-scan";  // scan of the other candidates (not identifiable case)
+inline constexpr const char* kPhaseOptimise = "optimise";  // points NLopt asked for
+inline constexpr const char* kPhaseRecheck = "recheck";    // best point with fresh seeds
 
 // One evaluation: R replicates at one parameter vector.
 struct Evaluation {
   std::string phase;
-  std::vector<double> values;          // one per objective parameter (full vector, fixed ones included)
-  std::vector<std::uint64_t> seeds;    // one per replicate
-  std::vector<double> angle_deg;       // per replicate (NaN where failed)
-  std::vector<double> time_s;          // per replicate wall time
-  std::vector<std::int64_t> status;    // per replicate: 0 ok, 1 failed
-  std::vector<std::string> messages;   // per replicate ("" when ok)
-  double wall_s = 0.0;                 // wall time of the whole evaluation (replicates run in parallel)
+  std::vector<double> values;         // one per objective parameter (full vector, fixed ones included)
+  std::vector<std::uint64_t> seeds;   // one per replicate
+  std::vector<double> angle_deg;      // per replicate (NaN where failed)
+  std::vector<double> time_s;         // per replicate wall time
+  std::vector<std::int64_t> status;   // per replicate: 0 ok, 1 failed
+  std::vector<std::string> messages;  // per replicate ("" when ok)
+  double wall_s = 0.0;                // wall time of the whole evaluation (replicates run in parallel)
 
-  bool ok() const;                // every replicate succeeded
-  double mean_deg() const;        // mean angle over the replicates (NaN unless ok)
-  double stderr_deg() const;      // standard error of that mean: sample sd / sqrt(R) (NaN unless ok, 0 for R = 1)
-  double sd_deg() const;          // sample standard deviation over replicates
+  bool ok() const;            // every replicate succeeded
+  double mean_deg() const;    // mean angle over the replicates (NaN unless ok)
+  double stderr_deg() const;  // standard error of that mean: sample sd / sqrt(R) (NaN unless ok, 0 for R = 1)
+  double sd_deg() const;      // sample standard deviation over replicates
 };
 
 class History {

@@ -14,13 +14,13 @@ namespace stockline::calibrate {
 // One parameter an objective can vary (e.g. the coke-coke rolling viscous damping ratio eta_r, the
 // seed's Eq. (8) and Table 4). Values are dimensionless unless `unit` says otherwise.
 struct ParameterSpec {
-  std::string name;         // config name, e.g. "eta_r"
-  std::string description;  // one line, for messages and the docs
-  std::string unit = "1";   // HDF5 units string
-  double nominal = 0.0;     // value used when the parameter is not calibrated (the seed's Table 4)
+  std::string name;            // config name, e.g. "eta_r"
+  std::string description;     // one line, for messages and the docs
+  std::string unit = "1";      // HDF5 units string
+  double nominal = 0.0;        // value used when the parameter is not calibrated (the seed's Table 4)
   double default_lower = 0.0;  // default search bounds
   double default_upper = 1.0;
-  double allowed_min = 0.0;    // bounds given in a config must lie within [allowed_min, allowed_max]
+  double allowed_min = 0.0;  // bounds given in a config must lie within [allowed_min, allowed_max]
   double allowed_max = 1.0;
   bool scan_candidate = true;  // scanned by default when a calibrated parameter is not identifiable
 };

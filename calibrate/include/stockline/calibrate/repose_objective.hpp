@@ -19,7 +19,8 @@ namespace stockline::calibrate {
 
 class ReposeObjective final : public Objective {
  public:
-  explicit ReposeObjective(dem::scenes::ReposeConfig scene, std::vector<std::pair<std::string, std::string>> signature);
+  explicit ReposeObjective(dem::scenes::ReposeConfig scene,
+                           std::vector<std::pair<std::string, std::string>> signature);
   // Reads the embedded `[scene]` table (the content of a `kind = "repose"` config) with the scene's parser.
   static ReposeObjective parse(core::Section& scene);
 

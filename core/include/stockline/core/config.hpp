@@ -4,6 +4,8 @@
 // read a table it calls finish(): any key it did not read is an error naming file, line, column and
 // key path, with the nearest known key as a suggestion. The values actually used (defaults included)
 // are recorded so that `stockline check-config` can print the resolved config.
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -13,10 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include <toml++/toml.h>
-
 #include "stockline/core/errors.hpp"
-
 
 namespace stockline::core {
 
@@ -51,16 +50,18 @@ class Section {
   // Numbers. Integers in the file are accepted where a float is expected.
   double number(std::string_view key, Range range, std::string_view description);
   double number_or(std::string_view key, double fallback, Range range, std::string_view description);
-  std::int64_t integer(std::string_view key, std::int64_t min, std::int64_t max, std::string_view description);
+  std::int64_t integer(std::string_view key, std::int64_t min, std::int64_t max,
+                       std::string_view description);
   std::int64_t integer_or(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max,
                           std::string_view description);
   bool boolean_or(std::string_view key, bool fallback, std::string_view description);
   std::string string(std::string_view key, std::string_view description);
   std::string string_or(std::string_view key, std::string_view fallback, std::string_view description);
   // A string that must be one of `choices`.
-  std::string choice(std::string_view key, const std::vector<std::string>& choices, std::string_view description);
-  std::string choice_or(std::string_view key, std::string_view fallback, const std::vector<std::string>& choices,
-                        std::string_view description);
+  std::string choice(std::string_view key, const std::vector<std::string>& choices,
+                     std::string_view description);
+  std::string choice_or(std::string_view key, std::string_view fallback,
+                        const std::vector<std::string>& choices, std::string_view description);
   // Array of numbers, each in range, with a length between min_len and max_len.
   std::vector<double> numbers(std::string_view key, Range range, std::size_t min_len, std::size_t max_len,
                               std::string_view description);

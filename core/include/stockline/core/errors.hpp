@@ -8,9 +8,9 @@ namespace stockline::core {
 // Exit codes of the `stockline` binary (docs/cli.md).
 enum class ExitCode : int {
   kOk = 0,
-  kInternal = 1,        // a bug or an unexpected library failure
-  kBadInput = 2,        // bad usage, bad config, bad input file
-  kPhysicsFailed = 3,   // the run itself failed (diverged, escaped, timed out)
+  kInternal = 1,       // a bug or an unexpected library failure
+  kBadInput = 2,       // bad usage, bad config, bad input file
+  kPhysicsFailed = 3,  // the run itself failed (diverged, escaped, timed out)
 };
 
 // Bad input from the user: a config value, a file, a command-line argument. Exit code 2.

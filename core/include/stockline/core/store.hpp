@@ -43,9 +43,11 @@ class H5Writer {
              std::string_view description = "", std::vector<std::size_t> dims = {});
   void write(const std::string& path, std::span<const std::int64_t> data, std::string_view units,
              std::string_view description = "", std::vector<std::size_t> dims = {});
-  void write_scalar(const std::string& path, double value, std::string_view units, std::string_view description = "");
+  void write_scalar(const std::string& path, double value, std::string_view units,
+                    std::string_view description = "");
   void write_string(const std::string& path, const std::string& value, std::string_view description = "");
-  void write_strings(const std::string& path, const std::vector<std::string>& values, std::string_view description = "");
+  void write_strings(const std::string& path, const std::vector<std::string>& values,
+                     std::string_view description = "");
 
   // Attributes on a group or dataset (created if the group is missing).
   void attr(const std::string& path, const std::string& name, const std::string& value);

@@ -56,24 +56,25 @@ struct LawConstants {
 
 // Geometry and kinematics of one contact, built by the engine (pair or wall).
 struct ContactInput {
-  Vec3 n;                 // unit normal pointing from j (or the wall) to i
-  double overlap = 0.0;   // d > 0, m
-  double r_eff = 0.0;     // R*, m
-  double m_eff = 0.0;     // m*, kg
-  double inertia_r = 0.0; // I_r of the rolling damper, kg m2 (only read by EpsdRolling)
-  double arm_i = 0.0;     // distance from centre i to the contact point, m
-  double arm_j = 0.0;     // distance from centre j to the contact point, m (wall: 0)
-  Vec3 v_rel;             // v_i - v_j (wall: velocity of the wall at the contact point), m/s
-  Vec3 w_i, w_j;          // angular velocities (wall: w_j = 0, its rotation is in v_rel), rad/s
+  Vec3 n;                  // unit normal pointing from j (or the wall) to i
+  double overlap = 0.0;    // d > 0, m
+  double r_eff = 0.0;      // R*, m
+  double m_eff = 0.0;      // m*, kg
+  double inertia_r = 0.0;  // I_r of the rolling damper, kg m2 (only read by EpsdRolling)
+  double arm_i = 0.0;      // distance from centre i to the contact point, m
+  double arm_j = 0.0;      // distance from centre j to the contact point, m (wall: 0)
+  Vec3 v_rel;              // v_i - v_j (wall: velocity of the wall at the contact point), m/s
+  Vec3 w_i, w_j;           // angular velocities (wall: w_j = 0, its rotation is in v_rel), rad/s
 };
 
 struct ContactOutput {
-  Vec3 force;     // on i (j gets -force), N
-  Vec3 torque_i;  // N m
-  Vec3 torque_j;  // N m
+  Vec3 force;                 // on i (j gets -force), N
+  Vec3 torque_i;              // N m
+  Vec3 torque_j;              // N m
   double normal_force = 0.0;  // |F_n| after the clamp, N
-  double elastic_energy = 0.0;  // stored in the contact, J: Hertz (8/15) Y* sqrt(R*) d^2.5, plus the tangential
-                                // spring 1/2 k_t |delta|^2 and the rolling spring 1/2 |M_k|^2 / k_r when present
+  double elastic_energy =
+      0.0;  // stored in the contact, J: Hertz (8/15) Y* sqrt(R*) d^2.5, plus the tangential
+            // spring 1/2 k_t |delta|^2 and the rolling spring 1/2 |M_k|^2 / k_r when present
 };
 
 // Guard for the denominators of values a select then discards (it keeps them finite); far below any
@@ -92,8 +93,9 @@ struct ContactLaw {
   // Evaluate one contact with overlap > 0. `state` is the contact's history (updated in place).
   // Written without branches (every choice is a select between values computed on both sides), so that the
   // engine's batch loop over contacts vectorises; each lane gives the same result as the branching form.
-  [[gnu::always_inline]] static inline void evaluate(const PairParams& p, const LawConstants& c, const ContactInput& in, double dt,
-                              State& state, ContactOutput& out) {
+  [[gnu::always_inline]] static inline void evaluate(const PairParams& p, const LawConstants& c,
+                                                     const ContactInput& in, double dt, State& state,
+                                                     ContactOutput& out) {
     const Vec3& n = in.n;
     const double sqrt_rd = std::sqrt(in.r_eff * in.overlap);
     // Normal: S_n = 2 Y* sqrt(R* d), k_n = 4/3 Y* sqrt(R* d), gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*).

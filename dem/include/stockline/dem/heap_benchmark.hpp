@@ -16,9 +16,9 @@ namespace stockline::dem {
 struct HeapBenchConfig {
   std::size_t particles = 20000;
   double column_radius_m = 0.025;
-  double solid_fraction = 0.3;       // of the initial column, 1
-  double column_bottom_m = 0.0;      // bottom of the column region (on the floor), m
-  double dt_s = 0.0;                 // 0: automatic (0.2 min(T_R, t_c)), s
+  double solid_fraction = 0.3;   // of the initial column, 1
+  double column_bottom_m = 0.0;  // bottom of the column region (on the floor), m
+  double dt_s = 0.0;             // 0: automatic (0.2 min(T_R, t_c)), s
   std::int64_t steps = 1000;
   ContactModel model = ContactModel::kHertzMindlinEpsd;
   DampingMode damping = DampingMode::kFormula;  // the LIGGGHTS/EDEM damping, for a like-for-like comparison

@@ -46,25 +46,25 @@ struct SourceSpec {
   Region region;
   SizeDistribution sizes;
   MaterialId material = 0;
-  double mass_rate_kg_per_s = 0.1;  // insertion rate, kg/s (<= 0: everything at start_s)
-  double total_mass_kg = 0.0;       // stop after this mass, kg (the last particle may overshoot by < 1)
-  double start_s = 0.0;             // s
-  Vec3 velocity;                    // initial velocity of inserted particles, m/s
+  double mass_rate_kg_per_s = 0.1;       // insertion rate, kg/s (<= 0: everything at start_s)
+  double total_mass_kg = 0.0;            // stop after this mass, kg (the last particle may overshoot by < 1)
+  double start_s = 0.0;                  // s
+  Vec3 velocity;                         // initial velocity of inserted particles, m/s
   double velocity_jitter_m_per_s = 0.0;  // uniform random component added to each velocity axis, m/s
   // When not empty: each inserted particle takes one of these velocities (drawn uniformly with the source's
   // RNG) instead of velocity + jitter, e.g. a stream recorded at the chute tip by a trajectory test, m/s.
   std::vector<Vec3> velocity_samples;
-  double interval_s = 1e-3;         // insertion attempts every interval_s of simulated time, s
-  int attempts_per_particle = 50;   // positions tried per particle before deferring it to the next attempt
+  double interval_s = 1e-3;        // insertion attempts every interval_s of simulated time, s
+  int attempts_per_particle = 50;  // positions tried per particle before deferring it to the next attempt
 };
 
 // Run-time state of a source (part of a checkpoint).
 struct SourceState {
   double inserted_mass_kg = 0.0;
   std::int64_t inserted_count = 0;
-  std::int64_t deferred = 0;     // particles that could not be placed (room) and were retried later
+  std::int64_t deferred = 0;  // particles that could not be placed (room) and were retried later
   double next_attempt_s = 0.0;
-  bool pending = false;          // a particle radius has been drawn but not placed yet
+  bool pending = false;  // a particle radius has been drawn but not placed yet
   double pending_radius = 0.0;
   std::mt19937_64 rng;
   bool done = false;

@@ -12,9 +12,9 @@ using MaterialId = std::uint16_t;
 // Elastic properties of one material.
 struct Material {
   std::string name = "coke";
-  double shear_modulus_pa = 5e6;     // G, Pa (seed Table 3: coke 5 MPa)
-  double poisson = 0.22;             // nu, 1
-  double density_kg_per_m3 = 1000.0; // rho, kg/m3 (walls: unused)
+  double shear_modulus_pa = 5e6;      // G, Pa (seed Table 3: coke 5 MPa)
+  double poisson = 0.22;              // nu, 1
+  double density_kg_per_m3 = 1000.0;  // rho, kg/m3 (walls: unused)
   double youngs_modulus() const { return 2.0 * shear_modulus_pa * (1.0 + poisson); }  // Y = 2G(1+nu)
 };
 
@@ -22,14 +22,16 @@ struct Material {
 struct Interaction {
   double restitution = 0.18;  // e, 1 (0 < e <= 1)
   double mu_s = 0.57;         // sliding (Coulomb) friction, 1
-  double mu_r = 0.35;         // EPSD rolling friction coefficient, 1 (seed Table 4 "rolling stiffness coefficient")
-  double eta_r = 0.32;        // EPSD rolling viscous damping ratio, 1
+  double mu_r = 0.35;   // EPSD rolling friction coefficient, 1 (seed Table 4 "rolling stiffness coefficient")
+  double eta_r = 0.32;  // EPSD rolling viscous damping ratio, 1
 };
 
 // How the normal damping coefficient follows from the restitution e (docs/physics.md, "Damping"):
-//  - kExactRestitution (default): the coefficient c in gamma_n = c sqrt(S_n m*) is solved (once per pair) from
+//  - kExactRestitution (default): the coefficient c in gamma_n = c sqrt(S_n m*) is solved (once per pair)
+//  from
 //    the dimensionless damped-Hertz impact so that a binary collision rebounds with exactly e. For this
-//    damping form e depends on c only (not on stiffness, mass, radius or speed), so one solve per pair suffices.
+//    damping form e depends on c only (not on stiffness, mass, radius or speed), so one solve per pair
+//    suffices.
 //  - kFormula: c = -2 sqrt(5/6) beta, beta = ln e / sqrt(ln^2 e + pi^2), the EDEM / LIGGGHTS expression
 //    (physics.md). With the no-attraction clamp it rebounds faster than e (e = 0.5 gives 0.55).
 enum class DampingMode { kExactRestitution, kFormula };
@@ -42,10 +44,10 @@ double damping_for_restitution(double e, bool limit_force);
 
 // What the force loop reads for one pair, precomputed once when the simulation is initialised.
 struct PairParams {
-  double y_star = 0.0;   // 1/Y* = (1-nu_i^2)/Y_i + (1-nu_j^2)/Y_j, Pa
-  double g_star = 0.0;   // 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j, Pa
-  double beta = 0.0;     // ln(e)/sqrt(ln(e)^2 + pi^2) (<= 0), 1
-  double damp_c = 0.0;   // c >= 0 with gamma = c sqrt(S m*) (DampingMode), 1
+  double y_star = 0.0;  // 1/Y* = (1-nu_i^2)/Y_i + (1-nu_j^2)/Y_j, Pa
+  double g_star = 0.0;  // 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j, Pa
+  double beta = 0.0;    // ln(e)/sqrt(ln(e)^2 + pi^2) (<= 0), 1
+  double damp_c = 0.0;  // c >= 0 with gamma = c sqrt(S m*) (DampingMode), 1
   double mu_s = 0.0;
   double mu_r = 0.0;
   double eta_r = 0.0;

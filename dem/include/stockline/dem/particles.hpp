@@ -19,7 +19,7 @@ struct ParticleInit {
   Vec3 w;               // angular velocity, rad/s
   double radius = 0.0;  // m (> 0)
   MaterialId material = 0;
-  bool fixed = false;   // fixed particles never move (e.g. a rough floor of frozen spheres)
+  bool fixed = false;  // fixed particles never move (e.g. a rough floor of frozen spheres)
 };
 
 class ParticleStore {
@@ -52,9 +52,9 @@ class ParticleStore {
   std::vector<double> inv_mass;     // 1/kg (0 for fixed particles)
   std::vector<double> inv_inertia;  // 1/(kg m2) of a solid sphere, I = 2/5 m r^2 (0 for fixed)
   std::vector<MaterialId> material;
-  std::vector<std::uint8_t> flags;  // Flag bits
-  std::vector<ParticleId> id;       // stable ids
-  ParticleId next_id = 0;           // id of the next particle added
+  std::vector<std::uint8_t> flags;    // Flag bits
+  std::vector<ParticleId> id;         // stable ids
+  ParticleId next_id = 0;             // id of the next particle added
   std::size_t scratch_bytes() const;  // memory held by the re-sort buffers, bytes
 
  private:

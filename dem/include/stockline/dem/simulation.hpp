@@ -37,20 +37,22 @@ namespace stockline::dem {
 
 // ---- time step (physics.md, "Integration and time step") ----
 struct TimeStepInfo {
-  double rayleigh_s = 0.0;  // T_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of the smallest particle, s
-  double hertz_s = 0.0;     // t_c = 2.87 (m*^2 / (R* Y*^2 v_max))^(1/5), smallest over material pairs, s
-  double reference_s = 0.0; // min(rayleigh_s, hertz_s), s
-  double bound_s = 0.0;     // largest accepted step: min(kRayleighBound T_R, kHertzBound t_c), s
-  double dt_s = 0.0;        // step in use, s
-  bool forced = false;      // dt above bound_s accepted because force_dt was set
+  double rayleigh_s = 0.0;   // T_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of the smallest particle, s
+  double hertz_s = 0.0;      // t_c = 2.87 (m*^2 / (R* Y*^2 v_max))^(1/5), smallest over material pairs, s
+  double reference_s = 0.0;  // min(rayleigh_s, hertz_s), s
+  double bound_s = 0.0;      // largest accepted step: min(kRayleighBound T_R, kHertzBound t_c), s
+  double dt_s = 0.0;         // step in use, s
+  bool forced = false;       // dt above bound_s accepted because force_dt was set
 };
 inline constexpr double kRayleighBound = 0.5;  // fraction of T_R accepted without force_dt
-inline constexpr double kHertzBound = 0.2;     // fraction of t_c accepted without force_dt (>= 5 steps per contact)
+inline constexpr double kHertzBound =
+    0.2;  // fraction of t_c accepted without force_dt (>= 5 steps per contact)
 
 // Compute the time-step information for particles with radii in [r_min, ...] of the given materials.
 // `particle_materials` lists the materials particles can have; walls use every material in the table.
-TimeStepInfo compute_time_step(const std::vector<Material>& materials, const std::vector<MaterialId>& particle_materials,
-                               double r_min_m, double v_max_m_per_s, double dt_fraction, double dt_requested_s,
+TimeStepInfo compute_time_step(const std::vector<Material>& materials,
+                               const std::vector<MaterialId>& particle_materials, double r_min_m,
+                               double v_max_m_per_s, double dt_fraction, double dt_requested_s,
                                bool force_dt);
 
 // ---- health checks ----
@@ -72,17 +74,17 @@ const char* to_string(RunStatus s);
 // Outcome of a run (never an exception for a physical failure).
 struct RunSummary {
   RunStatus status = RunStatus::kOk;
-  std::string message;             // what failed, with numbers (empty when ok)
+  std::string message;  // what failed, with numbers (empty when ok)
   bool stopped_by_callback = false;
-  std::int64_t steps = 0;          // total steps since the start of the simulation
-  double time_s = 0.0;             // simulated time reached, s
-  double wall_s = 0.0;             // wall-clock time of this run() call, s
-  std::int64_t particles = 0;      // particles at the end
-  std::int64_t inserted = 0;       // inserted by sources, total
-  std::int64_t removed = 0;        // removed (kill plane, escaped with remove_escaped, user), total
-  std::int64_t rebuilds = 0;       // neighbour-list rebuilds, total
-  double max_overlap_ratio = 0.0;  // largest overlap / min radius seen at health checks, 1
-  double kinetic_energy_j = 0.0;   // at the end, J
+  std::int64_t steps = 0;             // total steps since the start of the simulation
+  double time_s = 0.0;                // simulated time reached, s
+  double wall_s = 0.0;                // wall-clock time of this run() call, s
+  std::int64_t particles = 0;         // particles at the end
+  std::int64_t inserted = 0;          // inserted by sources, total
+  std::int64_t removed = 0;           // removed (kill plane, escaped with remove_escaped, user), total
+  std::int64_t rebuilds = 0;          // neighbour-list rebuilds, total
+  double max_overlap_ratio = 0.0;     // largest overlap / min radius seen at health checks, 1
+  double kinetic_energy_j = 0.0;      // at the end, J
   double particle_steps_per_s = 0.0;  // throughput of this run() call
   bool ok() const { return status == RunStatus::kOk; }
 };
@@ -97,26 +99,26 @@ struct Box {
 
 struct SimulationSettings {
   ContactModel model = ContactModel::kHertzMindlinEpsd;
-  LawConstants law;                   // rolling_f (default 0 as the seed), limit_force (default on)
-  Vec3 gravity{0.0, 0.0, -9.81};      // m/s2
-  double dt_s = 0.0;                  // requested step (0: automatic), s
-  double dt_fraction = 0.2;           // automatic step = dt_fraction * min(T_R, t_c(v_max)), 1
-  bool force_dt = false;              // accept dt_s above the bound (a warning in the log, recorded)
-  double v_max_m_per_s = 3.0;         // impact speed for the Hertz time, m/s
-  double r_min_m = 0.0;               // smallest radius for the step (0: from particles and sources), m
-  double skin_m = 0.0;                // Verlet skin (0: half the smallest radius), m
-  int resort_every = 1;               // re-sort particles into cell order every this many rebuilds (0: never)
+  LawConstants law;               // rolling_f (default 0 as the seed), limit_force (default on)
+  Vec3 gravity{0.0, 0.0, -9.81};  // m/s2
+  double dt_s = 0.0;              // requested step (0: automatic), s
+  double dt_fraction = 0.2;       // automatic step = dt_fraction * min(T_R, t_c(v_max)), 1
+  bool force_dt = false;          // accept dt_s above the bound (a warning in the log, recorded)
+  double v_max_m_per_s = 3.0;     // impact speed for the Hertz time, m/s
+  double r_min_m = 0.0;           // smallest radius for the step (0: from particles and sources), m
+  double skin_m = 0.0;            // Verlet skin (0: half the smallest radius), m
+  int resort_every = 1;           // re-sort particles into cell order every this many rebuilds (0: never)
   HealthSettings health;
-  std::optional<Box> domain;          // particles leaving it have escaped
-  bool remove_escaped = false;        // true: remove escaped particles (counted); false: status Escaped
-  std::optional<double> kill_below_z; // particles with z below this are removed (counted), m
+  std::optional<Box> domain;           // particles leaving it have escaped
+  bool remove_escaped = false;         // true: remove escaped particles (counted); false: status Escaped
+  std::optional<double> kill_below_z;  // particles with z below this are removed (counted), m
   // Angular periodicity: the sector 0 <= theta < periodic_sector_rad about the z axis through the origin is
   // periodic. A particle leaving through one side re-enters through the other (position, velocity and spin
   // rotated), and particles near one side interact with the rotated images of those near the other. In
   // (0, pi]. Off (no state, no code in the time loop) when unset. Every particle must be farther from the
   // axis than the cut-off over sin(angle) (an inner wall does that); the run fails with Diverged otherwise.
   std::optional<double> periodic_sector_rad;
-  std::uint64_t seed = 1;             // seeds the sources' RNGs
+  std::uint64_t seed = 1;  // seeds the sources' RNGs
 };
 
 class Simulation {
@@ -136,15 +138,15 @@ class Simulation {
   void set_wall_motion(WallId id, const Motion& m);  // keeps the current pose
   void set_wall_enabled(WallId id, bool enabled);
   std::size_t wall_count() const;
-  Pose wall_pose(WallId id) const;                  // current pose (body -> world)
-  std::size_t add_source(const SourceSpec& s);       // returns the source index
+  Pose wall_pose(WallId id) const;              // current pose (body -> world)
+  std::size_t add_source(const SourceSpec& s);  // returns the source index
   const SourceState& source_state(std::size_t index) const;
-  bool sources_done() const;                         // every source has inserted its total mass
+  bool sources_done() const;  // every source has inserted its total mass
   ParticleId add_particle(const ParticleInit& p);
   // Fill a region at once with `count` particles from `sizes` (random, non-overlapping with each other and
   // the existing particles, seeded by `seed`). Returns the number placed (less when the region is full).
-  std::size_t fill_region(const Region& region, const SizeDistribution& sizes, MaterialId material, std::size_t count,
-                          std::uint64_t seed, const Vec3& velocity = {});
+  std::size_t fill_region(const Region& region, const SizeDistribution& sizes, MaterialId material,
+                          std::size_t count, std::uint64_t seed, const Vec3& velocity = {});
   // Remove particles; `pred(store, index)` returns true for those to remove. Returns the count.
   std::size_t remove_if(const std::function<bool(const ParticleStore&, std::size_t)>& pred);
 
@@ -168,12 +170,12 @@ class Simulation {
   const TimeStepInfo& time_step() const;
   const SimulationSettings& settings() const;
   const std::vector<Material>& materials() const;
-  double kinetic_energy() const;        // J
-  double potential_energy() const;      // gravity, relative to the origin, J
-  std::size_t contact_count() const;    // particle-particle contacts at the last force evaluation
+  double kinetic_energy() const;      // J
+  double potential_energy() const;    // gravity, relative to the origin, J
+  std::size_t contact_count() const;  // particle-particle contacts at the last force evaluation
   std::size_t wall_contact_count() const;
-  double max_overlap_ratio() const;     // at the last force evaluation, 1
-  std::size_t memory_bytes() const;     // particles + neighbour list + history
+  double max_overlap_ratio() const;  // at the last force evaluation, 1
+  std::size_t memory_bytes() const;  // particles + neighbour list + history
 
   // ---- checkpoint (HDF5, root attribute kind = "checkpoint") ----
   // Write everything needed to continue bitwise identically: particles in array order, contact histories,
@@ -183,7 +185,7 @@ class Simulation {
   // by the same code path. Throws core::InputError when the file does not match the scene.
   void read_checkpoint(const std::filesystem::path& file);
 
- struct Impl;  // internal (dem/src/engine.hpp)
+  struct Impl;  // internal (dem/src/engine.hpp)
 
  private:
   std::unique_ptr<Impl> impl_;

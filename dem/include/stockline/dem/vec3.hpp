@@ -7,9 +7,24 @@ namespace stockline::dem {
 
 struct Vec3 {
   double x = 0.0, y = 0.0, z = 0.0;
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3& operator*=(double s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   friend constexpr bool operator==(const Vec3&, const Vec3&) = default;
 };
 
@@ -24,7 +39,9 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 // c ? a : b, component by component (a select the vectoriser can use; a ?: on whole structs is a branch).
-constexpr Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
+constexpr Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+  return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
+}
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalized(const Vec3& a) {
   const double n = norm(a);
@@ -59,9 +76,15 @@ inline Mat3 Mat3::rotation(const Vec3& axis_in, double angle) {
   const Vec3 a = normalized(axis_in);
   const double c = std::cos(angle), s = std::sin(angle), t = 1.0 - c;
   Mat3 r;
-  r.m[0][0] = c + a.x * a.x * t;       r.m[0][1] = a.x * a.y * t - a.z * s; r.m[0][2] = a.x * a.z * t + a.y * s;
-  r.m[1][0] = a.y * a.x * t + a.z * s; r.m[1][1] = c + a.y * a.y * t;       r.m[1][2] = a.y * a.z * t - a.x * s;
-  r.m[2][0] = a.z * a.x * t - a.y * s; r.m[2][1] = a.z * a.y * t + a.x * s; r.m[2][2] = c + a.z * a.z * t;
+  r.m[0][0] = c + a.x * a.x * t;
+  r.m[0][1] = a.x * a.y * t - a.z * s;
+  r.m[0][2] = a.x * a.z * t + a.y * s;
+  r.m[1][0] = a.y * a.x * t + a.z * s;
+  r.m[1][1] = c + a.y * a.y * t;
+  r.m[1][2] = a.y * a.z * t - a.x * s;
+  r.m[2][0] = a.z * a.x * t - a.y * s;
+  r.m[2][1] = a.z * a.y * t + a.x * s;
+  r.m[2][2] = c + a.z * a.z * t;
   return r;
 }
 

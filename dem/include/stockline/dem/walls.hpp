@@ -50,7 +50,7 @@ struct FrustumWall {
 // several triangles are recognised: a particle touching an edge or vertex gets one contact, and none from
 // an edge or vertex that belongs to a face it already touches.
 struct TriangleMesh {
-  std::vector<Vec3> vertices;                     // m
+  std::vector<Vec3> vertices;  // m
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::string name;
   // Add a triangle by corner positions (vertices within `weld_tol` of an existing one are merged).
@@ -72,7 +72,7 @@ struct Motion {
   Vec3 point;          // a point on the rotation axis (world frame at the time the motion is set), m
   Vec3 axis{0, 0, 1};  // rotation axis (unit), right-handed
   double omega_rad_per_s = 0.0;  // angular speed, rad/s
-  Vec3 velocity;       // translation velocity, m/s
+  Vec3 velocity;                 // translation velocity, m/s
   double start_s = 0.0;          // motion starts at this time, s
   static Motion fixed() { return {}; }
   static Motion rotation(const Vec3& point, const Vec3& axis, double omega_rad_per_s, double start_s = 0.0);

@@ -16,8 +16,8 @@ struct LawCase {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::string name;
   double phi0_deg = kNaN, theta_ch_deg = kNaN, stock_line_depth_m = kNaN;  // depth NaN: not given
-  double a_in = kNaN, b_in = kNaN, a_out = kNaN, b_out = kNaN;              // Eq. 9, deg/m^2 and deg/m
-  double r2_in = kNaN, r2_out = kNaN;                                       // NaN: not given
+  double a_in = kNaN, b_in = kNaN, a_out = kNaN, b_out = kNaN;             // Eq. 9, deg/m^2 and deg/m
+  double r2_in = kNaN, r2_out = kNaN;                                      // NaN: not given
   std::string comment;  // written as a comment line above the case (e.g. standard errors)
 };
 
@@ -30,11 +30,11 @@ struct LawSurface {
 
 struct AngleLaw {
   std::string source;
-  double length_scale = 1.0;  // h_law = length_scale * h_model
+  double length_scale = 1.0;                                            // h_law = length_scale * h_model
   double angle_ceiling_deg = std::numeric_limits<double>::quiet_NaN();  // NaN: none
   std::vector<LawCase> cases;
   std::map<std::string, LawSurface> surfaces;  // keys from kSurfaceNames; all four or none
-  std::string header_comment;                   // comment lines at the top of the file
+  std::string header_comment;                  // comment lines at the top of the file
 };
 
 // Read everything after `kind` from the root table (the parser registered for "angle-law"); calls finish()

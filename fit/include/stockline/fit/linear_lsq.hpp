@@ -25,8 +25,8 @@ const std::vector<std::string>& loss_names();
 // Rank and conditioning of a design matrix (after scaling each column to unit Euclidean norm).
 struct Identifiability {
   std::size_t rows = 0, cols = 0;
-  std::size_t rank = 0;      // numerical rank: singular values above max_condition^-1 * largest
-  double condition = 0.0;    // largest / smallest singular value (inf when rank-deficient)
+  std::size_t rank = 0;    // numerical rank: singular values above max_condition^-1 * largest
+  double condition = 0.0;  // largest / smallest singular value (inf when rank-deficient)
   // For each (near-)null direction: the columns involved (|component| >= 0.05 of the unit null vector),
   // with the components, i.e. a combination of these columns vanishes (nearly) on every row.
   struct NullDirection {

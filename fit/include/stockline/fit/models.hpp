@@ -22,14 +22,15 @@ struct FlankFit {
   double a = 0.0, b = 0.0;        // deg/m^2, deg/m
   double se_a = 0.0, se_b = 0.0;  // standard errors
   double cov_ab = 0.0;
-  double r2 = 0.0;                // stats.hpp r_squared (about the mean)
-  double rms = 0.0;               // sqrt(mean r^2), deg (unweighted)
+  double r2 = 0.0;   // stats.hpp r_squared (about the mean)
+  double rms = 0.0;  // sqrt(mean r^2), deg (unweighted)
   int n = 0, dof = 0;
   bool converged = false;
   std::vector<double> fitted, residuals;  // per point, deg
 };
 
-// Fit Eq. 9 to the points of `c`'s flank `f`. `what` names it in errors ("case NA-1 (file:line), inner flank").
+// Fit Eq. 9 to the points of `c`'s flank `f`. `what` names it in errors ("case NA-1 (file:line), inner
+// flank").
 FlankFit fit_flank(const CaseData& c, Flank f, const LossSpec& loss = {});
 
 // One coefficient surface fitted over the cases' per-case coefficients (unweighted, as in the paper).
@@ -39,14 +40,14 @@ struct SurfaceFit {
   Eigen::VectorXd coefficients, stderr_;
   Eigen::MatrixXd covariance;
   double r2 = 0.0;
-  double condition = 0.0;             // of the column-scaled design
+  double condition = 0.0;              // of the column-scaled design
   std::vector<double> values, fitted;  // per case: the per-case coefficient and the surface's value
 };
 
 // Fit `terms` to `values` (one per case). InputError when unidentifiable: fewer cases than terms + 1, or
 // a rank-deficient design, naming the terms that cannot be separated and the variables that do not vary.
-SurfaceFit fit_surface(const std::string& name, const std::vector<Term>& terms, const std::vector<CaseData>& cases,
-                       const std::vector<double>& values);
+SurfaceFit fit_surface(const std::string& name, const std::vector<Term>& terms,
+                       const std::vector<CaseData>& cases, const std::vector<double>& values);
 
 // Joint fit of one flank.
 struct JointFit {

@@ -1,14 +1,14 @@
 #pragma once
 // `stockline refit`: per-case fits (Eq. 9), coefficient surfaces (Eq. 10-13), the joint fit, and their
-// outputs: a Table-9-shaped text table, the angle-law file, the HDF5 report (kind "refit") and a JSON summary.
+// outputs: a Table-9-shaped text table, the angle-law file, the HDF5 report (kind "refit") and a JSON
+// summary.
 #include <array>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stockline/core/store.hpp"
 #include "stockline/fit/angle_law.hpp"
@@ -20,13 +20,13 @@ namespace stockline::fit {
 struct RefitOptions {
   // Terms per surface (kSurfaceNames order); default: the paper's (terms.hpp default_terms).
   std::array<std::vector<Term>, 4> terms = default_surface_terms();
-  LossSpec loss;               // robust loss of the per-case and joint fits (the surfaces are plain LSQ)
-  double level = 0.95;         // confidence level of the printed intervals
+  LossSpec loss;        // robust loss of the per-case and joint fits (the surfaces are plain LSQ)
+  double level = 0.95;  // confidence level of the printed intervals
   // Surfaces: "auto" (default) fits them when there are more cases than terms in every surface and
   // otherwise skips them with a note (e.g. a single charging file); "on" makes too few cases an error;
   // "off": per-case fits only. Collinear cases are an error in "auto" and "on".
   std::string surfaces = "auto";
-  bool joint = true;           // false: skip the joint fit
+  bool joint = true;                         // false: skip the joint fit
   std::string write_surfaces = "two-stage";  // which surfaces go into the angle-law file: two-stage | joint
   // Length scale written to the angle-law file; NaN: from the HDF5 inputs, else 1 (resolve_length_scale).
   double length_scale = std::numeric_limits<double>::quiet_NaN();
@@ -41,7 +41,7 @@ struct RefitResult {
   std::vector<CaseData> cases;
   std::vector<CaseFit> fits;
   bool have_surfaces = false, have_joint = false;
-  std::string surfaces_note;  // why the surfaces were skipped ("auto"), empty otherwise
+  std::string surfaces_note;           // why the surfaces were skipped ("auto"), empty otherwise
   std::array<SurfaceFit, 4> surfaces;  // kSurfaceNames order
   std::array<JointFit, 2> joint;       // kInner, kOuter
   // Per flank: residuals of every point against the two-stage surfaces (deg), [case][point], and RMS.

@@ -22,8 +22,8 @@ namespace stockline::fit {
 
 // The parameters of one charging case that the surfaces depend on.
 struct CaseParams {
-  double phi0_deg = 0.0;      // natural angle of repose, deg
-  double theta_ch_deg = 0.0;  // chute inclination from the vertical, deg
+  double phi0_deg = 0.0;                                      // natural angle of repose, deg
+  double theta_ch_deg = 0.0;                                  // chute inclination from the vertical, deg
   double depth_m = std::numeric_limits<double>::quiet_NaN();  // stock-line depth, m (NaN: not given)
 };
 

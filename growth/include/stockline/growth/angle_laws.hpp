@@ -75,10 +75,10 @@ struct CoefficientSurfaces {
 
 // A whole angle-law file.
 struct AngleLawFile {
-  std::string source;                    // free text (where the numbers come from)
-  double length_scale = 1.0;             // h_law = length_scale * h_model; default 1
+  std::string source;                       // free text (where the numbers come from)
+  double length_scale = 1.0;                // h_law = length_scale * h_model; default 1
   std::optional<double> angle_ceiling_deg;  // no predicted angle above this (optional)
-  std::vector<AngleLawCase> cases;       // may be empty when surfaces are given
+  std::vector<AngleLawCase> cases;          // may be empty when surfaces are given
   std::optional<CoefficientSurfaces> surfaces;
 
   // The case named `name`; nullptr if absent.

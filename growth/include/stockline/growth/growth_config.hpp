@@ -13,15 +13,15 @@ namespace stockline::growth {
 
 struct GrowthConfig {
   std::string name;
-  GrowthSetup setup;               // DEM-derived parts filled by load_dem_inputs()
+  GrowthSetup setup;  // DEM-derived parts filled by load_dem_inputs()
   AngleLawFile law;
   std::string law_origin;          // the law file path, or "<inline [angles.law]>"
   std::string coefficients;        // "surfaces", "case" or "match"
   std::filesystem::path dem_file;  // empty when no DEM input is used
   bool initial_from_dem = false;
   double dem_threshold = 0.03;
-  bool program_from_dem = false;   // [charging] from_dem: program filled by load_dem_inputs()
-  std::string case_name;           // coefficients = "case"
+  bool program_from_dem = false;  // [charging] from_dem: program filled by load_dem_inputs()
+  std::string case_name;          // coefficients = "case"
 };
 
 // The angle laws for a ring at this chute angle, by cfg.coefficients (InputError when "match" finds no case).

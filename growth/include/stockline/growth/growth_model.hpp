@@ -40,7 +40,7 @@ enum class EdgeSource {
 // and the upper line from d above it. An optional relative speed spread gives the lower line v_c (1 - f)
 // and the upper v_c (1 + f) (the shear profile of a layer sliding on the floor); 0 by default.
 struct StreamEdges {
-  double width_m = 0.042;   // channel width; default = the seed's feeding-pipe diameter (Table 1)
+  double width_m = 0.042;  // channel width; default = the seed's feeding-pipe diameter (Table 1)
   double speed_spread = 0.0;
 };
 
@@ -52,8 +52,8 @@ struct LandingRadii {
 // From a radial mass-fraction distribution: centroid at the maximum (parabolic refinement through the
 // three bins around it), edges where the fraction falls to `threshold` walking out from the maximum
 // (linear interpolation between bins; the outermost bin when it never falls that low).
-LandingRadii landing_from_mass_fraction(const std::vector<double>& bins_r, const std::vector<double>& fraction,
-                                        double threshold);
+LandingRadii landing_from_mass_fraction(const std::vector<double>& bins_r,
+                                        const std::vector<double>& fraction, double threshold);
 
 // What happens when a flow line reaches the throat wall above the stock line.
 enum class LandingOutside {
@@ -76,7 +76,7 @@ struct CircleState {
   const InOutLaws* laws = nullptr;                         // the angle laws of this circle's ring
   double length_scale = 1.0;                               // h_law = length_scale * h_model
   double ceiling_deg = 90.0;
-  double phi0_deg = 34.5;                                  // natural repose angle
+  double phi0_deg = 34.5;  // natural repose angle
   PackingHeight packing_height = PackingHeight::kAboveInitialLine;
 
   // Landing point j moved up its flow line by s.
@@ -124,16 +124,16 @@ const std::vector<std::string>& model_names();
 
 // One circle of the charging program.
 struct ProgramCircle {
-  int ring = 0;                  // index of the ring (0-based)
-  double chute_angle_deg = 35.0; // inclination from the vertical
-  double mass_kg = 0.0;          // mass charged in this circle
+  int ring = 0;                   // index of the ring (0-based)
+  double chute_angle_deg = 35.0;  // inclination from the vertical
+  double mass_kg = 0.0;           // mass charged in this circle
 };
 
 struct GrowthSetup {
   double throat_radius_m = 0.2765;
-  double stock_line_depth_m = 0.12;   // initial stock surface below the zero stock line (model scale)
-  double pivot_height_m = 0.2593;     // chute pivot above the zero stock line
-  double bulk_density = 600.0;        // kg/m^3
+  double stock_line_depth_m = 0.12;  // initial stock surface below the zero stock line (model scale)
+  double pivot_height_m = 0.2593;    // chute pivot above the zero stock line
+  double bulk_density = 600.0;       // kg/m^3
   double phi0_deg = 34.5;
   Chute chute;                        // inclination and pivot_z are set per circle from the program
   std::optional<double> feed_drop_m;  // if set: v0 = cos(alpha) sqrt(2 g drop), overriding the entry speed
@@ -148,7 +148,7 @@ struct GrowthSetup {
   double ceiling_deg = 90.0;
   PackingHeight packing_height = PackingHeight::kAboveInitialLine;
   std::size_t nodes = 500;
-  StockLine initial;                  // empty: flat at z = 0 on `nodes` nodes
+  StockLine initial;  // empty: flat at z = 0 on `nodes` nodes
   LandingOutside landing_outside = LandingOutside::kError;
   double volume_tolerance = 1e-3;
   int max_iterations = 200;
@@ -166,12 +166,12 @@ struct CircleResult {
   double packing_height = 0.0;  // model scale [m]
   double packing_height_law = 0.0;
   double phi_in_deg = 0.0, phi_out_deg = 0.0;
-  double exit_speed = 0.0;      // v_c [m/s]
-  Point landing[3];             // lower, centroid, upper on the previous line
-  Point moved[3];               // after the rise
+  double exit_speed = 0.0;  // v_c [m/s]
+  Point landing[3];         // lower, centroid, upper on the previous line
+  Point moved[3];           // after the rise
   bool clipped[3] = {false, false, false};
   int iterations = 0;
-  bool fallback = false;        // solved by the model's fallback (see make_two_line)
+  bool fallback = false;  // solved by the model's fallback (see make_two_line)
   StockLine line;
   std::vector<double> flow_r[3], flow_z[3];  // sampled flow lines (release to the landing point)
 };
@@ -198,7 +198,8 @@ CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const St
 ModelRun run_model(const GrowthSetup& g, const StackingModel& model,
                    const std::function<void(std::size_t)>& progress = {});
 // Run every model in g.models.
-GrowthResult run_growth(const GrowthSetup& g, const std::function<void(const std::string&, std::size_t)>& progress = {});
+GrowthResult run_growth(const GrowthSetup& g,
+                        const std::function<void(const std::string&, std::size_t)>& progress = {});
 
 // Solve one circle: exposed for tests.
 CircleResult solve_circle(const GrowthSetup& g, const StackingModel& model, std::size_t circle,

@@ -22,12 +22,12 @@ struct CircleLine {
   double mass_kg = 0.0;  // mass charged in this circle (0 when the file has none)
 };
 struct StockLineSet {
-  std::string kind;   // "growth" or "charging"
+  std::string kind;  // "growth" or "charging"
   std::filesystem::path file;
   std::vector<double> initial_r, initial_z;
   std::vector<CircleLine> circles;
-  double bulk_density = 0.0;  // kg/m^3 (0 when absent)
-  double sector_factor = 1.0; // charging files of a sector: 360 / sector_deg, applied to mass_kg (full ring)
+  double bulk_density = 0.0;   // kg/m^3 (0 when absent)
+  double sector_factor = 1.0;  // charging files of a sector: 360 / sector_deg, applied to mass_kg (full ring)
 };
 
 // The model stock lines of every model in a `growth` file, by model name.
@@ -39,8 +39,8 @@ StockLineSet read_charging_lines(const std::filesystem::path& file);
 struct ValidationResult {
   std::vector<std::string> models;
   std::size_t circles = 0;
-  std::vector<double> charged_volume;                  // V per circle [m^3]
-  std::string volume_source;                           // "dem" or "model"
+  std::vector<double> charged_volume;  // V per circle [m^3]
+  std::string volume_source;           // "dem" or "model"
   std::map<std::string, std::vector<VolumeRatio>> per_model;
   std::vector<std::string> warnings;
 };

@@ -15,7 +15,8 @@ struct StockLine {
   // n nodes evenly spaced on [0, radius], all at height z0.
   static StockLine flat(double radius, std::size_t n, double z0 = 0.0);
   // The polyline (r_in, z_in) sampled onto n nodes evenly spaced on [0, radius] (constant extension).
-  static StockLine resampled(std::span<const double> r_in, std::span<const double> z_in, double radius, std::size_t n);
+  static StockLine resampled(std::span<const double> r_in, std::span<const double> z_in, double radius,
+                             std::size_t n);
 
   std::size_t size() const { return r.size(); }
   // Linear interpolation, constant outside the nodes. O(1) on an even grid, O(log n) otherwise.

@@ -1,5 +1,6 @@
 #pragma once
-// Chute and free-fall trajectories (spec growth-model.md section 1; Wu et al. 2024, Section 4.1 and Fig. 12a).
+// Chute and free-fall trajectories (spec growth-model.md section 1; Wu et al. 2024, Section 4.1 and Fig.
+// 12a).
 //
 // Along the rotating chute (per unit mass, l = distance along the chute from the pivot, alpha = inclination
 // from the vertical, omega = 2 pi n / 60):
@@ -11,8 +12,8 @@
 //     v_c^2 = v0^2 + 2 g L (cos a - mu sin a) + omega^2 L^2 sin a (sin a + mu cos a)
 // Release at the tip: radius rho_t = L sin a - e cos a (e = floor offset from the pivot line), height
 // z_tip = z_pivot - L cos a - e sin a; velocity radial v_c sin a, downward v_c cos a, tangential omega rho.
-// Free fall without drag (default): x = rho + u_r t, y = u_t t, drop = w0 t + g t^2 / 2, R(t) = sqrt(x^2 + y^2).
-// Optional quadratic gas drag a = g - k |v| v (k [1/m]) is integrated by RK4 into a dense table.
+// Free fall without drag (default): x = rho + u_r t, y = u_t t, drop = w0 t + g t^2 / 2, R(t) = sqrt(x^2 +
+// y^2). Optional quadratic gas drag a = g - k |v| v (k [1/m]) is integrated by RK4 into a dense table.
 #include <limits>
 #include <vector>
 
@@ -25,40 +26,41 @@ inline constexpr double kGravity = 9.81;  // m/s^2
 enum class NormalLoad {
   kFloor,              // N = N_b (closed form)
   kFloorPlusCoriolis,  // N = N_b + N_s
-  kMagnitude,          // N = sqrt(N_b^2 + N_s^2) (default: a trough chute, the burden rides where the load points)
+  kMagnitude,  // N = sqrt(N_b^2 + N_s^2) (default: a trough chute, the burden rides where the load points)
 };
 const char* normal_load_name(NormalLoad n);
 
 struct Chute {
-  double length_m = 0.2593;           // L
-  double floor_offset_m = 0.0;        // e: chute floor below the line through the pivot (perpendicular)
-  double speed_rpm = 8.0;             // n
-  double friction = 0.5;              // mu, burden on chute
-  double entry_speed_m_per_s = 0.0;   // v0 at the pivot (l = 0)
-  double inclination_rad = 0.6109;    // alpha from the vertical
-  double pivot_z_m = 0.3793;          // pivot height above the base level (z = 0) [m]
+  double length_m = 0.2593;          // L
+  double floor_offset_m = 0.0;       // e: chute floor below the line through the pivot (perpendicular)
+  double speed_rpm = 8.0;            // n
+  double friction = 0.5;             // mu, burden on chute
+  double entry_speed_m_per_s = 0.0;  // v0 at the pivot (l = 0)
+  double inclination_rad = 0.6109;   // alpha from the vertical
+  double pivot_z_m = 0.3793;         // pivot height above the base level (z = 0) [m]
   NormalLoad normal_load = NormalLoad::kMagnitude;
-  int ode_steps = 400;                // RK4 steps along the chute for the ODE forms
+  int ode_steps = 400;  // RK4 steps along the chute for the ODE forms
   double gravity = kGravity;
 
-  double omega() const;               // rad/s
-  double tip_radius() const;          // rho_t
-  double tip_z() const;               // z of the floor at the tip
+  double omega() const;       // rad/s
+  double tip_radius() const;  // rho_t
+  double tip_z() const;       // z of the floor at the tip
 };
 
 // Exit speed v_c by the closed form (N = N_b). PhysicsFailure if v_c^2 <= 0 (the burden stops on the chute).
 double chute_exit_speed_closed_form(const Chute& c);
-// Exit speed by RK4 on u = v^2/2 over l in [0, L] with the given normal load. PhysicsFailure if the burden stops.
+// Exit speed by RK4 on u = v^2/2 over l in [0, L] with the given normal load. PhysicsFailure if the burden
+// stops.
 double chute_exit_speed_ode(const Chute& c, NormalLoad load);
 // The chute's own choice: closed form for kFloor, ODE otherwise.
 double chute_exit_speed(const Chute& c);
 
 // Initial state of one flow line at release.
 struct Release {
-  double r0 = 0.0, z0 = 0.0;     // release radius and height [m]
-  double u_r = 0.0;              // radial velocity [m/s]
-  double u_down = 0.0;           // downward velocity [m/s] (>= 0)
-  double u_t = 0.0;              // tangential velocity [m/s]
+  double r0 = 0.0, z0 = 0.0;  // release radius and height [m]
+  double u_r = 0.0;           // radial velocity [m/s]
+  double u_down = 0.0;        // downward velocity [m/s] (>= 0)
+  double u_t = 0.0;           // tangential velocity [m/s]
 };
 // Release of a flow line at the chute tip: `layer_offset_m` above the chute floor (along the floor normal,
 // which points up and outwards), speed v_c * speed_factor along the chute.

@@ -14,18 +14,20 @@
 namespace stockline::growth {
 
 // Eq. 14-17 on nodes x shared by both lines.
-double enclosed_volume(std::span<const double> x, std::span<const double> y_dem, std::span<const double> y_model);
+double enclosed_volume(std::span<const double> x, std::span<const double> y_dem,
+                       std::span<const double> y_model);
 
 // Common nodes over [max(front), min(back)] of the two radius arrays; n = 0: max of the two sizes.
 // InputError when the ranges do not overlap.
 std::vector<double> common_nodes(std::span<const double> r_a, std::span<const double> r_b, std::size_t n = 0);
 
 // Linear interpolation of the polyline (r, z) at x (constant outside).
-std::vector<double> interpolate(std::span<const double> r, std::span<const double> z, std::span<const double> x);
+std::vector<double> interpolate(std::span<const double> r, std::span<const double> z,
+                                std::span<const double> x);
 
 struct VolumeRatio {
-  double enclosed_volume = 0.0;  // V_n [m^3]
-  double er = 0.0;               // V_n / V
+  double enclosed_volume = 0.0;               // V_n [m^3]
+  double er = 0.0;                            // V_n / V
   std::vector<double> nodes, y_dem, y_model;  // the resampled lines
 };
 // Resample, Eq. 14-18. charged_volume must be > 0.

@@ -22,15 +22,15 @@
 namespace stockline::dem::monitors {
 
 struct ColumnGrid {
-  double cx = 0.0, cy = 0.0;           // furnace axis, m
-  double r_min = 0.0;                  // inner radius of the first column, m
-  double r_max = 0.2765;               // outer radius of the last column (throat radius), m
-  int radial = 64;                     // columns along the radius (seed: 64)
-  int circumferential = 15;            // monitors per column around the sector (seed: 15)
-  double theta0_rad = 0.0;             // start of the monitored sector, rad
+  double cx = 0.0, cy = 0.0;             // furnace axis, m
+  double r_min = 0.0;                    // inner radius of the first column, m
+  double r_max = 0.2765;                 // outer radius of the last column (throat radius), m
+  int radial = 64;                       // columns along the radius (seed: 64)
+  int circumferential = 15;              // monitors per column around the sector (seed: 15)
+  double theta0_rad = 0.0;               // start of the monitored sector, rad
   double span_rad = 1.5707963267948966;  // angular extent of the monitored sector, rad (quarter: pi/2)
-  double base_z = 0.0;                 // height of an empty monitor (initial stock surface), m
-  std::vector<double> centres() const;  // column centre radii, m
+  double base_z = 0.0;                   // height of an empty monitor (initial stock surface), m
+  std::vector<double> centres() const;   // column centre radii, m
 };
 
 struct ColumnSample {
@@ -47,16 +47,16 @@ ColumnSample sample_columns(const ParticleView& particles, const ColumnGrid& gri
                             std::span<const std::uint8_t> mask = {});
 
 struct FlankOptions {
-  double from = 0.15;   // lower end of the fitted window, fraction of the flank's drop below the apex
-  double to = 0.85;     // upper end, fraction of the drop
-  int min_points = 3;   // fewer points in the window: that angle is NaN
+  double from = 0.15;  // lower end of the fitted window, fraction of the flank's drop below the apex
+  double to = 0.85;    // upper end, fraction of the drop
+  int min_points = 3;  // fewer points in the window: that angle is NaN
 };
 
 struct FlankFit {
-  double phi_in_deg = 0.0;      // inner repose angle (flank towards the axis), deg; NaN when not fitted
-  double phi_out_deg = 0.0;     // outer repose angle (flank towards the wall), deg; NaN when not fitted
+  double phi_in_deg = 0.0;        // inner repose angle (flank towards the axis), deg; NaN when not fitted
+  double phi_out_deg = 0.0;       // outer repose angle (flank towards the wall), deg; NaN when not fitted
   double packing_height_m = 0.0;  // z_apex - base_z, m
-  double r_apex_m = 0.0;        // radius of the apex, m
+  double r_apex_m = 0.0;          // radius of the apex, m
   LineFit inner, outer;
 };
 

@@ -18,19 +18,19 @@
 namespace stockline::dem::monitors {
 
 struct LandingOptions {
-  double r_min = 0.0;             // m
-  double r_max = 0.2765;          // m
+  double r_min = 0.0;     // m
+  double r_max = 0.2765;  // m
   int bins = 64;
-  double edge_fraction = 0.03;    // 1
-  std::string method = "bin";     // "bin" (the seed's reading) | "cumulative"
+  double edge_fraction = 0.03;  // 1
+  std::string method = "bin";   // "bin" (the seed's reading) | "cumulative"
 };
 
 struct LandingStats {
   std::vector<double> bin_r;          // bin centres, m
   std::vector<double> mass_fraction;  // 1, sums to 1 over the bins (mass outside [r_min, r_max] excluded)
   double r_lower = 0.0, r_centroid = 0.0, r_upper = 0.0;  // m (NaN with no mass)
-  double total_mass = 0.0;            // kg inside the range
-  std::int64_t count = 0;             // particles inside the range
+  double total_mass = 0.0;                                // kg inside the range
+  std::int64_t count = 0;                                 // particles inside the range
 };
 
 LandingStats landing_statistics(const std::vector<double>& r, const std::vector<double>& mass,

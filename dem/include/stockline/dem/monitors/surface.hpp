@@ -18,17 +18,17 @@
 namespace stockline::dem::monitors {
 
 struct SurfaceGrid {
-  double cx = 0.0, cy = 0.0;          // axis position, m
-  double r_max = 0.1;                 // outer radius of the binned region, m
-  int radial_bins = 20;               // rings of equal width r_max / radial_bins
-  int sectors = 8;                    // equal angular sectors
-  double theta0_rad = 0.0;            // start angle of the first sector, rad (from +x, counter-clockwise)
+  double cx = 0.0, cy = 0.0;            // axis position, m
+  double r_max = 0.1;                   // outer radius of the binned region, m
+  int radial_bins = 20;                 // rings of equal width r_max / radial_bins
+  int sectors = 8;                      // equal angular sectors
+  double theta0_rad = 0.0;              // start angle of the first sector, rad (from +x, counter-clockwise)
   double span_rad = 6.283185307179586;  // angular extent covered by the sectors, rad
 };
 
 struct SurfacePoint {
-  double r = 0.0;      // radial distance of the top particle's centre from the axis, m
-  double z = 0.0;      // top of that particle (z + radius), m
+  double r = 0.0;  // radial distance of the top particle's centre from the axis, m
+  double z = 0.0;  // top of that particle (z + radius), m
   int ring = 0;
   int sector = 0;
 };

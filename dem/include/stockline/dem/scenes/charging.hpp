@@ -24,33 +24,33 @@ namespace stockline::dem::scenes {
 
 struct ChargingConfig {
   MaterialConfig material;
-  std::string case_name = "charging";    // case_name
-  std::uint64_t seed = 1;               // seed: random seed of the insertion (top-level key)
-  std::string fidelity = "quick";        // fidelity: "quick" | "paper" (a label; the keys say what it means)
-  double throat_radius_m = 0.2765;       // furnace.throat_diameter_mm / 2
-  double length_scale = 15.0;            // furnace.length_scale: model-to-law length factor (seed: 1/15 model)
-  double stock_line_depth_m = 1.8;       // furnace.stock_line_depth_m: D_st as the seed states it (full scale)
-  double sector_deg = 90.0;              // furnace.sector_deg: angular extent of the simulated bed (seed: quarter)
-  std::string side = "particle_walls";   // furnace.side: side walls with the particles' properties
-  double inner_radius_m = 0.0;           // furnace.inner_radius_mm: inner cylinder wall (0: none)
-  ChuteGeometry chute;                   // [chute] (pivot_z from D_st / length_scale)
-  FeedConfig feed;                       // [feed]
-  int circles = 15;                      // charge.circles
-  double mass_per_circle_kg = 0.5;       // charge.mass_per_circle_kg (full furnace, 360 deg)
-  monitors::ColumnGrid columns;          // [monitors] radial, circumferential, r_min_mm
-  monitors::FlankOptions flanks;         // [monitors] flank_from, flank_to
+  std::string case_name = "charging";  // case_name
+  std::uint64_t seed = 1;              // seed: random seed of the insertion (top-level key)
+  std::string fidelity = "quick";      // fidelity: "quick" | "paper" (a label; the keys say what it means)
+  double throat_radius_m = 0.2765;     // furnace.throat_diameter_mm / 2
+  double length_scale = 15.0;          // furnace.length_scale: model-to-law length factor (seed: 1/15 model)
+  double stock_line_depth_m = 1.8;     // furnace.stock_line_depth_m: D_st as the seed states it (full scale)
+  double sector_deg = 90.0;  // furnace.sector_deg: angular extent of the simulated bed (seed: quarter)
+  std::string side = "particle_walls";  // furnace.side: side walls with the particles' properties
+  double inner_radius_m = 0.0;          // furnace.inner_radius_mm: inner cylinder wall (0: none)
+  ChuteGeometry chute;                  // [chute] (pivot_z from D_st / length_scale)
+  FeedConfig feed;                      // [feed]
+  int circles = 15;                     // charge.circles
+  double mass_per_circle_kg = 0.5;      // charge.mass_per_circle_kg (full furnace, 360 deg)
+  monitors::ColumnGrid columns;         // [monitors] radial, circumferential, r_min_mm
+  monitors::FlankOptions flanks;        // [monitors] flank_from, flank_to
   RunControl run;
   double sector_mass_kg() const { return mass_per_circle_kg * sector_deg / 360.0; }
 };
 
 struct CircleResult {
-  monitors::ColumnSample columns;        // stock line (r, height) and mass fractions of this circle
-  monitors::FlankFit flanks;             // phi_in, phi_out, packing height
-  monitors::LandingStats landing;        // landing radii of this circle's stream on the surface
-  double mass_charged_kg = 0.0;          // mass charged into the simulated sector
+  monitors::ColumnSample columns;  // stock line (r, height) and mass fractions of this circle
+  monitors::FlankFit flanks;       // phi_in, phi_out, packing height
+  monitors::LandingStats landing;  // landing radii of this circle's stream on the surface
+  double mass_charged_kg = 0.0;    // mass charged into the simulated sector
   double wall_time_s = 0.0;
   double simulated_time_s = 0.0;
-  std::int64_t particles = 0;            // particles in the bed after the circle
+  std::int64_t particles = 0;  // particles in the bed after the circle
 };
 
 struct ChargingResult {
@@ -59,7 +59,8 @@ struct ChargingResult {
   std::vector<double> initial_r, initial_z;
   std::vector<CircleResult> circles;
   ChuteExit exit;
-  double bulk_density_kg_per_m3 = 0.0;   // measured: mass in the monitored region / volume under the stock line
+  double bulk_density_kg_per_m3 =
+      0.0;  // measured: mass in the monitored region / volume under the stock line
   double wall_time_s = 0.0, dt_s = 0.0;
   bool ok() const { return status == RunStatus::kOk; }
 };

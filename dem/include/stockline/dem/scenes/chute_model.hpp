@@ -10,24 +10,24 @@
 namespace stockline::dem::scenes {
 
 struct ChuteGeometry {
-  double length_m = 0.2593;        // L (seed Table 1: 259.3 mm)
-  double inclination_rad = 0.6109;  // a, from the vertical (seed theta_ch)
-  double omega_rad_per_s = 0.8378;  // 2 pi n / 60 (seed: 8 rpm)
-  double friction = 0.50;          // mu between burden and chute (default: coke-wall mu_s)
-  double floor_offset_m = 0.0;     // e
-  double pivot_z_m = 0.12;         // pivot height above z = 0 (initial stock surface), m
+  double length_m = 0.2593;          // L (seed Table 1: 259.3 mm)
+  double inclination_rad = 0.6109;   // a, from the vertical (seed theta_ch)
+  double omega_rad_per_s = 0.8378;   // 2 pi n / 60 (seed: 8 rpm)
+  double friction = 0.50;            // mu between burden and chute (default: coke-wall mu_s)
+  double floor_offset_m = 0.0;       // e
+  double pivot_z_m = 0.12;           // pivot height above z = 0 (initial stock surface), m
   double entry_speed_m_per_s = 0.0;  // v0 at the chute entry (along the chute), m/s
-  double width_m = 0.06;           // trough width (feed.mode = chute), m
-  double side_height_m = 0.03;     // trough side-wall height (feed.mode = chute), m
+  double width_m = 0.06;             // trough width (feed.mode = chute), m
+  double side_height_m = 0.03;       // trough side-wall height (feed.mode = chute), m
 };
 
 struct ChuteExit {
-  double v_c = 0.0;        // exit speed along the chute, m/s
-  double rho_t = 0.0;      // release radius, m
-  double z_t = 0.0;        // release height (pivot_z - L cos a - e sin a), m
-  double u_r = 0.0;        // radial velocity, m/s
-  double u_t = 0.0;        // tangential velocity (omega rho_t), m/s
-  double w_down = 0.0;     // downward velocity, m/s
+  double v_c = 0.0;     // exit speed along the chute, m/s
+  double rho_t = 0.0;   // release radius, m
+  double z_t = 0.0;     // release height (pivot_z - L cos a - e sin a), m
+  double u_r = 0.0;     // radial velocity, m/s
+  double u_t = 0.0;     // tangential velocity (omega rho_t), m/s
+  double w_down = 0.0;  // downward velocity, m/s
 };
 
 // Throws core::InputError when the chute cannot deliver (v_c^2 <= 0: the burden stays on the chute).

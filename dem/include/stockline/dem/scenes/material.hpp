@@ -8,11 +8,12 @@
 // The seed's Table 4 calls mu_r the "rolling stiffness coefficient"; we treat it as the EPSD rolling friction
 // coefficient mu_r (physics.md).
 //
-// The natural repose angle phi0 is a material property in the seed (Tables 7-8 vary it from 28.5 to 37.5 deg).
-// A DEM case needs contact parameters instead: `contact_from = "phi0_table"` maps phi0 to the coke-coke
+// The natural repose angle phi0 is a material property in the seed (Tables 7-8 vary it from 28.5 to 37.5
+// deg). A DEM case needs contact parameters instead: `contact_from = "phi0_table"` maps phi0 to the coke-coke
 // rolling friction mu_r by linear interpolation in a table (Phi0Table). The built-in table is provisional
 // (see docs/scenes.md, "phi0 -> contact parameters"); a calibration run replaces it by giving the table
-// in the config (`phi0_table_deg`, `phi0_table_mu_r`, `phi0_table_eta_r`). phi0 is always recorded in the output.
+// in the config (`phi0_table_deg`, `phi0_table_mu_r`, `phi0_table_eta_r`). phi0 is always recorded in the
+// output.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -42,18 +43,19 @@ struct Phi0Table {
 
 struct MaterialConfig {
   std::string name = "coke";
-  std::vector<double> radii_m;         // size classes, m (seed Table 2)
-  std::vector<double> mass_fractions;  // mass fraction of each class, 1, sums to 1 (normalised on read)
-  double radius_scale = 1.0;           // coarse graining: every radius multiplied by this factor, 1
-  double shear_modulus_pa = 5e6;       // G, Pa
-  double poisson = 0.22;               // nu, 1
-  double density_kg_per_m3 = 1000.0;   // particle density, kg/m3
-  double phi0_deg = 34.0;              // natural repose angle (recorded; drives the table lookup), deg
+  std::vector<double> radii_m;            // size classes, m (seed Table 2)
+  std::vector<double> mass_fractions;     // mass fraction of each class, 1, sums to 1 (normalised on read)
+  double radius_scale = 1.0;              // coarse graining: every radius multiplied by this factor, 1
+  double shear_modulus_pa = 5e6;          // G, Pa
+  double poisson = 0.22;                  // nu, 1
+  double density_kg_per_m3 = 1000.0;      // particle density, kg/m3
+  double phi0_deg = 34.0;                 // natural repose angle (recorded; drives the table lookup), deg
   std::string contact_from = "explicit";  // "explicit" | "phi0_table"
   ContactPair particle_particle;          // coke-coke
   ContactPair particle_wall{0.17, 0.50, 0.30, 0.64};  // coke-wall
-  double rolling_f = 0.0;              // EPSD factor f of Eq. 6 (seed: 0), 1
-  double bulk_density_kg_per_m3 = 600.0;  // bulk density used to convert mass to volume in the growth law, kg/m3
+  double rolling_f = 0.0;                             // EPSD factor f of Eq. 6 (seed: 0), 1
+  double bulk_density_kg_per_m3 =
+      600.0;  // bulk density used to convert mass to volume in the growth law, kg/m3
 
   double min_radius() const;
   double max_radius() const;

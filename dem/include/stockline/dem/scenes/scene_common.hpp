@@ -17,17 +17,18 @@ const char* to_string(RunStatus s);
 
 // `[run]` table of every scene config.
 struct RunControl {
-  double dt_fraction = 0.2;          // dt = dt_fraction * min(Rayleigh time, Hertz time at v_max), 1
-  double dt_s = 0.0;                 // dt_s: explicit step (0: automatic), s
-  bool force_dt = false;             // force_dt: accept a dt above the stable bound
-  double v_max_m_per_s = 3.0;        // v_max_m_per_s: impact speed for the Hertz collision time, m/s
-  double settle_ke_per_mass = 1e-5;  // settle_ke_J_per_kg: "settled" when translational KE / mass < this, J/kg
-  double settle_check_s = 0.01;      // settle_check_s: interval between settling checks, s
-  double min_settle_s = 0.05;        // min_settle_s: settle at least this long after insertion ends, s
-  double max_time_s = 60.0;          // max_time_s: simulated-time limit of the scene (status kTimeout), s
-  double max_wall_s = 0.0;           // max_wall_s: wall-clock limit (0: none), s
-  int snapshots = 0;                 // snapshots: particle snapshots for ParaView (0: none; else at the end
-                                     // of each stage), written as XDMF + HDF5 beside the result
+  double dt_fraction = 0.2;    // dt = dt_fraction * min(Rayleigh time, Hertz time at v_max), 1
+  double dt_s = 0.0;           // dt_s: explicit step (0: automatic), s
+  bool force_dt = false;       // force_dt: accept a dt above the stable bound
+  double v_max_m_per_s = 3.0;  // v_max_m_per_s: impact speed for the Hertz collision time, m/s
+  double settle_ke_per_mass =
+      1e-5;                      // settle_ke_J_per_kg: "settled" when translational KE / mass < this, J/kg
+  double settle_check_s = 0.01;  // settle_check_s: interval between settling checks, s
+  double min_settle_s = 0.05;    // min_settle_s: settle at least this long after insertion ends, s
+  double max_time_s = 60.0;      // max_time_s: simulated-time limit of the scene (status kTimeout), s
+  double max_wall_s = 0.0;       // max_wall_s: wall-clock limit (0: none), s
+  int snapshots = 0;             // snapshots: particle snapshots for ParaView (0: none; else at the end
+                                 // of each stage), written as XDMF + HDF5 beside the result
 };
 
 RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls finish()
