@@ -3,7 +3,7 @@
 # prints nothing and exits 0. Needs root (or sudo) only when something is missing.
 set -euo pipefail
 pkgs=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config clang-format
   libeigen3-dev libnlopt-cxx-dev libceres-dev libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
