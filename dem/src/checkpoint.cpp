@@ -66,23 +66,27 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
   w.write("/particles/material", ints(p.material), "1");
   w.write("/particles/flags", ints(p.flags), "1");
   w.write("/particles/id", ints(p.id), "1", "stable ids");
-  w.write("/neighbour/x_ref", flat(s.x_ref), "m", "positions at the last neighbour-list build",
-          {s.x_ref.size(), 3});
-  const std::vector<double> state = {s.time,           s.dt,          s.max_overlap,
-                                     s.elastic_energy, s.last_energy, s.summary.max_overlap_ratio};
+  w.write("/neighbour/x_ref", flat(s.nl.x_ref), "m", "positions at the last neighbour-list build",
+          {s.nl.x_ref.size(), 3});
+  const std::vector<double> state = {s.time,
+                                     s.dt,
+                                     s.last.max_overlap,
+                                     s.last.elastic_energy,
+                                     s.health.last_energy,
+                                     s.summary.max_overlap_ratio};
   w.write("/state/doubles", state, "1",
           "time_s, dt_s, max_overlap, elastic_energy_J, last_energy_J, max_overlap_seen");
   const std::vector<std::int64_t> counters = {s.steps,
-                                              s.rebuild_count,
+                                              s.nl.rebuild_count,
                                               s.inserted,
                                               s.removed,
-                                              s.forces_valid ? 1 : 0,
+                                              s.last.valid ? 1 : 0,
                                               static_cast<std::int64_t>(p.next_id),
-                                              s.needs_rebuild ? 1 : 0,
-                                              s.have_last_energy ? 1 : 0,
-                                              s.input_since_check ? 1 : 0,
-                                              static_cast<std::int64_t>(s.contacts),
-                                              static_cast<std::int64_t>(s.wall_contacts),
+                                              s.nl.needs_rebuild ? 1 : 0,
+                                              s.health.have_last_energy ? 1 : 0,
+                                              s.health.input_since_check ? 1 : 0,
+                                              static_cast<std::int64_t>(s.last.contacts),
+                                              static_cast<std::int64_t>(s.last.wall_contacts),
                                               static_cast<std::int64_t>(s.walls.size()),
                                               static_cast<std::int64_t>(s.sources.size())};
   w.write("/state/counters", counters, "1",
@@ -97,18 +101,18 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
         if constexpr (S > 0) {
           std::vector<std::int64_t> keys;
           std::vector<double> st;
-          if (s.list_valid) {
+          if (s.nl.valid) {
             for (std::size_t i = 0; i < n; ++i)
-              for (std::uint32_t q = s.row_start[i]; q < s.row_start[i + 1]; ++q) {
-                if (!s.pair_active[q]) continue;
+              for (std::uint32_t q = s.nl.row_start[i]; q < s.nl.row_start[i + 1]; ++q) {
+                if (!s.nl.pair_active[q]) continue;
                 // Canonical form (as the carried history): smaller id first, in its own frame.
-                std::uint64_t a = p.id[i], c = p.id[s.nbr[q]];
+                std::uint64_t a = p.id[i], c = p.id[s.nl.nbr[q]];
                 auto x = L.pair_state[q];
                 if (a > c) {
                   std::swap(a, c);
                   detail::negate<Law>(x);
-                  if (s.periodic.on && s.pair_image[q])
-                    detail::rotate_state<Law>(x, s.periodic, -s.pair_image[q]);
+                  if (s.periodic.on && s.nl.pair_image[q])
+                    detail::rotate_state<Law>(x, s.periodic, -s.nl.pair_image[q]);
                 }
                 keys.push_back(static_cast<std::int64_t>(a));
                 keys.push_back(static_cast<std::int64_t>(c));
@@ -211,27 +215,27 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
   p.flags.assign(flg.begin(), flg.end());
   p.id.assign(ids.begin(), ids.end());
   const std::size_t n = p.size();
-  s.x_ref = unflat(r.doubles("/neighbour/x_ref"));
+  s.nl.x_ref = unflat(r.doubles("/neighbour/x_ref"));
   const auto d = r.doubles("/state/doubles");
   s.time = d.at(0);
   s.dt = d.at(1);
   s.ts.dt_s = s.dt;
-  s.max_overlap = d.at(2);
-  s.elastic_energy = d.at(3);
-  s.last_energy = d.at(4);
+  s.last.max_overlap = d.at(2);
+  s.last.elastic_energy = d.at(3);
+  s.health.last_energy = d.at(4);
   s.summary = RunSummary{};
   s.summary.max_overlap_ratio = d.at(5);
   s.steps = counters.at(0);
-  s.rebuild_count = counters.at(1);
+  s.nl.rebuild_count = counters.at(1);
   s.inserted = counters.at(2);
   s.removed = counters.at(3);
-  s.forces_valid = counters.at(4) != 0;
+  s.last.valid = counters.at(4) != 0;
   p.next_id = static_cast<ParticleId>(counters.at(5));
   const bool needs_rebuild = counters.at(6) != 0;
-  s.have_last_energy = counters.at(7) != 0;
-  s.input_since_check = counters.at(8) != 0;
-  s.contacts = static_cast<std::size_t>(counters.at(9));
-  s.wall_contacts = static_cast<std::size_t>(counters.at(10));
+  s.health.have_last_energy = counters.at(7) != 0;
+  s.health.input_since_check = counters.at(8) != 0;
+  s.last.contacts = static_cast<std::size_t>(counters.at(9));
+  s.last.wall_contacts = static_cast<std::size_t>(counters.at(10));
   std::visit(
       [&](auto& L) {
         using LD = std::decay_t<decltype(L)>;
@@ -293,9 +297,9 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
     rs >> st.rng;
   }
   s.update_walls(s.time);
-  s.list_valid = false;
+  s.nl.valid = false;
   s.rebuild(true);  // the list the original run was using: built from the saved reference positions
-  s.needs_rebuild = needs_rebuild;
+  s.nl.needs_rebuild = needs_rebuild;
 }
 
 }  // namespace stockline::dem

@@ -1,9 +1,19 @@
 #pragma once
-// Internal: the state behind Simulation (shared by simulation.cpp and checkpoint.cpp).
+// Internal: the state behind Simulation, shared by the engine's rooms (docs/dem-engine.md, "Source files"):
+//   simulation.cpp     the facade: set-up, run loop, accessors;
+//   neighbour_list.cpp cell grid, Verlet half list, re-sort, contact history carried across rebuilds;
+//   force_kernel.cpp   the force pass (batched contact law, wall contacts, scatter, kick) and its thread
+//                      partition (the only file with special compile flags);
+//   wall_runtime.cpp   wall set-up, poses and motions;
+//   periodic.cpp       the periodic sector: image pairs and wrapping;
+//   placement.cpp      overlap-free placement, sources, fill_region;
+//   integrator.cpp     the time step (velocity Verlet, kill plane, domain) and the health checks;
+//   checkpoint.cpp     checkpoint and restart.
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -13,6 +23,10 @@
 namespace stockline::dem::detail {
 
 inline constexpr int kWallSlots = 4;  // wall contacts with history per particle
+
+// Below this many particles the loops run on one thread (a parallel region costs more than it saves), so
+// such a run gives the one-thread result at any thread count.
+inline constexpr std::int64_t kParallelMin = 1024;
 
 // Key of a particle pair by stable ids, oriented: the stored state is that of `a` relative to `b`.
 struct PairKey {
@@ -147,11 +161,79 @@ struct SourceRuntime {
   SourceState state;
 };
 
+// ---- the rooms' state ----
+
+// Linked cells of the last neighbour build (neighbour_list.cpp).
+struct CellGrid {
+  std::vector<std::uint32_t> cell_of, cell_start, cell_items;
+  int nx = 1, ny = 1, nz = 1;
+  Vec3 lo;            // lower corner of cell (0,0,0), m
+  double h = 1.0;     // cell edge, m
+  double rmax = 0.0;  // largest radius at the last grid build, m
+};
+
+// The Verlet half list (CSR by the smaller index), its transpose and what the rebuild keeps between calls
+// (neighbour_list.cpp).
+struct NeighbourList {
+  std::vector<std::uint32_t> row_start, nbr, col_start, col_pair;
+  std::vector<std::uint8_t> pair_active;
+  // Periodic sector: per pair, the image of the second particle (its position rotated by k alpha) that the
+  // first one touches (0: the particle itself). Empty when periodicity is off.
+  std::vector<std::int8_t> pair_image;
+  std::vector<Vec3> x_ref;  // positions at the last build
+  bool valid = false;
+  bool needs_rebuild = true;
+  std::int64_t rebuild_count = 0;
+  CellGrid grid;
+  // Scratch kept between calls: the re-sort buffer, the per-block partner buffers, the particle index by
+  // stable id (for carrying the history).
+  std::vector<Vec3> x_ref_tmp;
+  std::vector<std::vector<std::uint32_t>> found;
+  std::vector<std::uint32_t> index_of_id;
+};
+
+// The force pass's partition of the particles over the threads (force_kernel.cpp): one contiguous range
+// per thread (balanced by work), size threads + 1. Pairs whose second particle lies beyond the range of
+// the thread that owns the row (cross pairs): the row's thread cannot add their j-side force to p.f
+// without a race, so it writes it to a slot, and the owner of j adds its slots after the pair loop, in slot
+// order. Every other pair adds its j-side force directly. xrow_start (n + 1): the first slot of each row;
+// xcol_start (n + 1) / xcol_slot: for each particle, the slots where it is the second particle. One
+// thread: no cross pairs and no slots.
+struct ThreadPartition {
+  std::vector<std::int64_t> ranges;
+  std::vector<std::uint32_t> xrow_start, xcol_start, xcol_slot;
+  std::vector<Vec3> pair_f, pair_tj;  // per cross slot: force on i and torque on j
+};
+
+// What the last force evaluation found (force_kernel.cpp).
+struct ForceStats {
+  bool valid = false;  // p.f and p.t belong to the current state
+  std::size_t contacts = 0, wall_contacts = 0;
+  double max_overlap = 0.0;     // ratio, 1
+  double elastic_energy = 0.0;  // J
+};
+
+// The energy check between health checks (integrator.cpp).
+struct HealthState {
+  bool input_since_check = true;  // particles inserted, walls moved or user changes since the last check
+  double last_energy = 0.0;       // J
+  bool have_last_energy = false;
+};
+
+// Small helpers shared by the rooms.
+std::string fmt(double v);  // 4 significant digits
+std::uint64_t splitmix64(std::uint64_t x);
+// CSR transpose of a list of particle indices: for each particle p < n, the positions k where second[k] == p,
+// in increasing k (start: n + 1 offsets into items).
+void transpose(const std::vector<std::uint32_t>& second, std::size_t n, std::vector<std::uint32_t>& start,
+               std::vector<std::uint32_t>& items);
+
 }  // namespace stockline::dem::detail
 
 namespace stockline::dem {
 
 struct Simulation::Impl {
+  // set-up (simulation.cpp)
   SimulationSettings settings;
   std::vector<Material> materials;
   std::vector<Interaction> interactions;  // n x n
@@ -162,75 +244,53 @@ struct Simulation::Impl {
   double skin = 0.0;
 
   ParticleStore p;
-  std::vector<Vec3> x_ref;  // positions at the last neighbour-list build
   double time = 0.0;
   std::int64_t steps = 0;
+  std::int64_t inserted = 0, removed = 0;
 
   std::vector<detail::WallRuntime> walls;
   std::vector<detail::SourceRuntime> sources;
   detail::LawVariant law;
-
-  // neighbour list (half list, CSR by the smaller index) and its transpose
-  std::vector<std::uint32_t> row_start, nbr, col_start, col_pair;
-  std::vector<std::uint8_t> pair_active;
-  // Periodic sector: per pair, the image of the second particle (its position rotated by k alpha) that the
-  // first one touches (0: the particle itself). Empty when periodicity is off.
   detail::Periodic periodic;
-  std::vector<std::int8_t> pair_image;
-  std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step (periodic only)
-  std::vector<std::int64_t>
-      part;  // particle ranges of the threads (balanced by pair counts), size threads + 1
-  // Pairs whose second particle lies beyond the range of the thread that owns the row (cross pairs): the
-  // row's thread cannot add their j-side force to p.f without a race, so it writes it to a slot, and the
-  // owner of j adds its slots after the pair loop, in slot order. Every other pair adds its j-side force
-  // directly. xrow_start (n + 1): the first slot of each row; xcol_start (n + 1) / xcol_slot: for each
-  // particle, the slots where it is the second particle. One thread: no cross pairs and no slots.
-  std::vector<std::uint32_t> xrow_start, xcol_start, xcol_slot;
-  std::vector<Vec3> pair_f, pair_tj;  // per cross slot: force on i and torque on j
-  bool list_valid = false;
-  bool needs_rebuild = true;
-  std::int64_t rebuild_count = 0;
-  // cell grid of the last build
-  std::vector<std::uint32_t> cell_of, cell_start, cell_items;
-  std::vector<Vec3> x_ref_tmp;  // re-sort scratch, kept between calls
-  std::vector<std::vector<std::uint32_t>>
-      found;  // per-block partner buffers of the rebuild, kept between calls
-  std::vector<std::uint32_t>
-      index_of_id;  // particle index by stable id, for carrying the history (see rebuild)
-  int nx = 1, ny = 1, nz = 1;
-  Vec3 grid_lo;          // lower corner of cell (0,0,0), m
-  double grid_h = 1.0;   // cell edge, m
-  double grid_rmax = 0;  // largest radius at the last grid build, m
 
-  bool forces_valid = false;
+  detail::NeighbourList nl;
+  detail::ThreadPartition part;
+  detail::ForceStats last;
+  detail::HealthState health;
   RunSummary summary;
-  std::int64_t inserted = 0, removed = 0;
-  // health
-  bool input_since_check = true;
-  double last_energy = 0.0;
-  bool have_last_energy = false;
-  // last force evaluation
-  std::size_t contacts = 0, wall_contacts = 0;
-  double max_overlap = 0.0;     // ratio, 1
-  double elastic_energy = 0.0;  // J
 
+  // simulation.cpp
   void ensure_interactions();
   void init();
+  // neighbour_list.cpp
   void reorder(const std::vector<std::uint32_t>& order);
   void snapshot_history();
   void build_grid(const std::vector<Vec3>& pos);
   void rebuild(bool from_ref);
+  void compact_removed();
+  void resort_by_cell();
+  void search_pairs(const std::vector<Vec3>& pos);
+  void carry_history();
+  // force_kernel.cpp
+  void partition_work();
+  void evaluate_forces(double dt_hist, bool kick);
+  // periodic.cpp
   void wrap_periodic();
   void add_periodic_pairs(const std::vector<Vec3>& pos);
+  // wall_runtime.cpp
   void update_walls(double t);
-  void evaluate_forces(double dt_hist, bool kick);
-  bool do_step();
-  bool health_check();
+  void cover_radius(double r);  // mesh accelerators cover particles up to radius r
+  // placement.cpp
   void insert_from_sources();
   std::size_t place(const Region& region, const SizeDistribution& sizes, MaterialId mat, std::size_t count,
                     std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit,
                     double* mass_placed, bool* pending, double* pending_radius, int attempts,
                     const std::vector<Vec3>* velocity_samples = nullptr);
+  // integrator.cpp
+  bool do_step();
+  double drift();  // first half kick and drift; returns the largest squared displacement since the build
+  bool remove_lost();
+  bool health_check();
   void fail(RunStatus s, const std::string& msg);
   double potential_energy() const;
 };

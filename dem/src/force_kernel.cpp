@@ -1,0 +1,458 @@
+// The force kernel (docs/dem-engine.md, "Force loop"): per thread, the wall contacts and the row of listed
+// pairs of each particle in its range, batched so that the contact law runs in a vectorised loop, then
+// scattered in collection order; a second pass adds the cross slots, gravity and the second half kick.
+// Also the thread partition the pass runs on, set at each neighbour rebuild. This is the only file built
+// with -fno-math-errno -fno-trapping-math (dem/CMakeLists.txt).
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact_batch.hpp"
+#include "engine.hpp"
+
+namespace stockline::dem {
+
+using detail::ContactBatch;
+using detail::evaluate_batch;
+using detail::evaluate_wall_batch;
+using detail::kBatch;
+using detail::kParallelMin;
+using detail::kWallSlots;
+using detail::LawData;
+using detail::WallBatch;
+using detail::WallHit;
+using detail::WallRuntime;
+
+namespace {
+
+inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
+  return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
+}
+
+constexpr double kParticleWeight =
+    0.25;  // partition weight of a particle's own work, in listed pairs (see partition_work)
+
+// What every thread of the force pass reads: the particle arrays, the list and its partition, the history
+// arrays, the walls. Built once per evaluation.
+template <class Law, bool kPeriodic>
+struct PassInput {
+  using State = typename Law::State;
+  LawConstants lc;
+  const PairTable* table;
+  double dt_hist;
+  const Vec3* __restrict x;
+  const Vec3* __restrict v;
+  const Vec3* __restrict w;
+  const double* __restrict rad;
+  const double* __restrict mass;
+  const MaterialId* __restrict mat;
+  const std::uint32_t* __restrict rs;
+  const std::uint32_t* __restrict nb;
+  const std::uint32_t* __restrict xrs;
+  std::uint8_t* __restrict act;
+  Vec3* __restrict pf;
+  Vec3* __restrict ptj;
+  Vec3* __restrict fo;  // p.f, p.t: rebuilt here (the first half kick of this step has already used them)
+  Vec3* __restrict to;
+  State* __restrict pst = nullptr;
+  const std::int8_t* __restrict img;
+  detail::Periodic per;
+  std::size_t nwalls;
+  const WallRuntime* walls;
+  std::uint64_t* wkey = nullptr;
+  State* wst = nullptr;
+};
+
+// One thread's share of pass 1: its batches, the wall history of the particle being collected and its sums.
+template <class Law, bool kPeriodic>
+struct ThreadPass {
+  using State = typename Law::State;
+  static constexpr bool kState = Law::kHasState;
+  const PassInput<Law, kPeriodic>& in;
+  std::uint32_t hi = 0;  // end of this thread's range: a partner below it is local
+  bool serial = false;   // one thread does every particle (no cross slots)
+  std::size_t contacts = 0, wall_contacts = 0;
+  double max_ratio = 0.0, e_el = 0.0;
+  // Per-thread scratch, outside the particle loop: value-initialising these arrays once per particle and
+  // step cost more than the wall contacts themselves (profiled: ~50 % of the step in a falling column).
+  std::uint64_t old_key[kWallSlots];
+  State old_state[kWallSlots];
+  WallHit hits[detail::kMaxHitsPerWall];
+  ContactBatch B;
+  WallBatch W;
+  // The particle whose wall contacts are being collected: its old history is read in place, and copied out
+  // only when a flush in the middle of its contacts is about to write its new slots over it.
+  int old_n = 0;
+  const State* old_src = nullptr;
+
+  explicit ThreadPass(const PassInput<Law, kPeriodic>& input) : in(input) {}
+
+  // The wall contacts: force and torque to p.f[i], the new history to the slot chosen at collection.
+  void flush_walls() {
+    if constexpr (kState) {
+      if (old_n > 0 && old_src != old_state) {
+        std::copy(old_src, old_src + old_n, old_state);
+        old_src = old_state;
+      }
+    }
+    evaluate_wall_batch<Law>(W, in.lc, in.dt_hist);
+    for (int c = 0; c < W.m; ++c) {
+      const std::uint32_t ii = W.i[c];
+      in.fo[ii] += Vec3{W.fx[c], W.fy[c], W.fz[c]};
+      in.to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
+      e_el += W.e_el[c];
+      if constexpr (kState) {
+        if (W.slot[c] >= 0) W.template get_state<Law>(c, in.wst[W.slot[c]]);
+      }
+    }
+    wall_contacts += static_cast<std::size_t>(W.m);
+    W.m = 0;
+  }
+
+  // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
+  // p.f[j] when j is in this range, else to the pair's cross slot.
+  void flush() {
+    evaluate_batch<Law>(B, in.lc, in.dt_hist);
+    for (int c = 0; c < B.m; ++c) {
+      const std::uint32_t ii = B.i[c], jj = B.j[c];
+      const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+      in.fo[ii] += f;
+      in.to[ii] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
+      // j (or its image, which got -force and torque_j) receives them rotated back to the particle.
+      Vec3 fj = f, tj{B.tjx[c], B.tjy[c], B.tjz[c]};
+      if constexpr (kPeriodic) {
+        if (const int k = B.img[c]) {
+          fj = in.per.rot(-k, fj);
+          tj = in.per.rot(-k, tj);
+        }
+      }
+      if (B.local[c]) {
+        in.fo[jj] -= fj;
+        in.to[jj] += tj;
+      } else {
+        in.pf[B.slot[c]] = fj;
+        in.ptj[B.slot[c]] = tj;
+      }
+      if constexpr (kState) B.template get_state<Law>(c, in.pst[B.q[c]]);
+      e_el += B.e_el[c];
+      max_ratio = std::max(max_ratio, B.ratio[c]);
+    }
+    contacts += static_cast<std::size_t>(B.m);
+    B.m = 0;
+  }
+
+  // The wall contacts of particle i into the wall batch, each with its history slot.
+  [[gnu::always_inline]] inline void collect_walls(std::int64_t i, const Vec3& xi, const Vec3& vi,
+                                                   const Vec3& wi, double ri, double mi, MaterialId ma) {
+    int nslots = 0;
+    // Slots are packed from 0, so an empty first slot means no wall history to look up or clear. The old
+    // keys are copied out, since the new ones are written as the contacts are collected.
+    old_n = 0;
+    if constexpr (kState) {
+      old_src = in.wst + i * kWallSlots;
+      if (in.wkey[i * kWallSlots] != 0)
+        for (; old_n < kWallSlots && in.wkey[i * kWallSlots + old_n] != 0; ++old_n)
+          old_key[old_n] = in.wkey[i * kWallSlots + old_n];
+    }
+    for (std::size_t wn = 0; wn < in.nwalls; ++wn) {
+      const WallRuntime& wr = in.walls[wn];
+      if (!wr.enabled) continue;
+      const Vec3 xb = wr.identity ? xi : wr.rot_t * (xi - wr.pose.shift);
+      int nh = 0;
+      switch (wr.kind) {
+        case WallRuntime::Kind::kPlane:
+          nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits);
+          break;
+        case WallRuntime::Kind::kDisk:
+          nh = detail::disk_hits(std::get<DiskWall>(wr.spec.shape), xb, ri, hits);
+          break;
+        case WallRuntime::Kind::kFrustum:
+          nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits);
+          break;
+        case WallRuntime::Kind::kMesh:
+          nh = wr.accel->hits(xb, ri, hits);
+          break;
+      }
+      if (nh == 0) continue;
+      const PairParams& pp = (*in.table)(ma, wr.spec.material);
+      for (int k = 0; k < nh; ++k) {
+        const WallHit& hit = hits[k];
+        Vec3 nw = hit.n, qw = hit.q;
+        if (!wr.identity) {
+          nw = wr.pose.rot * hit.n;
+          qw = wr.pose.to_world(hit.q);
+        }
+        Vec3 vw = wr.velocity;
+        if (wr.moving) vw += cross(wr.omega, qw - wr.axis_point);
+        const Vec3 vr = vi - vw;
+        const int c = W.m++;
+        W.i[c] = static_cast<std::uint32_t>(i);
+        W.nx[c] = nw.x, W.ny[c] = nw.y, W.nz[c] = nw.z, W.overlap[c] = hit.overlap;
+        W.ri[c] = ri, W.mi[c] = mi;
+        W.put_kinematics(c, vr, wi, wr.omega);
+        W.put_params(c, pp);
+        max_ratio = std::max(max_ratio, hit.overlap / ri);
+        if constexpr (kState) {
+          const std::uint64_t key = wall_key(static_cast<std::uint32_t>(wn), hit.feature);
+          State st{};
+          for (int sl = 0; sl < old_n; ++sl)
+            if (old_key[sl] == key) {
+              st = old_src[sl];
+              break;
+            }
+          W.template put_state<Law>(c, st);
+          if (nslots < kWallSlots) {
+            in.wkey[i * kWallSlots + nslots] = key;
+            W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
+            ++nslots;
+          } else {
+            W.slot[c] = -1;
+          }
+        }
+        if (W.m == kBatch) flush_walls();
+      }
+    }
+    if constexpr (kState) {
+      // Slots no longer in contact are emptied (the new ones get their state at the flush).
+      for (int sl = nslots; sl < old_n; ++sl) {
+        in.wkey[i * kWallSlots + sl] = 0;
+        in.wst[i * kWallSlots + sl] = State{};
+      }
+      old_n = 0;
+    }
+  }
+
+  // The row of particle i in chunks that fit the batch. First the distance test over the chunk, written
+  // without a branch on its outcome (in a settled packing about half the listed pairs touch, so that branch
+  // is a coin toss): every pair's geometry goes into the next lane, and the lane is kept only if the pair
+  // touches. Then the kept lanes are filled in.
+  [[gnu::always_inline]] inline void collect_row(std::int64_t i, const Vec3& xi, const Vec3& vi,
+                                                 const Vec3& wi, double ri, double mi, MaterialId ma) {
+    std::uint32_t slot = serial ? 0u : in.xrs[i];
+    for (std::uint32_t q = in.rs[i], qe = in.rs[i + 1]; q < qe;) {
+      if (B.m == kBatch) flush();
+      const std::uint32_t q_end = std::min<std::uint32_t>(qe, q + static_cast<std::uint32_t>(kBatch - B.m));
+      const int c0 = B.m;
+      int c = c0;
+      for (; q < q_end; ++q) {
+        const std::uint32_t j = in.nb[q];
+        const bool local = j < hi;
+        Vec3 xj = in.x[j];
+        int k = 0;
+        if constexpr (kPeriodic) {
+          k = in.img[q];
+          if (k) xj = in.per.rot(k, xj);
+        }
+        const Vec3 d = xi - xj;
+        const double rj = in.rad[j];
+        const double rsum = ri + rj;
+        const double dist2 = norm2(d);
+        const bool touch = dist2 < rsum * rsum;
+        B.q[c] = q, B.j[c] = j;
+        B.img[c] = static_cast<std::int8_t>(k);
+        B.local[c] = local;
+        B.slot[c] = slot;
+        B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z, B.dist2[c] = dist2, B.rj[c] = rj;
+        if constexpr (kState) {
+          if (in.act[q] & !touch) in.pst[q] = State{};
+        }
+        in.act[q] = touch;
+        if (!local & !touch) {
+          in.pf[slot] = Vec3{};
+          in.ptj[slot] = Vec3{};
+        }
+        slot += !local;
+        c += touch;
+      }
+      for (int l = c0; l < c; ++l) {
+        const std::uint32_t j = B.j[l], qq = B.q[l];
+        B.i[l] = static_cast<std::uint32_t>(i);
+        B.ri[l] = ri, B.mi[l] = mi, B.mj[l] = in.mass[j];
+        const int k = B.img[l];
+        const Vec3 vr = vi - (kPeriodic && k ? in.per.rot(k, in.v[j]) : in.v[j]);
+        const Vec3 wj = kPeriodic && k ? in.per.rot(k, in.w[j]) : in.w[j];
+        B.put_kinematics(l, vr, wi, wj);
+        B.put_params(l, (*in.table)(ma, in.mat[j]));
+        if constexpr (kState) B.template put_state<Law>(l, in.pst[qq]);
+      }
+      B.m = c;
+    }
+  }
+
+  // Pass 1 over the particles [i_lo, i_hi) in order: its wall contacts, then its row of pairs. The i-side
+  // sums stay in registers; the j-side force goes straight to p.f[j] when j is in this range (it is summed
+  // there in row order, so the result does not depend on timing), else to the pair's cross slot.
+  void run(std::int64_t i_lo, std::int64_t i_hi) {
+    hi = static_cast<std::uint32_t>(i_hi);
+    for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
+    for (std::int64_t i = i_lo; i < i_hi; ++i) {
+      const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
+      const double ri = in.rad[i], mi = in.mass[i];
+      const MaterialId ma = in.mat[i];
+      if (in.nwalls) collect_walls(i, xi, vi, wi, ri, mi, ma);
+      collect_row(i, xi, vi, wi, ri, mi, ma);
+    }
+    flush();
+    flush_walls();
+  }
+};
+
+template <class Law, bool kPeriodic>
+void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
+  ParticleStore& p = s.p;
+  const auto n = static_cast<std::int64_t>(p.size());
+  PassInput<Law, kPeriodic> in{};
+  in.lc = s.settings.law;
+  in.table = &s.table;
+  in.dt_hist = dt_hist;
+  in.x = p.x.data(), in.v = p.v.data(), in.w = p.w.data();
+  in.rad = p.radius.data(), in.mass = p.mass.data(), in.mat = p.material.data();
+  in.rs = s.nl.row_start.data(), in.nb = s.nl.nbr.data(), in.act = s.nl.pair_active.data();
+  in.xrs = s.part.xrow_start.data(), in.pf = s.part.pair_f.data(), in.ptj = s.part.pair_tj.data();
+  in.fo = p.f.data(), in.to = p.t.data();
+  if constexpr (Law::kHasState) {
+    in.pst = L.pair_state.data();
+    in.wkey = L.wall_key.data();
+    in.wst = L.wall_state.data();
+  }
+  in.img = kPeriodic ? s.nl.pair_image.data() : nullptr;
+  in.per = s.periodic;
+  in.nwalls = s.walls.size();
+  in.walls = s.walls.data();
+
+  const std::vector<std::int64_t>& ranges = s.part.ranges;
+  const int team = static_cast<int>(ranges.size()) - 1 > 0 ? static_cast<int>(ranges.size()) - 1 : 1;
+  const bool part_fits = static_cast<int>(ranges.size()) == team + 1 && ranges.back() == n &&
+                         s.part.xrow_start.size() == static_cast<std::size_t>(n) + 1;
+  // Set when the runtime gave the region fewer threads than the partition has ranges: one thread then does
+  // every particle, with no cross pairs (and the gather below is skipped).
+  bool serial = false;
+  std::size_t contacts = 0, wall_contacts = 0;
+  double max_ratio = 0.0, e_el = 0.0;
+#pragma omp parallel num_threads(team) reduction(+ : contacts, wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
+  {
+    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+    std::int64_t i_lo = 0, i_hi = 0;
+    if (part_fits && nt == team) {
+      i_lo = ranges[static_cast<std::size_t>(tid)];
+      i_hi = ranges[static_cast<std::size_t>(tid) + 1];
+    } else if (tid == 0) {
+      i_lo = 0, i_hi = n;
+      serial = true;
+    }
+    ThreadPass<Law, kPeriodic> t(in);
+    t.serial = serial && tid == 0;
+    t.run(i_lo, i_hi);
+    contacts += t.contacts;
+    wall_contacts += t.wall_contacts;
+    e_el += t.e_el;
+    max_ratio = std::max(max_ratio, t.max_ratio);
+  }
+
+  // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
+  // second half kick.
+  const Vec3 g = s.settings.gravity;
+  const double h = 0.5 * s.dt;
+  const std::uint32_t* __restrict xcs = s.part.xcol_start.data();
+  const std::uint32_t* __restrict xsl = s.part.xcol_slot.data();
+  const bool gather = !serial && part_fits;
+  Vec3* __restrict fo = p.f.data();
+  Vec3* __restrict to = p.t.data();
+  const Vec3* __restrict pf = s.part.pair_f.data();
+  const Vec3* __restrict ptj = s.part.pair_tj.data();
+  const double* __restrict mass = p.mass.data();
+  Vec3* __restrict vo = p.v.data();
+  Vec3* __restrict wo = p.w.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+#pragma omp parallel for schedule(static) num_threads(team) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 F = fo[i] + g * mass[i], T = to[i];
+    if (gather)
+      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+        F -= pf[xsl[k]];
+        T += ptj[xsl[k]];
+      }
+    fo[i] = F;
+    to[i] = T;
+    if (kick) {
+      vo[i] += F * (h * im[i]);
+      wo[i] += T * (h * ii[i]);
+    }
+  }
+  s.last.contacts = contacts;
+  s.last.wall_contacts = wall_contacts;
+  s.last.max_overlap = max_ratio;
+  s.last.elastic_energy = e_el;
+}
+
+}  // namespace
+
+void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
+  std::visit(
+      [&](auto& L) {
+        if (periodic.on)
+          force_kernel<typename std::decay_t<decltype(L)>::LawType, true>(*this, L, dt_hist, kick);
+        else
+          force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
+      },
+      law);
+}
+
+// Work partition for the particle loops: one contiguous range per thread, with equal shares of work rather
+// than equal counts: in cell order a dense heap and a falling stream would otherwise land on different
+// threads. Contiguous ranges keep a particle's partners mostly on its own core (interleaved chunks of 128
+// made 2 threads no faster than 1: measured). Then the cross pairs of that partition.
+void Simulation::Impl::partition_work() {
+  const std::size_t n = p.size();
+  const auto ni = static_cast<std::int64_t>(n);
+  const std::vector<std::uint32_t>& row_start = nl.row_start;
+  const std::vector<std::uint32_t>& nbr = nl.nbr;
+  std::vector<std::int64_t>& ranges = part.ranges;
+  {
+    const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
+    ranges.assign(static_cast<std::size_t>(T) + 1, ni);
+    ranges[0] = 0;
+    // The work of a particle in the force pass is its row (the partner's share is scattered by the row's
+    // owner) and its wall contacts; a particle with wall history (in contact at the last step) counts one
+    // listed pair more. On a heap the particles on the floor come first in cell order: left out, they
+    // all fell to thread 0. The weights were set from the per-thread busy time on the settled heap, 2 threads
+    // (docs/benchmarks-dem.md).
+    const std::uint64_t* wkey = nullptr;
+    detail::with_history(law, [&](auto& L) {
+      if (L.wall_key.size() == n * kWallSlots) wkey = L.wall_key.data();
+    });
+    auto weight = [&](std::size_t i) {
+      return kParticleWeight + (row_start[i + 1] - row_start[i]) +
+             (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
+    };
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) total += weight(i);
+    double acc = 0.0;
+    int t = 1;
+    for (std::size_t i = 0; i < n && t < T; ++i) {
+      acc += weight(i);
+      while (t < T && acc >= total * t / T)
+        ranges[static_cast<std::size_t>(t++)] = static_cast<std::int64_t>(i) + 1;
+    }
+  }
+  // Cross pairs of that partition (rows sorted by j > i: those with j at or beyond the end of i's range),
+  // numbered in pair order, and for each particle the slots where it is the second particle.
+  part.xrow_start.assign(n + 1, 0);
+  std::vector<std::uint32_t> partner;  // second particle of each slot
+  std::size_t t = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (static_cast<std::int64_t>(i) >= ranges[t + 1]) ++t;
+    const auto hi = static_cast<std::uint32_t>(ranges[t + 1]);
+    part.xrow_start[i] = static_cast<std::uint32_t>(partner.size());
+    for (std::uint32_t q = row_start[i]; q < row_start[i + 1]; ++q)
+      if (nbr[q] >= hi) partner.push_back(nbr[q]);
+  }
+  part.xrow_start[n] = static_cast<std::uint32_t>(partner.size());
+  detail::transpose(partner, n, part.xcol_start, part.xcol_slot);
+  part.pair_f.resize(partner.size());
+  part.pair_tj.resize(partner.size());
+}
+
+}  // namespace stockline::dem

@@ -1,0 +1,368 @@
+// The neighbour list (docs/dem-engine.md, "Data layout and loops"): the cell grid over the particles'
+// bounding box, the re-sort into cell order, the Verlet half list and the contact history carried across
+// rebuilds by stable ids.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine.hpp"
+
+namespace stockline::dem {
+
+using detail::kParallelMin;
+using detail::kWallSlots;
+
+namespace detail {
+
+void transpose(const std::vector<std::uint32_t>& second, std::size_t n, std::vector<std::uint32_t>& start,
+               std::vector<std::uint32_t>& items) {
+  start.assign(n + 1, 0);
+  for (const std::uint32_t p : second) ++start[p + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  items.resize(second.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < second.size(); ++k) items[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+}  // namespace detail
+
+void Simulation::Impl::snapshot_history() {
+  detail::with_history(law, [&](auto& L) {
+    using LD = std::decay_t<decltype(L)>;
+    using State = typename LD::State;
+    using Law = typename LD::LawType;
+    if (!nl.valid) return;
+    const std::size_t n = nl.row_start.empty() ? 0 : nl.row_start.size() - 1;
+    // In blocks of rows, one per thread, joined in row order (the same list as one pass).
+    const int T = static_cast<std::int64_t>(n) > kParallelMin ? omp_get_max_threads() : 1;
+    std::vector<std::vector<typename LD::Carried>> part_c(static_cast<std::size_t>(T));
+#pragma omp parallel for schedule(static, 1) num_threads(T)
+    for (int t = 0; t < T; ++t) {
+      auto& out = part_c[static_cast<std::size_t>(t)];
+      for (std::size_t i = n * static_cast<std::size_t>(t) / T; i < n * static_cast<std::size_t>(t + 1) / T;
+           ++i)
+        for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
+          if (!nl.pair_active[q]) continue;
+          const std::uint64_t a = p.id[i], b = p.id[nl.nbr[q]];
+          State s = L.pair_state[q];
+          if (a < b) {
+            out.push_back({{a, b}, s});
+          } else {
+            // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
+            // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
+            detail::negate<Law>(s);
+            if (periodic.on && nl.pair_image[q]) detail::rotate_state<Law>(s, periodic, -nl.pair_image[q]);
+            out.push_back({{b, a}, s});
+          }
+        }
+    }
+    for (auto& c : part_c) L.carried.insert(L.carried.end(), c.begin(), c.end());
+  });
+  nl.valid = false;
+}
+
+void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
+  if (nl.valid) snapshot_history();
+  const std::size_t n_old = p.size();
+  p.permute(order);
+  const auto nn = static_cast<std::int64_t>(order.size());
+  if (nl.x_ref.size() == n_old) {
+    std::vector<Vec3>& b = nl.x_ref_tmp;
+    b.resize(order.size());
+#pragma omp parallel for schedule(static) if (nn > kParallelMin)
+    for (std::int64_t k = 0; k < nn; ++k)
+      b[static_cast<std::size_t>(k)] = nl.x_ref[order[static_cast<std::size_t>(k)]];
+    nl.x_ref.swap(b);
+  }
+  detail::with_history(law, [&](auto& L) {
+    if (L.wall_key.size() != n_old * kWallSlots) return;
+    auto& k2 = L.wall_key_tmp;
+    auto& s2 = L.wall_state_tmp;
+    k2.resize(order.size() * kWallSlots);
+    s2.resize(order.size() * kWallSlots);
+#pragma omp parallel for schedule(static) if (nn > kParallelMin)
+    for (std::int64_t kk = 0; kk < nn; ++kk)
+      for (int s = 0; s < kWallSlots; ++s) {
+        const auto k = static_cast<std::size_t>(kk);
+        k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
+        s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
+      }
+    L.wall_key.swap(k2);
+    L.wall_state.swap(s2);
+  });
+  nl.needs_rebuild = true;
+}
+
+void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
+  detail::CellGrid& g = nl.grid;
+  const std::size_t n = p.size();
+  Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+  double rmax = 0.0;
+  if (n) {
+    lo = hi = pos[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = pos[i];
+      lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+      hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+      rmax = std::max(rmax, p.radius[i]);
+    }
+  }
+  g.rmax = rmax;
+  // Cells of the largest cut-off (2 r_max + skin). Measured on the heap benchmark (coke radii 0.6-2.65 mm,
+  // 20 000 particles, 30 000 steps): cells of half or a third of it, with the search pruned to the cells its
+  // cut-off sphere touches, test fewer candidates but run 25 % slower overall (more cells to visit, worse
+  // locality after the re-sort), so the coarse grid stays.
+  double h = 2.0 * rmax + skin;
+  if (!(h > 0.0)) h = 1.0;
+  const Vec3 ext = hi - lo;
+  const double max_cells = std::max<double>(8.0 * static_cast<double>(n), 64.0);
+  auto count = [&](double hh) { return (ext.x / hh + 1.0) * (ext.y / hh + 1.0) * (ext.z / hh + 1.0); };
+  while (count(h) > max_cells) h *= 1.25;
+  g.lo = lo;
+  g.h = h;
+  g.nx = static_cast<int>(ext.x / h) + 1;
+  g.ny = static_cast<int>(ext.y / h) + 1;
+  g.nz = static_cast<int>(ext.z / h) + 1;
+  const std::size_t nc = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  g.cell_of.resize(n);
+  g.cell_start.assign(nc + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::min(g.nx - 1, static_cast<int>((pos[i].x - lo.x) / h));
+    const int cy = std::min(g.ny - 1, static_cast<int>((pos[i].y - lo.y) / h));
+    const int cz = std::min(g.nz - 1, static_cast<int>((pos[i].z - lo.z) / h));
+    g.cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx);
+    ++g.cell_start[g.cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  g.cell_items.resize(n);
+  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.cell_items[fill[g.cell_of[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+// Removals (kill plane, escaped, user) are compacted here.
+void Simulation::Impl::compact_removed() {
+  bool any_removed = false;
+  for (auto fl : p.flags) any_removed |= (fl & ParticleStore::kRemove) != 0;
+  if (!any_removed) return;
+  std::vector<std::uint32_t> keep;
+  keep.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(p.flags[i] & ParticleStore::kRemove)) keep.push_back(static_cast<std::uint32_t>(i));
+  removed += static_cast<std::int64_t>(p.size() - keep.size());
+  reorder(keep);
+}
+
+// Every `resort_every` builds the particles are re-sorted into the cell order of the grid just built.
+void Simulation::Impl::resort_by_cell() {
+  const std::size_t n = p.size();
+  if (!(settings.resort_every > 0 && nl.rebuild_count % settings.resort_every == 0 && n > 1)) return;
+  detail::CellGrid& g = nl.grid;
+  std::vector<std::uint32_t> order(g.cell_items.begin(), g.cell_items.end());
+  bool identity = true;
+  for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
+  if (identity) return;
+  reorder(order);
+  // The grid of the re-sorted particles: the same cells, each now holding a run of indices.
+  std::vector<std::uint32_t> c2(n);
+  for (std::size_t k = 0; k < n; ++k) c2[k] = g.cell_of[order[k]];
+  g.cell_of.swap(c2);
+  for (std::size_t k = 0; k < n; ++k) g.cell_items[k] = static_cast<std::uint32_t>(k);
+}
+
+void Simulation::Impl::rebuild(bool from_ref) {
+  if (nl.valid) snapshot_history();
+  compact_removed();
+  const std::size_t n = p.size();
+  // Wall slots follow the particle count (new particles start without wall history).
+  detail::with_history(law, [&](auto& L) {
+    L.wall_key.resize(n * kWallSlots, 0);
+    L.wall_state.resize(n * kWallSlots);
+  });
+  if (!from_ref) {
+    build_grid(p.x);
+    resort_by_cell();
+    nl.x_ref = p.x;
+    ++nl.rebuild_count;
+    summary.rebuilds = nl.rebuild_count;
+  } else {
+    build_grid(nl.x_ref);
+  }
+  const std::vector<Vec3>& pos = from_ref ? nl.x_ref : p.x;
+  search_pairs(pos);
+  if (periodic.on) add_periodic_pairs(pos);
+  // Transpose: for each j, the pairs where it is the second particle, in pair order (only the periodic
+  // wrap needs it).
+  if (periodic.on) {
+    detail::transpose(nl.nbr, n, nl.col_start, nl.col_pair);
+  } else {
+    nl.col_start.clear();
+    nl.col_pair.clear();
+  }
+  nl.pair_active.assign(nl.row_start[n], 0);
+  carry_history();
+  partition_work();
+  nl.valid = true;
+  nl.needs_rebuild = false;
+}
+
+// Half list: j > i within r_i + r_j + skin, rows sorted by j. One pass: each thread fills its own buffer
+// for a fixed block of rows, and the blocks are joined in order (the list does not depend on the threads).
+void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
+  const detail::CellGrid& g = nl.grid;
+  const std::size_t n = p.size();
+  nl.row_start.assign(n + 1, 0);
+  const auto ni = static_cast<std::int64_t>(n);
+  const double h = g.h;
+  const Vec3 glo = g.lo;
+  const int nx = g.nx, ny = g.ny, nz = g.nz;
+  const std::uint32_t* cell_start = g.cell_start.data();
+  const std::uint32_t* cell_items = g.cell_items.data();
+  // Right after a re-sort each cell holds a contiguous, increasing run of indices: the partners j > i in a
+  // row of cells are then one index range, tested without a branch on the outcome (about one candidate in
+  // ten is kept), and visiting the rows in increasing order gives a sorted row. Otherwise (between re-sorts,
+  // or from a checkpoint's reference positions) each cell's items are tested one by one and the row sorted.
+  bool contiguous = true;
+  for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
+  auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const Vec3 xi = pos[i];
+    const double ri = p.radius[i] + skin;
+    const double cut = ri + g.rmax;  // farthest centre a partner can have
+    // Cell range of the cut-off sphere, then per cell the distance from xi to the cell box.
+    const Vec3 a = xi - glo;
+    const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
+    const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((a.y - cut) / h)));
+    const int y1 = std::min(ny - 1, static_cast<int>(std::floor((a.y + cut) / h)));
+    const int z0 = std::max(0, static_cast<int>(std::floor((a.z - cut) / h)));
+    const int z1 = std::min(nz - 1, static_cast<int>(std::floor((a.z + cut) / h)));
+    const double cut2 = cut * cut;
+    auto gap = [h](double c, int k) {
+      const double lo = k * h, hi = lo + h;
+      return c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+    };
+    const auto first = static_cast<std::uint32_t>(i) + 1;
+    const Vec3* __restrict xs = pos.data();
+    const double* __restrict rs = p.radius.data();
+    for (int z = z0; z <= z1; ++z) {
+      const double gz = gap(a.z, z), gz2 = gz * gz;
+      if (gz2 > cut2) continue;
+      for (int y = y0; y <= y1; ++y) {
+        const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
+        if (gyz2 > cut2) continue;
+        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+        if (contiguous) {
+          // The cells x0..x1 of this row are adjacent in the index order: one run.
+          std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
+          for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x)
+            k0 = cell_start[row + x + 1];
+          for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
+          k0 = std::max(k0, first);
+          if (k0 >= k1) continue;
+          std::size_t m = out.size();
+          out.resize(m + (k1 - k0));
+          std::uint32_t* __restrict o = out.data();
+          for (std::uint32_t j = k0; j < k1; ++j) {
+            const double rr = ri + rs[j];
+            o[m] = j;
+            m += norm2(xs[j] - xi) < rr * rr;
+          }
+          out.resize(m);
+          continue;
+        }
+        for (int x = x0; x <= x1; ++x) {
+          const double gx = gap(a.x, x);
+          if (gyz2 + gx * gx > cut2) continue;
+          const std::size_t cc = row + x;
+          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            if (j < first) continue;
+            const double rr = ri + rs[j];
+            if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
+          }
+        }
+      }
+    }
+  };
+  // Blocks of rows, many per thread, taken dynamically: the cost of a row is its cell search, which the
+  // force pass's partition does not weigh (a sparse falling column searches as many cells per particle as
+  // the heap, for few pairs), so with one block per thread the thread holding the column waited for
+  // nothing else. The blocks are joined in order, so the list does not depend on which thread took which.
+  const int nthreads = ni > kParallelMin ? omp_get_max_threads() : 1;
+  const int nblocks = nthreads > 1 ? 16 * nthreads : 1;
+  std::vector<std::int64_t> bounds(static_cast<std::size_t>(nblocks) + 1);
+  for (int t = 0; t <= nblocks; ++t) bounds[static_cast<std::size_t>(t)] = ni * t / nblocks;
+  nl.found.resize(static_cast<std::size_t>(nblocks));
+  for (auto& f : nl.found) f.clear();
+  auto block = [&](int t) { return bounds[static_cast<std::size_t>(t)]; };
+  std::uint32_t* row_start = nl.row_start.data();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (int t = 0; t < nblocks; ++t) {
+    auto& out = nl.found[static_cast<std::size_t>(t)];
+    out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
+    for (std::int64_t i = block(t); i < block(t + 1); ++i) {
+      const std::size_t b = out.size();
+      visit_row(static_cast<std::size_t>(i), out);
+      if (!contiguous) std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
+      row_start[i + 1] = static_cast<std::uint32_t>(out.size() - b);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
+  nl.nbr.resize(row_start[n]);
+#pragma omp parallel for schedule(static, 1) num_threads(nthreads)
+  for (int t = 0; t < nblocks; ++t)
+    std::copy(nl.found[static_cast<std::size_t>(t)].begin(), nl.found[static_cast<std::size_t>(t)].end(),
+              nl.nbr.begin() + row_start[block(t)]);
+}
+
+// Carry contact history over by stable ids.
+void Simulation::Impl::carry_history() {
+  const std::size_t n = p.size();
+  const std::size_t np = nl.row_start[n];
+  detail::with_history(law, [&](auto& L) {
+    using LD = std::decay_t<decltype(L)>;
+    using State = typename LD::State;
+    using Law = typename LD::LawType;
+    L.pair_state.assign(np, State{});
+    if (L.carried.empty()) return;
+    // Each carried contact looks up its two particles by id and its partner in the (short, sorted) row of
+    // the first: one row search per contact instead of a search of all carried contacts per listed pair
+    // (that was about a tenth of the step in the pour). Entries for ids no longer present fail the
+    // check against p.id, so the map is only ever grown.
+    std::uint64_t max_id = 0;
+    for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, p.id[i]);
+    std::vector<std::uint32_t>& index_of_id = nl.index_of_id;
+    if (index_of_id.size() <= max_id) index_of_id.resize(max_id + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) index_of_id[p.id[i]] = static_cast<std::uint32_t>(i);
+    auto index = [&](std::uint64_t id) -> std::int64_t {
+      if (id >= index_of_id.size()) return -1;
+      const std::uint32_t k = index_of_id[id];
+      return k < n && p.id[k] == id ? static_cast<std::int64_t>(k) : -1;
+    };
+    const auto nk = static_cast<std::int64_t>(L.carried.size());
+#pragma omp parallel for schedule(static) if (nk > kParallelMin)
+    for (std::int64_t c = 0; c < nk; ++c) {
+      const auto& [key, state] = L.carried[static_cast<std::size_t>(c)];
+      const std::int64_t ia = index(key.a), ib = index(key.b);
+      if (ia < 0 || ib < 0) continue;
+      const auto i = static_cast<std::uint32_t>(std::min(ia, ib)),
+                 j = static_cast<std::uint32_t>(std::max(ia, ib));
+      const std::uint32_t* row0 = nl.nbr.data() + nl.row_start[i];
+      const std::uint32_t* row1 = nl.nbr.data() + nl.row_start[i + 1];
+      // Every listed image of the partner gets the history (rows are sorted by partner, then image).
+      for (const std::uint32_t* it = std::lower_bound(row0, row1, j); it != row1 && *it == j; ++it) {
+        const auto q = static_cast<std::size_t>(it - nl.nbr.data());
+        State st = state;
+        if (p.id[i] > p.id[j]) {
+          detail::negate<Law>(st);
+          if (periodic.on && nl.pair_image[q]) detail::rotate_state<Law>(st, periodic, nl.pair_image[q]);
+        }
+        L.pair_state[q] = st;
+        nl.pair_active[q] = 1;
+      }
+    }
+    L.carried.clear();
+  });
+}
+
+}  // namespace stockline::dem
