@@ -1,6 +1,6 @@
 // stockline simulate CONFIG: run a DEM scene (repose test, trajectory test, charging) into an HDF5 result
 // (docs/scenes.md, docs/hdf5-layout.md), with particle snapshots for ParaView (XDMF + HDF5) when the
-// config's run.snapshots > 0.
+// config asks for them (run.snapshots, run.snapshot_every_steps, run.snapshot_every_s).
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -33,15 +33,17 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
   j["out"] = out.string();
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
   sc::set_progress_label(out.stem().string());
-  auto snaps_for = [&](int n) {
-    snap_base = n > 0 ? out.parent_path() / (out.stem().string() + "_particles") : std::filesystem::path();
+  auto snaps_for = [&](const sc::RunControl& run, std::uint64_t seed) {
+    snap_base = run.wants_snapshots() ? out.parent_path() / (out.stem().string() + "_particles")
+                                      : std::filesystem::path();
     sc::set_snapshot_base(snap_base);
+    sc::set_snapshot_provenance(provenance(cfg, seed));
   };
   std::string status, message;
   if (kind == "repose") {
     const sc::ReposeConfig c = sc::parse_repose_config(root);
     const std::uint64_t seed = seed_opt.value_or(c.seed);
-    snaps_for(c.run.snapshots);
+    snaps_for(c.run, seed);
     const sc::ReposeResult r = sc::run_repose_test(c, seed, {});
     core::H5Writer w(out);
     w.provenance(provenance(cfg, seed));
@@ -64,7 +66,7 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
   } else if (kind == "trajectory") {
     const sc::TrajectoryConfig c = sc::parse_trajectory_config(root);
     const std::uint64_t seed = seed_opt.value_or(c.seed);
-    snaps_for(c.run.snapshots);
+    snaps_for(c.run, seed);
     const sc::TrajectoryResult r = sc::run_trajectory_test(c, seed);
     core::H5Writer w(out);
     w.provenance(provenance(cfg, seed));
@@ -81,7 +83,7 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
   } else {
     const sc::ChargingConfig c = sc::parse_charging_config(root);
     const std::uint64_t seed = seed_opt.value_or(c.seed);
-    snaps_for(c.run.snapshots);
+    snaps_for(c.run, seed);
     const sc::ChargingResult r = sc::run_charging(c, seed);
     core::H5Writer w(out);
     w.provenance(provenance(cfg, seed));
@@ -101,6 +103,7 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
     j["wall_time_s"] = r.wall_time_s;
   }
   sc::set_snapshot_base({});
+  sc::set_snapshot_provenance({});
   sc::set_progress_label({});
   j["status"] = status;
   if (!message.empty()) j["message"] = message;

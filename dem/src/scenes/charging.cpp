@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "chute_mesh.hpp"
 #include "scene_engine.hpp"
 #include "stockline/core/progress.hpp"
 
@@ -25,20 +26,22 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   if (periodic) st.periodic_sector_rad = s_rad;
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
-  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), mat.wall, "bed floor"});
-  sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(),
-                mat.wall, "throat wall"});
+  // Walls, kept for the snapshots' meshes (drawn over the simulated sector only).
+  std::vector<std::pair<WallId, WallSpec>> walls;
+  auto add_wall = [&](const WallSpec& w) { walls.emplace_back(sim.add_wall(w), w); };
+  add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), mat.wall, "bed floor"});
+  add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m + 0.2, R, R, true}, Motion::fixed(),
+            mat.wall, "throat wall"});
   if (cfg.sector_deg < 360.0 && !periodic) {
     // Side walls with the particles' own contact properties (seed's quarter model).
-    sim.add_wall({PlaneWall{{0, 0, 0}, {0, 1, 0}}, Motion::fixed(), mat.particle, "side wall 0"});
-    sim.add_wall({PlaneWall{{0, 0, 0}, {std::sin(s_rad), -std::cos(s_rad), 0}}, Motion::fixed(), mat.particle,
-                  "side wall 1"});
+    add_wall({PlaneWall{{0, 0, 0}, {0, 1, 0}}, Motion::fixed(), mat.particle, "side wall 0"});
+    add_wall({PlaneWall{{0, 0, 0}, {std::sin(s_rad), -std::cos(s_rad), 0}}, Motion::fixed(), mat.particle,
+              "side wall 1"});
   }
   if (cfg.inner_radius_m > 0)
-    sim.add_wall(
-        {FrustumWall{
-             {0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m, cfg.inner_radius_m, cfg.inner_radius_m, false},
-         Motion::fixed(), mat.wall, "inner wall"});
+    add_wall({FrustumWall{
+                  {0, 0, 0}, {0, 0, 1}, cfg.chute.pivot_z_m, cfg.inner_radius_m, cfg.inner_radius_m, false},
+              Motion::fixed(), mat.wall, "inner wall"});
   sim.initialise();
   res.dt_s = sim.dt();
 
@@ -65,7 +68,25 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   std::vector<Vec3> recorded;
   if (cfg.feed.exit_velocity == "recorded") recorded = read_recorded_stream(cfg.feed.recorded_stream);
   SnapshotSeries snaps;
-  if (cfg.run.snapshots > 0 && !snapshot_base().empty()) snaps = SnapshotSeries(snapshot_base());
+  double chute_t0 = 0.0;  // start of the current circle: the chute enters the sector then
+  if (cfg.run.wants_snapshots() && !snapshot_base().empty()) {
+    snaps = SnapshotSeries(snapshot_base(), cfg.run);
+    const double span = cfg.sector_deg < 360.0 ? s_rad : 2 * std::numbers::pi;
+    for (const auto& [id, w] : walls) {
+      if (std::holds_alternative<PlaneWall>(w.shape) && std::get<PlaneWall>(w.shape).normal.z > 0.5)
+        snaps.add_mesh(w.name, mesh_of(DiskWall{{0, 0, 0}, {0, 0, 1}, R}, 0.0, span),
+                       [id](const Simulation& sm) { return sm.wall_pose(id); });
+      else
+        snaps.add_wall(id, w, R + 0.05, span);
+    }
+    // The chute is not a wall here (the stream starts at its tip): drawn where it is, sweeping the sector
+    // at omega from the start of each circle, over the first sub-arc's centre at that time.
+    const double omega = cfg.chute.omega_rad_per_s, az0 = 0.5 * s_rad / K;
+    snaps.add_mesh("chute", mesh_of(chute_mesh(cfg.chute), 0.0),
+                   [&chute_t0, omega, az0](const Simulation& sm) {
+                     return Pose{Mat3::rotation({0, 0, 1}, az0 + omega * (sm.time() - chute_t0)), {0, 0, 0}};
+                   });
+  }
   core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
   monitors::LandingOptions lo;
   lo.r_min = grid.r_min;
@@ -77,6 +98,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     const auto circle_t0 = std::chrono::steady_clock::now();
     const double t0 = sim.time();
     const ParticleId first_id = sim.particles().next_id;
+    chute_t0 = t0;
+    snaps.begin_circle(k + 1, first_id);
     for (int j = 0; j < K; ++j) {
       double az = (j + 0.5) / K * s_rad;
       if (cfg.sector_deg < 360.0)
@@ -85,9 +108,10 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                                 cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false,
                                 recorded.empty() ? nullptr : &recorded));
     }
-    s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0);
+    s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0, &snaps);
     if (s.ok())
-      s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0);
+      s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0,
+                 &snaps);
     if (!s.ok()) {
       snaps.write(sim, "failed");
       break;

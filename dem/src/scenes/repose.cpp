@@ -32,7 +32,12 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   st.remove_escaped = true;
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
-  sim.add_wall({DiskWall{{0, 0, 0}, {0, 0, 1}, R}, Motion::fixed(), mat.wall, "base"});
+  std::vector<std::pair<WallId, WallSpec>> walls;  // for the snapshots' meshes
+  auto add_wall = [&](const WallSpec& w) {
+    walls.emplace_back(sim.add_wall(w), w);
+    return walls.back().first;
+  };
+  add_wall({DiskWall{{0, 0, 0}, {0, 0, 1}, R}, Motion::fixed(), mat.wall, "base"});
 
   const SizeDistribution sizes = sizes_of(cfg.material);
   const double rmax = cfg.material.max_radius();
@@ -45,20 +50,20 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
   std::optional<WallId> cylinder;
   if (cfg.pour == "funnel") {
     const double z0 = cfg.pour_height_m;
-    sim.add_wall({FrustumWall{{0, 0, z0},
-                              {0, 0, 1},
-                              cfg.funnel_height_m,
-                              0.5 * cfg.funnel_outlet_diameter_m,
-                              0.5 * cfg.funnel_top_diameter_m,
-                              true},
-                  Motion::fixed(), mat.wall, "funnel"});
+    add_wall({FrustumWall{{0, 0, z0},
+                          {0, 0, 1},
+                          cfg.funnel_height_m,
+                          0.5 * cfg.funnel_outlet_diameter_m,
+                          0.5 * cfg.funnel_top_diameter_m,
+                          true},
+              Motion::fixed(), mat.wall, "funnel"});
     // Fill region: a cylinder above the funnel mouth, inside its top radius.
     src.region = CylinderRegion{
         {0, 0, z0 + cfg.funnel_height_m + 2 * rmax}, 0.5 * cfg.funnel_top_diameter_m - 2 * rmax, 0.03};
   } else {
     const double rc = 0.5 * cfg.cylinder_diameter_m;
-    cylinder = sim.add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.cylinder_height_m, rc, rc, true},
-                             Motion::fixed(), mat.wall, "cylinder"});
+    cylinder = add_wall({FrustumWall{{0, 0, 0}, {0, 0, 1}, cfg.cylinder_height_m, rc, rc, true},
+                         Motion::fixed(), mat.wall, "cylinder"});
     src.region =
         CylinderRegion{{0, 0, cfg.cylinder_height_m * 0.6}, rc - 2 * rmax, cfg.cylinder_height_m * 0.35};
   }
@@ -77,26 +82,30 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, con
     return res;
   };
   SnapshotSeries snaps;
-  if (cfg.run.snapshots > 0 && !snapshot_base().empty()) snaps = SnapshotSeries(snapshot_base());
+  if (cfg.run.wants_snapshots() && !snapshot_base().empty()) {
+    snaps = SnapshotSeries(snapshot_base(), cfg.run);
+    for (const auto& [id, w] : walls) snaps.add_wall(id, w, R);
+  }
   try {
     sim.initialise();
   } catch (const core::InputError&) {
     throw;
   }
-  RunSummary s = run_sources(sim, cfg.run, cfg.run.max_time_s, wall_t0);
+  RunSummary s = run_sources(sim, cfg.run, cfg.run.max_time_s, wall_t0, &snaps);
   if (!s.ok()) return finish(s);
   snaps.write(sim, "poured");
   if (cylinder) {
-    s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0);
+    s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0, &snaps);
     if (!s.ok()) return finish(s);
     sim.set_wall_motion(*cylinder, Motion::translation({0, 0, cfg.cylinder_lift_speed_m_per_s}, sim.time()));
     const double lift_time = (cfg.pour_height_m + cfg.cylinder_height_m) / cfg.cylinder_lift_speed_m_per_s;
-    s = sim.run(std::min(cfg.run.max_time_s, sim.time() + lift_time), 0.0, {},
-                cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0);
+    s = run_observed(
+        sim, std::min(cfg.run.max_time_s, sim.time() + lift_time), 0.0, {},
+        cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0, &snaps);
     if (!s.ok()) return finish(s);
     sim.set_wall_enabled(*cylinder, false);
   }
-  s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0);
+  s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0, &snaps);
   finish(s);
   snaps.write(sim, "settled");
   if (!s.ok()) return res;

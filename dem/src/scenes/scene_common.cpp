@@ -1,5 +1,8 @@
 #include "stockline/dem/scenes/scene_common.hpp"
 
+#include <cstdint>
+#include <limits>
+
 namespace stockline::dem::scenes {
 
 const char* to_string(RunStatus s) {
@@ -37,7 +40,16 @@ RunControl parse_run_control(core::Section& s) {
                              "simulated-time limit; beyond it the run ends with status timeout (s)");
   r.max_wall_s = s.number_or("max_wall_s", 0.0, Range::non_negative(), "wall-clock limit (s, 0: none)");
   r.snapshots = static_cast<int>(
-      s.integer_or("snapshots", 0, 0, 1000, "particle snapshots (XDMF + HDF5 for ParaView); 0: none"));
+      s.integer_or("snapshots", 0, 0, 1000,
+                   "particle snapshots (XDMF + HDF5 for ParaView) at the end of each stage (each circle of a "
+                   "charging run); 0: none"));
+  r.snapshot_every_steps =
+      s.integer_or("snapshot_every_steps", 0, 0, std::numeric_limits<std::int32_t>::max(),
+                   "time series: also a snapshot every N time steps, in the same .xdmf "
+                   "collection (0: none)");
+  r.snapshot_every_s = s.number_or("snapshot_every_s", 0.0, Range::non_negative(),
+                                   "time series: also a snapshot at the first step at or after every T s of "
+                                   "simulated time, in the same .xdmf collection (0: none)");
   s.finish();
   return r;
 }

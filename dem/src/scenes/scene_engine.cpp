@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
@@ -132,7 +131,7 @@ double remaining_wall(const RunControl& rc, std::chrono::steady_clock::time_poin
 }  // namespace
 
 RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, double until_s,
-                  std::chrono::steady_clock::time_point wall_start) {
+                  std::chrono::steady_clock::time_point wall_start, SnapshotSeries* snaps) {
   StageProgress progress("settling", until_s, rc.settle_ke_per_mass);
   auto cb = [&](const Simulation& s) {
     if (s.time() < not_before_s) return true;
@@ -141,7 +140,7 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
     // threshold).
     return s.particles().size() > 0 && ke_per_mass(s) >= rc.settle_ke_per_mass;
   };
-  RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
+  RunSummary r = run_observed(sim, until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start), snaps);
   if (r.ok() && !r.stopped_by_callback && sim.time() >= until_s - 0.5 * sim.dt()) {
     r.status = dem::RunStatus::kTimeout;
     r.message = "not settled (translational kinetic energy per mass above " +
@@ -152,73 +151,18 @@ RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, do
 }
 
 RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
-                       std::chrono::steady_clock::time_point wall_start) {
+                       std::chrono::steady_clock::time_point wall_start, SnapshotSeries* snaps) {
   StageProgress progress("inserting", until_s, 0.0);
   auto cb = [&](const Simulation& s) {
     progress(s);
     return !s.sources_done();
   };
-  RunSummary r = sim.run(until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start));
+  RunSummary r = run_observed(sim, until_s, rc.settle_check_s, cb, remaining_wall(rc, wall_start), snaps);
   if (r.ok() && !sim.sources_done()) {
     r.status = dem::RunStatus::kTimeout;
     r.message = "insertion not finished by the time limit " + std::to_string(until_s) + " s";
   }
   return r;
-}
-
-void SnapshotSeries::write(const Simulation& sim, const std::string& label) {
-  if (!enabled()) return;
-  const ParticleStore& p = sim.particles();
-  const std::size_t n = p.size();
-  char num[16];
-  std::snprintf(num, sizeof num, "_%03zu.h5", entries_.size());
-  const std::filesystem::path file = base_.string() + num;
-  std::vector<double> pos(3 * n), vel(3 * n);
-  std::vector<std::int64_t> ids(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    pos[3 * k] = p.x[k].x, pos[3 * k + 1] = p.x[k].y, pos[3 * k + 2] = p.x[k].z;
-    vel[3 * k] = p.v[k].x, vel[3 * k + 1] = p.v[k].y, vel[3 * k + 2] = p.v[k].z;
-    ids[k] = static_cast<std::int64_t>(p.id[k]);
-  }
-  core::H5Writer w(file);
-  w.attr("/", "kind", std::string("snapshot"));
-  w.attr("/", "time_s", sim.time());
-  w.attr("/", "label", label);
-  w.write("/position", pos, "m", "particle centres (N x 3)", {n, 3});
-  w.write("/velocity", vel, "m/s", "particle velocities (N x 3)", {n, 3});
-  w.write("/radius", p.radius, "m", "particle radii");
-  w.write("/id", ids, "1", "stable particle ids");
-  w.commit();
-  entries_.push_back({file.filename().string(), sim.time(), n, label});
-  files_.push_back(file);
-  write_xdmf();
-}
-
-void SnapshotSeries::write_xdmf() const {
-  const std::filesystem::path xf = base_.string() + ".xdmf";
-  const std::filesystem::path tmp = xf.string() + ".tmp";
-  {
-    std::ofstream o(tmp);
-    o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-      << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& e : entries_) {
-      o << "   <Grid Name=\"" << e.label << "\" GridType=\"Uniform\">\n"
-        << "    <Time Value=\"" << e.time << "\"/>\n"
-        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\"/>\n"
-        << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << e.n
-        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
-        << ":/position</DataItem></Geometry>\n"
-        << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\""
-        << e.n << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
-        << ":/radius</DataItem></Attribute>\n"
-        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\""
-        << e.n << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << e.file
-        << ":/velocity</DataItem></Attribute>\n"
-        << "   </Grid>\n";
-    }
-    o << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  }
-  std::filesystem::rename(tmp, xf);
 }
 
 }  // namespace stockline::dem::scenes::detail

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "snapshots.hpp"
 #include "stockline/dem/monitors/particle_view.hpp"
 #include "stockline/dem/scenes/material.hpp"
 #include "stockline/dem/scenes/scene_common.hpp"
@@ -34,33 +35,12 @@ Snapshot snapshot(const Simulation& sim);
 
 // Run until `until_s` or until the kinetic energy per unit mass is below the threshold (checked every
 // settle_check_s, not before `not_before_s`). Returns the engine's summary of the last run() call.
+// `snaps` (optional): a timed snapshot series observing every step (snapshots.hpp).
 RunSummary settle(Simulation& sim, const RunControl& rc, double not_before_s, double until_s,
-                  std::chrono::steady_clock::time_point wall_start);
+                  std::chrono::steady_clock::time_point wall_start, SnapshotSeries* snaps = nullptr);
 // Run until every source is done (or until_s).
 RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
-                       std::chrono::steady_clock::time_point wall_start);
-
-// Particle snapshots: <base>_NNN.h5 files and one <base>.xdmf collection (ParaView: open the .xdmf).
-class SnapshotSeries {
- public:
-  SnapshotSeries() = default;
-  explicit SnapshotSeries(std::filesystem::path base) : base_(std::move(base)) {}
-  bool enabled() const { return !base_.empty(); }
-  void write(const Simulation& sim, const std::string& label);
-  const std::vector<std::filesystem::path>& files() const { return files_; }
-
- private:
-  void write_xdmf() const;
-  std::filesystem::path base_;
-  struct Entry {
-    std::string file;
-    double time;
-    std::size_t n;
-    std::string label;
-  };
-  std::vector<Entry> entries_;
-  std::vector<std::filesystem::path> files_;
-};
+                       std::chrono::steady_clock::time_point wall_start, SnapshotSeries* snaps = nullptr);
 
 double seconds_since(std::chrono::steady_clock::time_point t0);
 

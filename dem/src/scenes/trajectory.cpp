@@ -85,6 +85,7 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
   st.remove_escaped = true;
   Simulation sim(st);
   const SceneMaterials mat = add_materials(sim, cfg.material);
+  std::vector<std::pair<WallId, WallSpec>> walls;  // for the snapshots' meshes
   if (cfg.feed.mode == "source") {
     sim.add_source(tip_source(res.exit, cfg.feed, cfg.material, mat.particle, 0.0, true,
                               cfg.feed.mass_rate_kg_per_s, cfg.mass_kg, 0.0, true));
@@ -92,10 +93,13 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
     // Feeding pipe on the axis above the pivot, rotating chute below it.
     const double rp = 0.5 * cfg.feed.pipe_diameter_m;
     const double z_pipe = cfg.chute.pivot_z_m + 0.5 * cfg.chute.width_m;
-    sim.add_wall({FrustumWall{{0, 0, z_pipe}, {0, 0, 1}, cfg.feed.pipe_distance_m, rp, rp, true},
-                  Motion::fixed(), mat.wall, "feeding pipe"});
-    sim.add_wall({chute_mesh(cfg.chute), Motion::rotation({0, 0, 0}, {0, 0, 1}, cfg.chute.omega_rad_per_s),
-                  mat.wall, "chute"});
+    const WallSpec pipe{FrustumWall{{0, 0, z_pipe}, {0, 0, 1}, cfg.feed.pipe_distance_m, rp, rp, true},
+                        Motion::fixed(), mat.wall, "feeding pipe"};
+    const WallSpec chute{chute_mesh(cfg.chute),
+                         Motion::rotation({0, 0, 0}, {0, 0, 1}, cfg.chute.omega_rad_per_s), mat.wall,
+                         "chute"};
+    walls.emplace_back(sim.add_wall(pipe), pipe);
+    walls.emplace_back(sim.add_wall(chute), chute);
     SourceSpec s;
     s.region = CylinderRegion{{0, 0, z_pipe + cfg.feed.pipe_distance_m - 0.04}, rp - 2 * rmax, 0.03};
     s.sizes = sizes_of(cfg.material);
@@ -110,7 +114,10 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
   res.dt_s = sim.dt();
   monitors::CapturePlane plane(cfg.capture_z_m);
   SnapshotSeries snaps;
-  if (cfg.run.snapshots > 0 && !snapshot_base().empty()) snaps = SnapshotSeries(snapshot_base());
+  if (cfg.run.wants_snapshots() && !snapshot_base().empty()) {
+    snaps = SnapshotSeries(snapshot_base(), cfg.run);
+    for (const auto& [id, w] : walls) snaps.add_wall(id, w, 0.2);
+  }
   // Observe every few steps; recorded particles are removed (they have landed).
   const double every = std::max(sim.dt() * 10, 0.2 * (10 * rmax) / std::max(1.0, res.exit.w_down + 3.0));
   RunSummary s;
@@ -118,8 +125,8 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
   double empty_since = -1;
   std::vector<std::uint64_t> recorded;  // ids already recorded at the tip radius (sorted)
   while (!done) {
-    s = sim.run(
-        std::min(cfg.run.max_time_s, sim.time() + 0.05), every,
+    s = run_observed(
+        sim, std::min(cfg.run.max_time_s, sim.time() + 0.05), every,
         [&](const Simulation& sm) {
           Snapshot p = snapshot(sm);
           for (std::size_t k = 0; k < p.id.size(); ++k) {
@@ -145,7 +152,7 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
           }
           return true;
         },
-        cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0);
+        cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0, &snaps);
     if (!s.ok()) break;
     if (sim.sources_done() && sim.particles().size() == 0) {
       if (empty_since < 0) empty_since = sim.time();

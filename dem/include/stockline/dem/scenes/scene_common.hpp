@@ -5,6 +5,7 @@
 #include <string>
 
 #include "stockline/core/config.hpp"
+#include "stockline/core/store.hpp"
 
 namespace stockline::dem::scenes {
 
@@ -29,6 +30,10 @@ struct RunControl {
   double max_wall_s = 0.0;       // max_wall_s: wall-clock limit (0: none), s
   int snapshots = 0;             // snapshots: particle snapshots for ParaView (0: none; else at the end
                                  // of each stage), written as XDMF + HDF5 beside the result
+  std::int64_t snapshot_every_steps = 0;  // snapshot_every_steps: also a snapshot every N steps (0: none)
+  double snapshot_every_s = 0.0;  // snapshot_every_s: also a snapshot every T s of simulated time (0: none)
+  // Any snapshot requested (stage snapshots or a time series).
+  bool wants_snapshots() const { return snapshots > 0 || snapshot_every_steps > 0 || snapshot_every_s > 0; }
 };
 
 RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls finish()
@@ -37,6 +42,9 @@ RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls fi
 // CLI next to the result file; empty (the default): no snapshots. Not thread-safe; one scene at a time.
 void set_snapshot_base(const std::filesystem::path& base);
 const std::filesystem::path& snapshot_base();
+// Provenance written into every snapshot file (config, seed, version, units); set by the CLI with the
+// result's own. Not thread-safe; one scene at a time.
+void set_snapshot_provenance(const core::Provenance& p);
 
 // Progress lines on stderr inside a scene's stages (pouring, settling), about every 10 s of wall time:
 // simulated time against the stage's limit, particles, kinetic energy per unit mass against the settling
