@@ -64,5 +64,6 @@ void register_study(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_demo(CLI::App& app);
 void register_bench(CLI::App& app);
+void register_export(CLI::App& app);
 
 }  // namespace stockline::app

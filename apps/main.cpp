@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   app::register_plot(cli);
   app::register_demo(cli);
   app::register_bench(cli);
+  app::register_export(cli);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

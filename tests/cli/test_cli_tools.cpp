@@ -1,0 +1,95 @@
+// The CLI's user-facing edges: `export --csv` of a charging result checked against the file it reads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "run_cli.hpp"
+#include "stockline/core/store.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kSrc = STOCKLINE_SOURCE_DIR;
+const std::string kDem = kSrc + "/tests/golden/data/charging-periodic.h5";
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("stockline_cli_tools_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& f, std::vector<std::string>& comments) {
+  std::ifstream in(f);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') {
+      comments.push_back(line);
+      continue;
+    }
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+}  // namespace
+
+TEST(CliTools, ExportCsvMatchesTheChargingResult) {
+  const fs::path d = scratch("export") / "csv";
+  const CliResult r = run_stockline("export " + kDem + " --csv " + d.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const stockline::core::H5Reader h(kDem);
+  std::vector<std::string> comments;
+  const auto circles = read_csv(d / "charging-periodic_circles.csv", comments);
+  ASSERT_FALSE(comments.empty());
+  EXPECT_NE(comments[0].find("charging-periodic.h5"), std::string::npos);
+  ASSERT_EQ(circles.size(), 1 + h.list("/circles").size());
+  const auto& head = circles[0];
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t pin = col("phi_in_deg"), hh = col("packing_height_m"), mass = col("mass_charged_kg");
+  const std::size_t low = col("landing_r_lower_m");
+  for (std::size_t k = 1; k < circles.size(); ++k) {
+    char g[32];
+    std::snprintf(g, sizeof g, "/circles/%03zu/", k);
+    EXPECT_EQ(std::stoi(circles[k][0]), static_cast<int>(k));
+    // Shortest round-trip text: the same double.
+    const double phi = h.scalar(std::string(g) + "phi_in");  // NaN where the flank fit failed: "nan"
+    if (std::isnan(phi))
+      EXPECT_EQ(circles[k][pin], "nan");
+    else
+      EXPECT_EQ(std::stod(circles[k][pin]), phi);
+    EXPECT_EQ(std::stod(circles[k][hh]), h.scalar(std::string(g) + "packing_height"));
+    EXPECT_EQ(std::stod(circles[k][mass]), h.scalar(std::string(g) + "mass_charged"));
+    EXPECT_EQ(std::stod(circles[k][low]), h.scalar(std::string(g) + "landing_r_lower"));
+  }
+  comments.clear();
+  const auto lines = read_csv(d / "charging-periodic_stock_lines.csv", comments);
+  ASSERT_EQ(lines[0], (std::vector<std::string>{"circle", "r_m", "z_m", "mass_fraction"}));
+  const auto z2 = h.doubles("/circles/002/stock_line_z"), f2 = h.doubles("/circles/002/mass_fraction");
+  const auto r0 = h.doubles("/initial/stock_line_r");
+  std::size_t n2 = 0, n0 = 0;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    if (lines[k][0] == "0") ++n0;
+    if (lines[k][0] != "2") continue;
+    EXPECT_EQ(std::stod(lines[k][2]), z2[n2]);
+    EXPECT_EQ(std::stod(lines[k][3]), f2[n2]);
+    ++n2;
+  }
+  EXPECT_EQ(n2, z2.size());
+  EXPECT_EQ(n0, r0.size());
+  // Not a charging result: exit 2, naming what it reads.
+  const CliResult bad = run_stockline("export " + kSrc + "/tests/golden/data/growth.h5 --csv " + d.string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("reads DEM charging results"), std::string::npos) << bad.output;
+}
