@@ -1,5 +1,7 @@
 // stockline plot FILE.h5...: figures (PNG) from any stockline result file, drawn by tools/plot.py
-// (matplotlib + h5py from Debian packages). The script picks the figure from the file's `kind` attribute.
+// (matplotlib + h5py from Debian packages). The script picks the figure from the file's `kind` attribute;
+// anything else (a CSV file, a folder, a particle snapshot) is refused with exit 2 and a message saying what
+// plot accepts.
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -34,6 +36,8 @@ int run_plot(const std::vector<std::string>& files, const std::string& out_dir) 
   if (!out_dir.empty()) cmd += " --out " + shell_quote(out_dir);
   for (const auto& f : files) cmd += " " + shell_quote(f);
   const int rc = std::system(cmd.c_str());
+  if (rc != 0 && WEXITSTATUS(rc) == 2)
+    throw core::InputError("plot: not every input could be drawn (the lines above say which and why)");
   if (rc != 0) throw core::InputError("plotting failed (exit " + std::to_string(WEXITSTATUS(rc)) + ")");
   return 0;
 }

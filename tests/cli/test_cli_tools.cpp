@@ -1,4 +1,5 @@
-// The CLI's user-facing edges: `export --csv` of a charging result checked against the file it reads.
+// The CLI's user-facing edges: `export --csv` of a charging result checked against the file it reads, and
+// `plot` refusing what it cannot draw.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,4 +93,17 @@ TEST(CliTools, ExportCsvMatchesTheChargingResult) {
   const CliResult bad = run_stockline("export " + kSrc + "/tests/golden/data/growth.h5 --csv " + d.string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("reads DEM charging results"), std::string::npos) << bad.output;
+}
+
+TEST(CliTools, PlotRefusesCsvFoldersAndSnapshotsWithExit2) {
+  const fs::path d = scratch("plot");
+  { std::ofstream(d / "table.csv") << "a,b\n1,2\n"; }
+  fs::create_directories(d / "folder");
+  const std::string snap = kSrc + "/tests/golden/data/charging-periodic_particles_000.h5";
+  for (const std::string& f : {(d / "table.csv").string(), (d / "folder").string(), snap}) {
+    const CliResult r = run_stockline("plot " + f + " --out " + (d / "png").string());
+    EXPECT_EQ(r.code, 2) << f << "\n" << r.output;
+    EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("plot draws stockline HDF5 result files"), std::string::npos) << r.output;
+  }
 }

@@ -86,14 +86,21 @@ def plot(h5file, out_dir):
         a = axes[0][k]
         a.grid(True, alpha=0.3)
         j = names.index(name)
+        # The re-check repeats the calibrated value with fresh seeds: drawn hollow and larger, under the
+        # optimiser's points, so that both stay visible where they coincide.
+        draw = {"scan": 3, "recheck": 2, "optimise": 4}
         for p, st in PHASE_STYLE.items():
-            if p == "candidate-scan":
+            if p not in draw:
                 continue
             m = np.array([q == p for q in phase]) & np.isfinite(mean)
-            if m.any():
-                a.errorbar(values[m, j], mean[m], yerr=se[m], ls="none", capsize=3, **st)
+            if not m.any():
+                continue
+            kw = dict(st)
+            if p == "recheck":
+                kw.update(mfc="none", ms=11, mew=1.5)
+            a.errorbar(values[m, j], mean[m], yerr=se[m], ls="none", capsize=3, zorder=draw[p], **kw)
         if np.isfinite(target):
-            a.axhline(target, color="k", lw=1)
+            a.axhline(target, color="k", lw=1, label=f"target {target:g} deg", zorder=1)
         if value is not None and k < len(value):
             a.axvline(value[k], color="tab:green", lw=1)
             if unc is not None and np.isfinite(unc[k]):

@@ -42,14 +42,36 @@ def plot(h5file, out_dir):
         ax.set_title(f"{name}: repose angles against packing height (labels: circle)")
         ax.legend()
         pngs.append(style.save(fig, os.path.join(out_dir, f"{base}_angles.png")))
-        # Mass fraction by circle.
+        # Mass fraction by circle: one small panel per circle, the 3 % line and the landing edges marked.
         r = h["/radial_bins_r"][:] * 1e3
-        fig, ax = style.figure()
-        for k, c in enumerate(circles):
-            ax.plot(r, h["circles"][c]["mass_fraction"][:] * 100, color=cmap(k / max(1, len(circles) - 1)), lw=1)
-        ax.axhline(3.0, color="grey", ls=":", lw=1)
-        ax.set_xlabel("radius r (mm)")
-        ax.set_ylabel("mass fraction (%)")
-        ax.set_title(f"{name}: radial mass fraction of each circle (3 % line dotted)")
+        n = max(1, len(circles))
+        cols = min(4, n)
+        rows = (n + cols - 1) // cols
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols + 0.6, 1.9 * rows + 0.9), dpi=130, sharex=True,
+                                 sharey=True, squeeze=False)
+        top = max([float(np.nanmax(h["circles"][c]["mass_fraction"][:])) * 100 for c in circles] + [3.5])
+        for k in range(rows * cols):
+            ax = axes[k // cols][k % cols]
+            if k >= len(circles):
+                ax.axis("off")
+                continue
+            g = h["circles"][circles[k]]
+            ax.grid(True, alpha=0.3)
+            ax.plot(r, g["mass_fraction"][:] * 100, color="tab:blue", lw=1.1)
+            ax.axhline(3.0, color="tab:red", ls=":", lw=1)
+            for key, ls_ in (("landing_r_lower", "--"), ("landing_r_centroid", "-"), ("landing_r_upper", "--")):
+                if key in g and np.isfinite(g[key][()]):
+                    ax.axvline(g[key][()] * 1e3, color="0.3", ls=ls_, lw=0.8)
+            ax.text(0.03, 0.92, f"circle {int(circles[k])}", transform=ax.transAxes, fontsize=8, va="top")
+            ax.set_ylim(0, top * 1.1)
+            if k // cols == rows - 1:
+                ax.set_xlabel("radius r (mm)", fontsize=8)
+            if k % cols == 0:
+                ax.set_ylabel("mass fraction (%)", fontsize=8)
+            ax.tick_params(labelsize=7)
+        fig.suptitle(f"{name}: radial mass fraction of each circle\nred dotted: 3 %; grey: landing edges at 3 % "
+                     "(dashed) and maximum (solid)", fontsize=9)
         pngs.append(style.save(fig, os.path.join(out_dir, f"{base}_mass_fraction.png")))
     return pngs
