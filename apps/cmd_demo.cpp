@@ -211,7 +211,9 @@ void register_demo(CLI::App& app) {
       "configs/cases/*-paper.toml (full size distribution, quarter model, 15 circles; hours to days on 2 "
       "cores; "
       "docs/accuracy-vs-time.md says what each fidelity costs).");
-  sub->add_option("--out,-o", o->out, "output folder (default: demo-out)");
+  sub->add_option("--out,-o", o->out, "output folder (default: demo-out)")->each([](const std::string& v) {
+    announce_missing_folder(v, true);
+  });
   sub->add_option("--set", o->sets,
                   "override a demo config value: calibration.KEY=V, charging.KEY=V, growth.KEY=V");
   sub->add_option("--threads", o->threads, "OpenMP threads per step (0: all cores)")

@@ -53,7 +53,7 @@ void register_plot(CLI::App& app) {
                          "Draw PNG figures from stockline HDF5 results (stock lines by circle, angle vs "
                          "height with fits, calibration convergence, accuracy-versus-time fronts).");
   sub->add_option("files", o->files, "HDF5 result files")->required();
-  add_common(sub, o->common, "Folder for the PNGs (default: beside each input file)");
+  add_common(sub, o->common, "Folder for the PNGs (default: beside each input file)", true);
   sub->callback([o] { run(guarded([&] { return run_plot(o->files, o->common.out); })); });
 }
 

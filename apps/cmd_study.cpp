@@ -154,7 +154,7 @@ void register_study(CLI::App& app) {
                           "under mpirun the cases are spread over the ranks.");
   sweep->add_option("config", o->file, "sweep config (TOML, kind = \"sweep\")")->required();
   sweep->add_option("--case-index", o->case_index, "run only this case (0-based), e.g. from a job array");
-  add_common(sweep, o->common, "folder for the per-case HDF5 files (default: the sweep's name)");
+  add_common(sweep, o->common, "folder for the per-case HDF5 files (default: the sweep's name)", true);
   sweep->callback([o] {
     run(guarded([&]() -> int {
 #if STOCKLINE_HAVE_DEM

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "stockline/core/progress.hpp"
@@ -23,8 +24,19 @@ void set_command_line(int argc, char** argv) {
 }
 const std::string& command_line() { return g_command_line; }
 
-void add_common(CLI::App* sub, CommonOptions& o, const std::string& out_help) {
-  sub->add_option("--out,-o", o.out, out_help);
+void announce_missing_folder(const std::string& out, bool is_folder) {
+  if (out.empty()) return;
+  const std::filesystem::path p(out);
+  const std::filesystem::path dir = is_folder ? p : p.parent_path();
+  std::error_code ec;
+  if (dir.empty() || std::filesystem::exists(dir, ec)) return;
+  std::cerr << "stockline: creating folder " << dir.string() << " for --out\n";
+}
+
+void add_common(CLI::App* sub, CommonOptions& o, const std::string& out_help, bool out_is_folder) {
+  sub->add_option("--out,-o", o.out, out_help)->each([out_is_folder](const std::string& v) {
+    announce_missing_folder(v, out_is_folder);
+  });
   sub->add_option("--set", o.sets, "Override a config value: key.path=value (TOML value; repeatable)");
   sub->add_option("--threads", o.threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--json", o.json, "Print one JSON object summarising the result on stdout");

@@ -21,8 +21,13 @@ struct CommonOptions {
   bool quiet = false;             // --quiet: no progress lines
 };
 
-// Adds --out, --set, --threads, --json, --quiet to a subcommand. `out_help` says what --out names.
-void add_common(CLI::App* sub, CommonOptions& o, const std::string& out_help);
+// Adds --out, --set, --threads, --json, --quiet to a subcommand. `out_help` says what --out names;
+// `out_is_folder`: --out names a folder (else a file).
+void add_common(CLI::App* sub, CommonOptions& o, const std::string& out_help, bool out_is_folder = false);
+
+// --out into a folder that does not exist: the folder is created, and this says so on stderr first
+// ("stockline: creating folder F for --out"). `is_folder`: `out` is the folder itself, else a file in it.
+void announce_missing_folder(const std::string& out, bool is_folder);
 
 // Load a config file and apply the --set overrides in order.
 core::Config load_config(const std::string& path, const CommonOptions& o);

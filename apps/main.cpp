@@ -1,8 +1,51 @@
 // stockline: burden-charging toolkit. One binary, one thin file per subcommand.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "common.hpp"
+
+namespace {
+// Edit distance (insertions, deletions, substitutions) for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0]++;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1u : 0u)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The first argument names no subcommand: say so, with the nearest names, and return true.
+bool unknown_subcommand(const CLI::App& cli, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  const std::string word = argv[1];
+  std::vector<std::string> names;
+  for (const CLI::App* sub : cli.get_subcommands([](const CLI::App*) { return true; }))
+    names.push_back(sub->get_name());
+  if (std::find(names.begin(), names.end(), word) != names.end()) return false;
+  std::size_t best = word.size();
+  for (const auto& n : names) best = std::min(best, edit_distance(word, n));
+  std::string near;
+  for (const auto& n : names)
+    if ((edit_distance(word, n) == best && best <= std::max<std::size_t>(2, n.size() / 3)) ||
+        (word.size() >= 3 && n.rfind(word, 0) == 0))
+      near += (near.empty() ? "" : " or ") + n;
+  std::cerr << "stockline: unknown subcommand '" << word << "'";
+  if (!near.empty()) std::cerr << "; did you mean " << near << "?";
+  std::cerr << "\nSubcommands:";
+  for (const auto& n : names) std::cerr << " " << n;
+  std::cerr << "\n(stockline --help says what each does)\n";
+  return true;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace stockline;
@@ -25,6 +68,7 @@ int main(int argc, char** argv) {
   app::register_demo(cli);
   app::register_bench(cli);
   app::register_export(cli);
+  if (unknown_subcommand(cli, argc, argv)) return static_cast<int>(core::ExitCode::kBadInput);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,5 @@
-// The CLI's user-facing edges: `export --csv` of a charging result checked against the file it reads, and
-// `plot` refusing what it cannot draw.
+// The CLI's user-facing edges: a mistyped subcommand, --out into a missing folder, `export --csv` of a
+// charging result checked against the file it reads, and `plot` refusing what it cannot draw.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,6 +41,37 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& f, std::vector<st
   return rows;
 }
 }  // namespace
+
+TEST(CliTools, MistypedSubcommandSuggestsTheNearestAndExits2) {
+  const CliResult r = run_stockline("simulat tiny.toml");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown subcommand 'simulat'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("did you mean simulate?"), std::string::npos) << r.output;
+  const CliResult v = run_stockline("valdate a.h5 b.h5");
+  EXPECT_EQ(v.code, 2);
+  EXPECT_NE(v.output.find("did you mean validate?"), std::string::npos) << v.output;
+  const CliResult far = run_stockline("xyzzy");
+  EXPECT_EQ(far.code, 2);
+  EXPECT_EQ(far.output.find("did you mean"), std::string::npos) << far.output;
+  EXPECT_NE(far.output.find("Subcommands:"), std::string::npos) << far.output;
+}
+
+TEST(CliTools, OutIntoAMissingFolderIsAnnouncedAndCreated) {
+  const fs::path d = scratch("out");
+  const fs::path out = d / "new" / "deeper" / "growth.h5";
+  const CliResult r =
+      run_stockline("growth " + kSrc + "/configs/growth/wu2024-scaled-furnace.toml -q --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("creating folder " + (d / "new" / "deeper").string() + " for --out"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(out));
+  // An existing folder: nothing said.
+  const CliResult again =
+      run_stockline("growth " + kSrc + "/configs/growth/wu2024-scaled-furnace.toml -q --out " + out.string());
+  ASSERT_EQ(again.code, 0);
+  EXPECT_EQ(again.output.find("creating folder"), std::string::npos) << again.output;
+}
 
 TEST(CliTools, ExportCsvMatchesTheChargingResult) {
   const fs::path d = scratch("export") / "csv";
