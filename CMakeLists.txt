@@ -95,6 +95,7 @@ foreach(m dem calibrate fit growth)
 endforeach()
 add_subdirectory(apps)
 
+
 if(STOCKLINE_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
@@ -102,4 +103,18 @@ if(STOCKLINE_BUILD_TESTS)
 endif()
 if(STOCKLINE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# The Python module (python/, docs/python.md): on by default where pybind11 (Debian pybind11-dev) and the
+# growth and fit modules are there. Debian's interpreter, whose packages (numpy, h5py, pytest) it uses.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(STOCKLINE_PYTHON "Build the stockline Python module (pybind11)" ON
+                       "pybind11_FOUND;STOCKLINE_WITH_GROWTH;STOCKLINE_WITH_FIT" OFF)
+if(STOCKLINE_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -8,6 +8,7 @@ pkgs=(
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib python3-h5py python3-numpy
+  python3-dev pybind11-dev python3-pybind11 python3-pytest
 )
 missing=()
 for p in "${pkgs[@]}"; do
