@@ -276,3 +276,30 @@ TEST(Snapshots, ChargingTimeSeriesWithChuteMesh) {
   EXPECT_EQ(circles_seen, 2);
   EXPECT_GT(series, 3);
 }
+
+// With side walls (the tiny case's 10 deg sector): each is drawn as the sector's face at its azimuth, from
+// the axis out to the throat wall.
+TEST(Snapshots, SideWallsAreTheSectorFaces) {
+  const fs::path d = scratch("sides");
+  const CliResult c = run_stockline("simulate " + kData + "tiny-charging.toml --set charge.circles=1 " +
+                                    "--set run.snapshots=1 --threads 1 -q --out " + (d / "c.h5").string());
+  ASSERT_EQ(c.code, 0) << c.output;
+  const H5Reader res(d / "c.h5");
+  const double R = res.attr_double("/", "throat_radius_m");
+  const double sector = res.attr_double("/", "sector_deg") * std::numbers::pi / 180.0;
+  const H5Reader r(d / "c_particles_000.h5");
+  for (const auto& [name, az] :
+       {std::pair<std::string, double>{"side_wall_0", 0.0}, {"side_wall_1", sector}}) {
+    const auto v = r.doubles("/walls/" + name + "/vertices");
+    ASSERT_EQ(v.size(), 12u) << name;
+    double reach = 0;
+    for (std::size_t q = 0; q < v.size() / 3; ++q) {
+      const double rho = std::hypot(v[3 * q], v[3 * q + 1]);
+      reach = std::max(reach, rho);
+      if (rho > 1e-12) {
+        EXPECT_NEAR(std::atan2(v[3 * q + 1], v[3 * q]), az, 1e-12) << name;
+      }
+    }
+    EXPECT_NEAR(reach, R, 1e-12) << name;
+  }
+}

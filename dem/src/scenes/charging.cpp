@@ -72,12 +72,24 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   if (cfg.run.wants_snapshots() && !snapshot_base().empty()) {
     snaps = SnapshotSeries(snapshot_base(), cfg.run);
     const double span = cfg.sector_deg < 360.0 ? s_rad : 2 * std::numbers::pi;
+    const Vec3 mid{std::cos(0.5 * span), std::sin(0.5 * span), 0.0};
     for (const auto& [id, w] : walls) {
-      if (std::holds_alternative<PlaneWall>(w.shape) && std::get<PlaneWall>(w.shape).normal.z > 0.5)
-        snaps.add_mesh(w.name, mesh_of(DiskWall{{0, 0, 0}, {0, 0, 1}, R}, 0.0, span),
-                       [id](const Simulation& sm) { return sm.wall_pose(id); });
-      else
+      auto pose = [id](const Simulation& sm) { return sm.wall_pose(id); };
+      const PlaneWall* plane = std::get_if<PlaneWall>(&w.shape);
+      if (plane && plane->normal.z > 0.5) {
+        snaps.add_mesh(w.name, mesh_of(DiskWall{{0, 0, 0}, {0, 0, 1}, R}, 0.0, span), pose);
+      } else if (plane) {
+        // A side wall: the half-plane from the axis out to the throat wall, as high as the throat wall.
+        Vec3 e = normalized(cross(plane->normal, {0, 0, 1}));
+        if (dot(e, mid) < 0) e = e * -1.0;
+        const Vec3 up{0, 0, cfg.chute.pivot_z_m + 0.2};
+        TriangleMesh m;
+        m.add_triangle({0, 0, 0}, e * R, e * R + up);
+        m.add_triangle({0, 0, 0}, e * R + up, up);
+        snaps.add_mesh(w.name, std::move(m), pose);
+      } else {
         snaps.add_wall(id, w, R + 0.05, span);
+      }
     }
     // The chute is not a wall here (the stream starts at its tip): drawn where it is, sweeping the sector
     // at omega from the start of each circle, over the first sub-arc's centre at that time.
