@@ -135,7 +135,8 @@ TEST(Snapshots, ReadBackMatchesParticleStateAndWallPose) {
   EXPECT_GT(a, 0.01);  // the check above would not see a missing rotation otherwise
   EXPECT_EQ(r.integers("/walls/floor/triangles").size(), 6u);
   int steps = 0;
-  EXPECT_EQ(check_xdmf_references(d / "s.xdmf", steps), 1 + 6 + 2 * 2);  // geometry, 6 attributes, 2 meshes
+  EXPECT_EQ(check_xdmf_references(d / "s.xdmf", steps),
+            2 + 6 + 2 * 2);  // topology, geometry, 6 attributes, 2 meshes
   EXPECT_EQ(steps, 1);
 }
 

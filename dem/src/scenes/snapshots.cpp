@@ -154,6 +154,10 @@ void SnapshotSeries::write_now(const Simulation& sim, const std::string& label) 
   w.write("/radius", p.radius, "m", "particle radii");
   w.write("/mass", p.mass, "kg", "particle masses");
   w.write("/id", ids, "1", "stable particle ids");
+  // The XDMF polyvertex topology's connectivity: ParaView's Xdmf3 reader makes no vertex cells without it.
+  std::vector<std::int64_t> vertex(n);
+  for (std::size_t k = 0; k < n; ++k) vertex[k] = static_cast<std::int64_t>(k);
+  w.write("/topology", vertex, "1", "point index of each vertex cell (0 .. N-1; the XDMF topology)");
   if (!circle_first_.empty()) {
     std::vector<std::int64_t> circle(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
@@ -215,7 +219,10 @@ void SnapshotSeries::write_xdmf() const {
       o << "   <Grid Name=\"" << e.label << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
         << "    <Time Value=\"" << e.time << "\"/>\n"
         << "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
-        << "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\"/>\n"
+        << "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n
+        << "\" NodesPerElement=\"1\">";
+      item(e.n, 1, "Int", e.file + ":/topology");
+      o << "</Topology>\n"
         << "     <Geometry GeometryType=\"XYZ\">";
       item(e.n, 3, "Float", e.file + ":/position");
       o << "</Geometry>\n";
