@@ -84,6 +84,7 @@ option(STOCKLINE_WITH_DEM "Build dem/ (calibrate/ uses it for the repose-test ob
 option(STOCKLINE_WITH_CALIBRATE "Build calibrate/ (without dem/ it offers only the analytic objective)" ON)
 option(STOCKLINE_WITH_FIT "Build fit/" ON)
 option(STOCKLINE_WITH_GROWTH "Build growth/" ON)
+option(STOCKLINE_WITH_DESIGN "Build design/ (needs growth/)" ON)
 set(STOCKLINE_MODULES core)
 add_subdirectory(core)
 foreach(m dem calibrate fit growth)
@@ -93,6 +94,10 @@ foreach(m dem calibrate fit growth)
     list(APPEND STOCKLINE_MODULES ${m})
   endif()
 endforeach()
+if(STOCKLINE_WITH_DESIGN AND "growth" IN_LIST STOCKLINE_MODULES)
+  add_subdirectory(design)
+  list(APPEND STOCKLINE_MODULES design)
+endif()
 add_subdirectory(apps)
 
 

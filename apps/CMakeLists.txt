@@ -4,10 +4,11 @@ target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::Ope
   $<$<TARGET_EXISTS:stockline_dem>:stockline::dem>
   $<$<TARGET_EXISTS:stockline_calibrate>:stockline::calibrate>
   $<$<TARGET_EXISTS:stockline_fit>:stockline::fit>
-  $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>)
+  $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>
+  $<$<TARGET_EXISTS:stockline_design>:stockline::design>)
 target_compile_definitions(stockline PRIVATE STOCKLINE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 # STOCKLINE_HAVE_DEM etc.: a subcommand file compiles its real body only when its module is built.
-foreach(m dem calibrate fit growth)
+foreach(m dem calibrate fit growth design)
   string(TOUPPER ${m} M)
   if(TARGET stockline_${m})
     target_compile_definitions(stockline PRIVATE STOCKLINE_HAVE_${M}=1)

@@ -64,6 +64,7 @@ void register_simulate(CLI::App& app);
 void register_calibrate(CLI::App& app);
 void register_refit(CLI::App& app);
 void register_growth(CLI::App& app);
+void register_design(CLI::App& app);
 void register_validate(CLI::App& app);
 void register_study(CLI::App& app);
 void register_plot(CLI::App& app);

@@ -12,6 +12,9 @@
 #if STOCKLINE_HAVE_CALIBRATE
 #include "stockline/calibrate/config.hpp"
 #endif
+#if STOCKLINE_HAVE_DESIGN
+#include "stockline/design/config.hpp"
+#endif
 
 #if STOCKLINE_HAVE_DEM
 #include "stockline/dem/scenes/charging.hpp"
@@ -43,6 +46,9 @@ const std::map<std::string, Parser>& parsers() {
     {"growth", [](core::Section& r) { growth::parse_growth_config(r); }},
 #elif STOCKLINE_HAVE_FIT
     {"angle-law", [](core::Section& r) { fit::read_angle_law(r); }},  // fit's reader when growth/ is off
+#endif
+#if STOCKLINE_HAVE_DESIGN
+    {"design", [](core::Section& r) { design::parse_design_config(r); }},
 #endif
     {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
   };

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   app::register_calibrate(cli);
   app::register_refit(cli);
   app::register_growth(cli);
+  app::register_design(cli);
   app::register_validate(cli);
   app::register_study(cli);
   app::register_plot(cli);

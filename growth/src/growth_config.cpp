@@ -30,11 +30,8 @@ std::string fmt(double v) {
 
 }  // namespace
 
-GrowthConfig parse_growth_config(core::Section& root) {
-  GrowthConfig cfg;
+core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   GrowthSetup& g = cfg.setup;
-  cfg.name = root.string_or("name", "growth", "name of this run (free text)");
-
   // ---- furnace ----
   core::Section fu = root.table("furnace", "furnace geometry (model scale)");
   g.throat_radius_m =
@@ -194,6 +191,15 @@ GrowthConfig parse_growth_config(core::Section& root) {
   g.max_iterations =
       static_cast<int>(so.integer_or("max_iterations", 200, 5, 100000, "root-finder iterations per circle"));
   so.finish();
+  cfg.case_name = case_name;
+  return an;
+}
+
+GrowthConfig parse_growth_config(core::Section& root) {
+  GrowthConfig cfg;
+  GrowthSetup& g = cfg.setup;
+  cfg.name = root.string_or("name", "growth", "name of this run (free text)");
+  core::Section an = parse_growth_setup(root, cfg);
 
   g.models = root.strings_or("models", model_names(), "models to run: self-adaption, one-line, two-line");
   if (g.models.empty()) root.fail("models", "no model to run; known: self-adaption, one-line, two-line");
@@ -213,7 +219,7 @@ GrowthConfig parse_growth_config(core::Section& root) {
                     "take the program from trajectory.dem_file: its chute angle, circles and "
                     "masses (a sector's masses scaled to the full ring)");
   auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
-  if (cfg.program_from_dem && dem_file.empty())
+  if (cfg.program_from_dem && cfg.dem_file.empty())
     cp.fail("from_dem", "from_dem = true needs trajectory.dem_file (a DEM `charging` HDF5 result)");
   if (cfg.program_from_dem && !rings.empty())
     cp.fail("rings", "give either [[charging.rings]] or from_dem = true, not both");
@@ -273,7 +279,6 @@ GrowthConfig parse_growth_config(core::Section& root) {
   root.finish();
 
   // ---- angle laws per ring ----
-  cfg.case_name = case_name;
   for (const auto& x : rin) {
     try {
       g.ring_laws.push_back(laws_for(cfg, x.angle));

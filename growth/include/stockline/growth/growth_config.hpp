@@ -32,6 +32,12 @@ InOutLaws laws_for(const GrowthConfig& cfg, double chute_angle_deg);
 // DEM file is only checked for existence.
 GrowthConfig parse_growth_config(core::Section& root);
 
+// The sections a growth config shares with configs built on it (a design config): furnace, material, chute,
+// trajectory, stock_line, angles and solver, read from `root` into cfg.setup and cfg's law fields. Leaves the
+// program, the models, `name` and root.finish() to the caller; returns the [angles] section so that errors
+// found later (the laws of a ring) can be located there.
+core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg);
+
 // Read what the config takes from the DEM `charging` file (landing radii per circle, initial stock line, and
 // with charging.from_dem the program: one ring at the file's theta_ch_deg, one circle per DEM circle, mass =
 // mass_charged x 360 / sector_deg).
