@@ -47,7 +47,7 @@ const fs::path& known() {
 
 std::string design_cmd(const std::string& out, const std::string& sets = "") {
   return "design " + (kConfigs / "recover-4-rings.toml").string() + " -q --json --out " + out +
-         " --set 'target.file=\"" + known().string() + "\"' " + sets;
+         " --set 'target.source=\"growth\"' --set 'target.file=\"" + known().string() + "\"' " + sets;
 }
 
 }  // namespace
@@ -111,8 +111,7 @@ TEST(DesignCli, RecoversTheKnownProgramAndItsGrowthConfigReproducesThePrediction
 }
 
 TEST(DesignCli, ACheckConfigListsEveryDesignKeyWithItsMeaning) {
-  const auto r = run_stockline("check-config " + (kConfigs / "recover-4-rings.toml").string() +
-                               " --set 'target.file=\"" + known().string() + "\"'");
+  const auto r = run_stockline("check-config " + (kConfigs / "recover-4-rings.toml").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* k : {"min_angle_step_deg", "circles", "integers", "unreachable_above",
                         "chute_clearance_mm", "angle_resolution_deg", "local_evaluations"})
