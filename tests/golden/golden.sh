@@ -16,6 +16,9 @@ mkdir -p "$work/configs"
 cp -r "$src/configs/growth" "$src/configs/published" "$work/configs/"
 cp "$src/tests/dem_scenes/data/tiny-charging.toml" "$src/tests/fit/data/wu2024_16cases.csv" "$work/"
 cp "$data/charging-periodic.h5" "$work/dem.h5" 2>/dev/null || true
+# The binary is called through a link in the scratch folder: refit records its command line, argv[0] too.
+ln -s "$stockline" "$work/stockline"
+stockline=./stockline
 cd "$work"
 outputs=()
 case "$case_name" in
