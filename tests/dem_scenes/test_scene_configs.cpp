@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include "stockline/dem/scenes/charging.hpp"
 #include "stockline/dem/scenes/chute_model.hpp"
@@ -82,6 +83,23 @@ TEST(SceneConfig, BadChargingInputIsRefused) {
       charging, {"rolling_friction", "phi0_table"});
   refused("kind = \"charging\"\n[material]\nradii_mm = [1, 2]\nmass_percent = [50]\n", charging,
           {"material.mass_percent"});
+}
+
+TEST(SceneConfig, AMultiRingProgramGivesEachRingItsAngleCirclesAndMass) {
+  const std::string rings =
+      "[[charge.rings]]\nchute_angle_deg = 36.0\ncircles = 3\nmass_per_circle_kg = 0.3\n"
+      "[[charge.rings]]\nchute_angle_deg = 30.0\ncircles = 2\nmass_per_circle_kg = 0.2\n";
+  auto c = parse("kind = \"charging\"\n[charge]\n" + rings, charging);
+  ASSERT_EQ(c.rings.size(), 2u);
+  EXPECT_EQ(c.circles, 5);
+  EXPECT_NEAR(c.rings[1].inclination_rad, 30.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_EQ(c.rings[1].circles, 2);
+  EXPECT_DOUBLE_EQ(c.rings[1].mass_per_circle_kg, 0.2);
+  EXPECT_NEAR(c.chute.inclination_rad, 36.0 * std::numbers::pi / 180.0, 1e-12);  // the first ring's
+  refused("kind = \"charging\"\n[charge]\ncircles = 4\n" + rings, charging,
+          {"charge.circles", "[[charge.rings]]"});
+  refused("kind = \"charging\"\n[chute]\ninclination_deg = 35\n[charge]\n" + rings, charging,
+          {"chute.inclination_deg", "[[charge.rings]]"});
 }
 
 TEST(SceneConfig, Phi0TableSetsRollingFriction) {

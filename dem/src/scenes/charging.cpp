@@ -56,15 +56,39 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   // in a sector narrower than 45 deg the tip's circumferential velocity is dropped: it would carry the
   // stream several degrees sideways into the side wall (its effect on the landing radius is below 0.2 %
   // here). A periodic sector keeps it: the stream re-enters through the other side.
-  const double W = cfg.feed.mass_rate_kg_per_s;
+  // A multi-ring program ([[charge.rings]]) changes the chute angle (so the exit) and the rate between rings:
+  // one source layout per ring.
   const double sweep_s = s_rad / cfg.chute.omega_rad_per_s;
   const bool tangential = periodic || cfg.sector_deg >= 45.0;  // periodic: the stream may cross a side
-  const double src_r =
-      std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * res.exit.v_c) /
-                                                          cfg.feed.stream_width_m));
-  const int K = std::max(1, static_cast<int>(std::ceil(s_rad * res.exit.rho_t / (2.0 * src_r + 2.0 * rmax))));
-  const double margin =
-      (src_r + rmax) / std::max(res.exit.rho_t, 1e-9);  // keep release regions off the side walls
+  struct RingSources {
+    ChuteExit exit;
+    double W = 0.0, src_r = 0.0, margin = 0.0, sector_mass = 0.0;
+    int K = 1;
+  };
+  auto layout = [&](const ChuteExit& ex, double W, double sector_mass) {
+    RingSources r{ex, W, 0.0, 0.0, sector_mass, 1};
+    r.src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * ex.v_c) /
+                                                                  cfg.feed.stream_width_m));
+    r.K = std::max(1, static_cast<int>(std::ceil(s_rad * ex.rho_t / (2.0 * r.src_r + 2.0 * rmax))));
+    r.margin = (r.src_r + rmax) / std::max(ex.rho_t, 1e-9);  // keep release regions off the side walls
+    return r;
+  };
+  std::vector<RingSources> ring_sources;
+  std::vector<std::size_t> ring_of;  // per circle
+  if (cfg.rings.size() <= 1) {
+    ring_sources.push_back(layout(res.exit, cfg.feed.mass_rate_kg_per_s, cfg.sector_mass_kg()));
+    ring_of.assign(static_cast<std::size_t>(cfg.circles), 0);
+  } else {
+    for (std::size_t q = 0; q < cfg.rings.size(); ++q) {
+      ChuteGeometry g = cfg.chute;
+      g.inclination_rad = cfg.rings[q].inclination_rad;
+      const double m = cfg.rings[q].mass_per_circle_kg;
+      ring_sources.push_back(layout(chute_exit(g), m * cfg.chute.omega_rad_per_s / (2.0 * std::numbers::pi),
+                                    m * cfg.sector_deg / 360.0));
+      ring_of.insert(ring_of.end(), static_cast<std::size_t>(cfg.rings[q].circles), q);
+    }
+  }
+  const int K = ring_sources.front().K;
   std::vector<Vec3> recorded;
   if (cfg.feed.exit_velocity == "recorded") recorded = read_recorded_stream(cfg.feed.recorded_stream);
   SnapshotSeries snaps;
@@ -112,12 +136,13 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     const ParticleId first_id = sim.particles().next_id;
     chute_t0 = t0;
     snaps.begin_circle(k + 1, first_id);
-    for (int j = 0; j < K; ++j) {
-      double az = (j + 0.5) / K * s_rad;
+    const RingSources& rs = ring_sources[ring_of.at(static_cast<std::size_t>(k))];
+    for (int j = 0; j < rs.K; ++j) {
+      double az = (j + 0.5) / rs.K * s_rad;
       if (cfg.sector_deg < 360.0)
-        az = std::clamp(az, std::min(margin, 0.5 * s_rad), std::max(s_rad - margin, 0.5 * s_rad));
-      sim.add_source(tip_source(res.exit, cfg.feed, cfg.material, mat.particle, az, tangential, W,
-                                cfg.sector_mass_kg() / K, t0 + j * sweep_s / K, false,
+        az = std::clamp(az, std::min(rs.margin, 0.5 * s_rad), std::max(s_rad - rs.margin, 0.5 * s_rad));
+      sim.add_source(tip_source(rs.exit, cfg.feed, cfg.material, mat.particle, az, tangential, rs.W,
+                                rs.sector_mass / rs.K, t0 + j * sweep_s / rs.K, false,
                                 recorded.empty() ? nullptr : &recorded));
     }
     s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0, &snaps);
@@ -197,6 +222,13 @@ void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const Cha
   w.attr("/", "status", std::string(to_string(r.status)));
   w.attr("/", "status_message", r.status_message);
   w.attr("/", "circles_done", static_cast<std::int64_t>(r.circles.size()));
+  // A multi-ring program: theta_ch_deg is its first ring's angle; each circle says its own.
+  std::vector<double> circle_angle_deg;
+  if (c.rings.size() > 1) {
+    w.attr("/", "rings", static_cast<std::int64_t>(c.rings.size()));
+    for (const auto& ring : c.rings)
+      circle_angle_deg.insert(circle_angle_deg.end(), ring.circles, ring.inclination_rad * deg);
+  }
   const auto& pp = c.material.particle_particle;
   const auto& pw = c.material.particle_wall;
   w.write("/contact/particle_particle", std::vector<double>{pp.restitution, pp.mu_s, pp.mu_r, pp.eta_r}, "1",
@@ -240,6 +272,9 @@ void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const Cha
                    "simulated time of this circle (charge + settle)");
     w.write_scalar(p + "particles", static_cast<double>(ci.particles), "1",
                    "particles in the bed after this circle");
+    if (k < circle_angle_deg.size())
+      w.write_scalar(p + "chute_angle", circle_angle_deg[k], "deg",
+                     "chute angle of this circle (multi-ring program)");
   }
 }
 

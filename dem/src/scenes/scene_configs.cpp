@@ -287,10 +287,39 @@ ChargingConfig parse_charging_config(core::Section& root) {
               "is set by charge.mass_per_circle_kg and chute.speed_rpm in a charging scene; remove it");
   c.feed = parse_feed(feed);
   auto charge = root.table_or_empty("charge", "circles and mass");
-  c.circles =
-      static_cast<int>(charge.integer_or("circles", 15, 1, 1000, "number of charging circles (seed: 15)"));
-  c.mass_per_circle_kg = charge.number_or("mass_per_circle_kg", 0.15, Range::positive(),
-                                          "mass charged per circle over the full 360 deg (kg)");
+  auto rings = charge.tables("rings", 0,
+                             "a multi-ring program in charging order (chute_angle_deg, circles, "
+                             "mass_per_circle_kg per ring; e.g. from stockline design), instead of circles, "
+                             "mass_per_circle_kg and chute.inclination_deg");
+  if (rings.empty()) {
+    c.circles =
+        static_cast<int>(charge.integer_or("circles", 15, 1, 1000, "number of charging circles (seed: 15)"));
+    c.mass_per_circle_kg = charge.number_or("mass_per_circle_kg", 0.15, Range::positive(),
+                                            "mass charged per circle over the full 360 deg (kg)");
+  } else {
+    for (const char* k : {"circles", "mass_per_circle_kg"})
+      if (charge.has(k)) charge.fail(k, "give either [[charge.rings]] or circles and mass_per_circle_kg");
+    if (ch.has("inclination_deg"))
+      ch.fail("inclination_deg", "the chute angles come from [[charge.rings]]; remove chute.inclination_deg");
+    c.circles = 0;
+    for (auto& r : rings) {
+      ChargeRing x;
+      x.inclination_rad = kDeg * r.number("chute_angle_deg", Range::closed(0.0, 80.0),
+                                          "chute inclination of this ring from the vertical (deg)");
+      x.circles = static_cast<int>(r.integer("circles", 1, 1000, "circles at this angle"));
+      x.mass_per_circle_kg = r.number("mass_per_circle_kg", Range::positive(),
+                                      "mass charged per circle over the full 360 deg (kg)");
+      const double z = c.chute.pivot_z_m - c.chute.length_m * std::cos(x.inclination_rad) -
+                       c.chute.floor_offset_m * std::sin(x.inclination_rad);
+      if (!(z > 0))
+        r.fail("chute_angle_deg", "the chute tip (z = " + mm(z) + ") would be below the initial bed surface");
+      r.finish();
+      c.circles += x.circles;
+      c.rings.push_back(x);
+    }
+    c.mass_per_circle_kg = c.rings.front().mass_per_circle_kg;
+    c.chute.inclination_rad = c.rings.front().inclination_rad;
+  }
   c.feed.mass_rate_kg_per_s = c.mass_per_circle_kg * c.chute.omega_rad_per_s / (2.0 * std::numbers::pi);
   charge.finish();
   auto mon = root.table_or_empty("monitors", "cuboid monitors (seed: 64 radial x 15 circumferential)");

@@ -22,6 +22,14 @@
 
 namespace stockline::dem::scenes {
 
+// One ring of a multi-ring program ([[charge.rings]], e.g. written by `stockline design`): circles at one
+// chute angle with one mass per circle.
+struct ChargeRing {
+  double inclination_rad = 0.6109;  // chute angle from the vertical
+  int circles = 1;
+  double mass_per_circle_kg = 0.5;  // full furnace, 360 deg
+};
+
 struct ChargingConfig {
   MaterialConfig material;
   std::string case_name = "charging";  // case_name
@@ -37,8 +45,11 @@ struct ChargingConfig {
   FeedConfig feed;                      // [feed]
   int circles = 15;                     // charge.circles
   double mass_per_circle_kg = 0.5;      // charge.mass_per_circle_kg (full furnace, 360 deg)
-  monitors::ColumnGrid columns;         // [monitors] radial, circumferential, r_min_mm
-  monitors::FlankOptions flanks;        // [monitors] flank_from, flank_to
+  // [[charge.rings]]: the program ring by ring (circles and mass_per_circle_kg then hold the total and the
+  // first ring's, chute.inclination_rad the first ring's angle). Empty: one ring of the values above.
+  std::vector<ChargeRing> rings;
+  monitors::ColumnGrid columns;   // [monitors] radial, circumferential, r_min_mm
+  monitors::FlankOptions flanks;  // [monitors] flank_from, flank_to
   RunControl run;
   double sector_mass_kg() const { return mass_per_circle_kg * sector_deg / 360.0; }
 };
