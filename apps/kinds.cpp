@@ -1,5 +1,6 @@
 #include "kinds.hpp"
 
+#include <algorithm>
 #include <functional>
 #include <map>
 
@@ -17,10 +18,8 @@
 #endif
 
 #if STOCKLINE_HAVE_DEM
-#include "stockline/dem/scenes/charging.hpp"
-#include "stockline/dem/scenes/repose.hpp"
+#include "stockline/dem/scenes/registry.hpp"
 #include "stockline/dem/scenes/sweep.hpp"
-#include "stockline/dem/scenes/trajectory.hpp"
 #endif
 
 #include "study_accuracy.hpp"
@@ -33,9 +32,6 @@ using Parser = std::function<void(core::Section&)>;
 const std::map<std::string, Parser>& parsers() {
   static const std::map<std::string, Parser> p = {
 #if STOCKLINE_HAVE_DEM
-    {"repose", [](core::Section& r) { dem::scenes::parse_repose_config(r); }},
-    {"trajectory", [](core::Section& r) { dem::scenes::parse_trajectory_config(r); }},
-    {"charging", [](core::Section& r) { dem::scenes::parse_charging_config(r); }},
     {"sweep", [](core::Section& r) { dem::scenes::parse_sweep_config(r); }},
 #endif
 #if STOCKLINE_HAVE_CALIBRATE
@@ -54,11 +50,23 @@ const std::map<std::string, Parser>& parsers() {
   };
   return p;
 }
+
+// The parser of a kind: a DEM scene from the scene registry, else one of the list above.
+Parser parser_of(const std::string& kind) {
+#if STOCKLINE_HAVE_DEM
+  if (const auto* scene = dem::scenes::find_scene(kind)) return scene->validate;
+#endif
+  return parsers().at(kind);
+}
 }  // namespace
 
 std::vector<std::string> known_kinds() {
   std::vector<std::string> out;
   for (const auto& [k, v] : parsers()) out.push_back(k);
+#if STOCKLINE_HAVE_DEM
+  for (const auto& name : dem::scenes::scene_names()) out.push_back(name);
+  std::sort(out.begin(), out.end());
+#endif
   return out;
 }
 
@@ -67,7 +75,7 @@ std::string validate_config(core::Config& cfg) {
   std::vector<std::string> kinds = known_kinds();
   if (kinds.empty()) kinds.push_back("(none built yet)");
   const std::string kind = root.choice("kind", kinds, "what this config describes");
-  parsers().at(kind)(root);
+  parser_of(kind)(root);
   return kind;
 }
 

@@ -97,7 +97,7 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
       [&](const auto& L) {
         using LD = std::decay_t<decltype(L)>;
         using Law = typename LD::LawType;
-        constexpr int S = detail::state_doubles<Law>();
+        constexpr int S = Law::kStateDoubles;
         if constexpr (S > 0) {
           std::vector<std::int64_t> keys;
           std::vector<double> st;
@@ -110,22 +110,22 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
                 auto x = L.pair_state[q];
                 if (a > c) {
                   std::swap(a, c);
-                  detail::negate<Law>(x);
+                  Law::negate(x);
                   if (s.periodic.on && s.nl.pair_image[q])
                     detail::rotate_state<Law>(x, s.periodic, -s.nl.pair_image[q]);
                 }
                 keys.push_back(static_cast<std::int64_t>(a));
                 keys.push_back(static_cast<std::int64_t>(c));
-                double b[6];
-                detail::state_to<Law>(x, b);
+                double b[S];
+                Law::pack(x, b);
                 st.insert(st.end(), b, b + S);
               }
           } else {
             for (const auto& [k, v] : L.carried) {
               keys.push_back(static_cast<std::int64_t>(k.a));
               keys.push_back(static_cast<std::int64_t>(k.b));
-              double b[6];
-              detail::state_to<Law>(v, b);
+              double b[S];
+              Law::pack(v, b);
               st.insert(st.end(), b, b + S);
             }
           }
@@ -136,8 +136,8 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
           std::vector<std::int64_t> wk(L.wall_key.begin(), L.wall_key.end());
           std::vector<double> ws;
           for (const auto& x : L.wall_state) {
-            double b[6];
-            detail::state_to<Law>(x, b);
+            double b[S];
+            Law::pack(x, b);
             ws.insert(ws.end(), b, b + S);
           }
           w.write("/history/wall_keys", wk, "1", "per particle slot keys", {n, detail::kWallSlots});
@@ -240,18 +240,18 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
       [&](auto& L) {
         using LD = std::decay_t<decltype(L)>;
         using Law = typename LD::LawType;
-        constexpr int S = detail::state_doubles<Law>();
+        constexpr int S = Law::kStateDoubles;
         if constexpr (S > 0) {
           const auto keys = r.integers("/history/pair_keys");
           const auto st = r.doubles("/history/pair_state");
           L.carried.clear();
           for (std::size_t c = 0; c < keys.size() / 2; ++c) {
             typename LD::State x{};
-            detail::state_from<Law>(x, &st[c * S]);
+            Law::unpack(&st[c * S], x);
             auto a = static_cast<std::uint64_t>(keys[2 * c]), b = static_cast<std::uint64_t>(keys[2 * c + 1]);
             if (a > b) {
               std::swap(a, b);
-              detail::negate<Law>(x);
+              Law::negate(x);
             }
             L.carried.push_back({{a, b}, x});
           }
@@ -261,8 +261,7 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
           const auto ws = r.doubles("/history/wall_state");
           L.wall_key.assign(wk.begin(), wk.end());
           L.wall_state.assign(n * detail::kWallSlots, {});
-          for (std::size_t k = 0; k < L.wall_state.size(); ++k)
-            detail::state_from<Law>(L.wall_state[k], &ws[k * S]);
+          for (std::size_t k = 0; k < L.wall_state.size(); ++k) Law::unpack(&ws[k * S], L.wall_state[k]);
         }
       },
       s.law);

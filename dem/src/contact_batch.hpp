@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "stockline/dem/contact_law.hpp"
 
@@ -17,15 +18,19 @@ namespace stockline::dem::detail {
 // which one contact at a time leaves mostly idle.
 inline constexpr int kBatch = 64;
 
-// What the pair and the wall batches share: the kinematics and parameters a lane feeds the law, its history
-// (read and written in place) and the results both scatter.
+// What the pair and the wall batches share: the kinematics a lane feeds the law, the parameters and the
+// history of the law (one row of lanes per PairParams member in Law::kParams and per double of its
+// history, as its policies declare them), and the results both scatter.
+template <class Law>
 struct alignas(64) BatchLanes {
+  using State = typename Law::State;
+  static constexpr int kParamRows = static_cast<int>(Law::kParams.size());
+  static constexpr int kStateRows = Law::kStateDoubles > 0 ? Law::kStateDoubles : 1;
   int m = 0;
   alignas(64) double vx[kBatch], vy[kBatch], vz[kBatch];
   alignas(64) double wix[kBatch], wiy[kBatch], wiz[kBatch], wjx[kBatch], wjy[kBatch], wjz[kBatch];
-  alignas(64) double y_star[kBatch], g_star[kBatch], damp_c[kBatch], mu_s[kBatch], mu_r[kBatch],
-      eta_r[kBatch];
-  alignas(64) double sx[kBatch], sy[kBatch], sz[kBatch], mx[kBatch], my[kBatch], mz[kBatch];
+  alignas(64) double par[kParamRows][kBatch];
+  alignas(64) double hist[kStateRows][kBatch];
   alignas(64) double fx[kBatch], fy[kBatch], fz[kBatch], tix[kBatch], tiy[kBatch], tiz[kBatch], e_el[kBatch];
 
   // Filling a lane (collection) and reading its history back (scatter).
@@ -34,48 +39,57 @@ struct alignas(64) BatchLanes {
     wix[c] = w_i.x, wiy[c] = w_i.y, wiz[c] = w_i.z;
     wjx[c] = w_j.x, wjy[c] = w_j.y, wjz[c] = w_j.z;
   }
-  void put_params(int c, const PairParams& pp) {
-    y_star[c] = pp.y_star, g_star[c] = pp.g_star, damp_c[c] = pp.damp_c;
-    mu_s[c] = pp.mu_s, mu_r[c] = pp.mu_r, eta_r[c] = pp.eta_r;
+  void put_params(int c, const PairParams& pp) { put_params(c, pp, std::make_index_sequence<kParamRows>{}); }
+  [[gnu::always_inline]] void get_params(int c, PairParams& pp) const {
+    get_params(c, pp, std::make_index_sequence<kParamRows>{});
   }
-  template <class Law>
-  void put_state(int c, const typename Law::State& st) {
-    if constexpr (Law::kTangential) sx[c] = st.tan.spring.x, sy[c] = st.tan.spring.y, sz[c] = st.tan.spring.z;
-    if constexpr (Law::kRolling)
-      mx[c] = st.roll.spring_torque.x, my[c] = st.roll.spring_torque.y, mz[c] = st.roll.spring_torque.z;
+  [[gnu::always_inline]] void put_state(int c, const State& st) {
+    if constexpr (Law::kStateDoubles > 0) {
+      double b[Law::kStateDoubles];
+      Law::pack(st, b);
+      for (int k = 0; k < Law::kStateDoubles; ++k) hist[k][c] = b[k];
+    }
   }
-  template <class Law>
-  void get_state(int c, typename Law::State& st) const {
-    if constexpr (Law::kTangential) st.tan.spring = {sx[c], sy[c], sz[c]};
-    if constexpr (Law::kRolling) st.roll.spring_torque = {mx[c], my[c], mz[c]};
+  [[gnu::always_inline]] void get_state(int c, State& st) const {
+    if constexpr (Law::kStateDoubles > 0) {
+      double b[Law::kStateDoubles];
+      for (int k = 0; k < Law::kStateDoubles; ++k) b[k] = hist[k][c];
+      Law::unpack(b, st);
+    }
+  }
+
+ private:
+  template <std::size_t... K>
+  [[gnu::always_inline]] void put_params(int c, const PairParams& pp, std::index_sequence<K...>) {
+    ((par[K][c] = pp.*(Law::kParams[K])), ...);
+  }
+  template <std::size_t... K>
+  [[gnu::always_inline]] void get_params(int c, PairParams& pp, std::index_sequence<K...>) const {
+    ((pp.*(Law::kParams[K]) = par[K][c]), ...);
   }
 };
 
 // One lane through the law (inside the vectorised loops below): the shared inputs are read from the lane,
 // the geometry (n, overlap, effective radius and mass, arms, rolling inertia) is already in `in`.
 template <class Law>
-[[gnu::always_inline]] inline void evaluate_lane(BatchLanes& b, int k, ContactInput& in,
+[[gnu::always_inline]] inline void evaluate_lane(BatchLanes<Law>& b, int k, ContactInput& in,
                                                  const LawConstants& lc, double dt, ContactOutput& out) {
   in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
   in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
   in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
   PairParams pp;
-  pp.y_star = b.y_star[k];
-  pp.g_star = b.g_star[k];
-  pp.damp_c = b.damp_c[k];
-  pp.mu_s = b.mu_s[k];
-  pp.mu_r = b.mu_r[k];
-  pp.eta_r = b.eta_r[k];
+  b.get_params(k, pp);
   typename Law::State st{};
-  b.get_state<Law>(k, st);
+  b.get_state(k, st);
   Law::evaluate(pp, lc, in, dt, st, out);
   b.fx[k] = out.force.x, b.fy[k] = out.force.y, b.fz[k] = out.force.z;
   b.tix[k] = out.torque_i.x, b.tiy[k] = out.torque_i.y, b.tiz[k] = out.torque_i.z;
   b.e_el[k] = out.elastic_energy;
-  b.put_state<Law>(k, st);
+  b.put_state(k, st);
 }
 
-struct alignas(64) ContactBatch : BatchLanes {
+template <class Law>
+struct alignas(64) ContactBatch : BatchLanes<Law> {
   // where each contact goes
   std::uint32_t q[kBatch], i[kBatch], j[kBatch], slot[kBatch];
   std::int8_t img[kBatch];
@@ -91,14 +105,15 @@ struct alignas(64) ContactBatch : BatchLanes {
 // large share of its particles: evaluated one at a time they were about a quarter of the step, measured on
 // the settled 20 000-particle heap, docs/benchmarks-dem.md). The history slot each contact's new state goes
 // to is fixed when it is collected.
-struct alignas(64) WallBatch : BatchLanes {
+template <class Law>
+struct alignas(64) WallBatch : BatchLanes<Law> {
   std::uint32_t i[kBatch];
   std::int32_t slot[kBatch];  // index into the wall-history arrays, -1: not kept (all slots taken)
   alignas(64) double nx[kBatch], ny[kBatch], nz[kBatch], overlap[kBatch], ri[kBatch], mi[kBatch];
 };
 
 template <class Law>
-[[gnu::noinline]] void evaluate_wall_batch(WallBatch& b, const LawConstants& lc, double dt) {
+[[gnu::noinline]] void evaluate_wall_batch(WallBatch<Law>& b, const LawConstants& lc, double dt) {
   const int m = b.m;
 #pragma omp simd
   for (int k = 0; k < m; ++k) {
@@ -110,7 +125,7 @@ template <class Law>
     in.m_eff = mi;
     in.arm_i = ri - in.overlap;
     in.arm_j = 0.0;
-    if constexpr (Law::kRolling) in.inertia_r = 1.4 * mi * ri * ri;
+    if constexpr (Law::kRollingInertia) in.inertia_r = 1.4 * mi * ri * ri;
     ContactOutput out;
     evaluate_lane<Law>(b, k, in, lc, dt, out);
   }
@@ -119,7 +134,7 @@ template <class Law>
 // The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by
 // lane. Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
 template <class Law>
-[[gnu::noinline]] void evaluate_batch(ContactBatch& b, const LawConstants& lc, double dt) {
+[[gnu::noinline]] void evaluate_batch(ContactBatch<Law>& b, const LawConstants& lc, double dt) {
   const int m = b.m;
 #pragma omp simd
   for (int k = 0; k < m; ++k) {
@@ -136,7 +151,7 @@ template <class Law>
     in.m_eff = mi * mj / (mi + mj);
     in.arm_i = ri - 0.5 * in.overlap;
     in.arm_j = rj - 0.5 * in.overlap;
-    if constexpr (Law::kRolling) {
+    if constexpr (Law::kRollingInertia) {
       const double a = 1.4 * mi * ri * ri, c = 1.4 * mj * rj * rj;
       in.inertia_r = a * c / (a + c);
     }

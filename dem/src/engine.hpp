@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -51,51 +52,22 @@ struct LawData {
       carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
 };
 
-template <class Law>
-inline void negate(typename Law::State& s) {
-  if constexpr (Law::kTangential) s.tan.spring = -s.tan.spring;
-  if constexpr (Law::kRolling) s.roll.spring_torque = -s.roll.spring_torque;
-}
+// One alternative per law of STOCKLINE_DEM_CONTACT_LAWS, in its order (alternative k is ContactModel k).
+template <std::size_t... K>
+auto law_variant_of(std::index_sequence<K...>)
+    -> std::variant<LawData<typename LawOf<static_cast<ContactModel>(K)>::type>...>;
+using LawVariant = decltype(law_variant_of(std::make_index_sequence<kContactModelCount>{}));
 
-template <class Law>
-inline constexpr int state_doubles() {
-  return (Law::kTangential ? 3 : 0) + (Law::kRolling ? 3 : 0);
+// The empty storage of a model's law.
+template <std::size_t K = 0>
+inline void emplace_law(LawVariant& v, ContactModel m) {
+  if constexpr (K < kContactModelCount) {
+    if (static_cast<std::size_t>(m) == K)
+      v.template emplace<K>();
+    else
+      emplace_law<K + 1>(v, m);
+  }
 }
-
-template <class Law>
-inline void state_to(const typename Law::State& s, double* out) {
-  int k = 0;
-  if constexpr (Law::kTangential) {
-    out[k++] = s.tan.spring.x;
-    out[k++] = s.tan.spring.y;
-    out[k++] = s.tan.spring.z;
-  }
-  if constexpr (Law::kRolling) {
-    out[k++] = s.roll.spring_torque.x;
-    out[k++] = s.roll.spring_torque.y;
-    out[k++] = s.roll.spring_torque.z;
-  }
-  (void)out;
-  (void)k;
-  (void)s;
-}
-template <class Law>
-inline void state_from(typename Law::State& s, const double* in) {
-  int k = 0;
-  if constexpr (Law::kTangential) {
-    s.tan.spring = {in[k], in[k + 1], in[k + 2]};
-    k += 3;
-  }
-  if constexpr (Law::kRolling) {
-    s.roll.spring_torque = {in[k], in[k + 1], in[k + 2]};
-    k += 3;
-  }
-  (void)in;
-  (void)k;
-  (void)s;
-}
-
-using LawVariant = std::variant<LawData<HertzLaw>, LawData<HertzMindlinLaw>, LawData<HertzMindlinEpsdLaw>>;
 
 // Calls f(L) with the law data when its law keeps contact history; for the Hertz-only law (no history) the
 // call compiles away. Inside f, std::decay_t<decltype(L)>::LawType and ::State name the law.
@@ -130,30 +102,26 @@ struct Periodic {
   }
 };
 
+// A law's history in the frame rotated by k alpha (a periodic image).
 template <class Law>
 inline void rotate_state(typename Law::State& s, const Periodic& per, int k) {
-  if constexpr (Law::kTangential) s.tan.spring = per.rot(k, s.tan.spring);
-  if constexpr (Law::kRolling) s.roll.spring_torque = per.rot(k, s.roll.spring_torque);
-  (void)s;
-  (void)per;
-  (void)k;
+  Law::rotate(s, [&](const Vec3& v) { return per.rot(k, v); });
 }
 
 struct WallRuntime {
   WallSpec spec;
-  enum class Kind { kPlane, kDisk, kFrustum, kMesh } kind = Kind::kPlane;
   Pose base;           // pose when the motion was set
   double t_set = 0.0;  // time the motion was set, s
   bool enabled = true;
   // Derived at every force evaluation:
   Pose pose;
-  Mat3 rot_t;            // pose.rot transposed
-  bool identity = true;  // pose is the identity (skip transforms)
-  bool moving = false;   // wall moves now (energy input)
-  Vec3 omega;            // angular velocity vector, rad/s
-  Vec3 axis_point;       // current point on the rotation axis, m
-  Vec3 velocity;         // translation velocity, m/s
-  std::shared_ptr<MeshAccel> accel;
+  Mat3 rot_t;                        // pose.rot transposed
+  bool identity = true;              // pose is the identity (skip transforms)
+  bool moving = false;               // wall moves now (energy input)
+  Vec3 omega;                        // angular velocity vector, rad/s
+  Vec3 axis_point;                   // current point on the rotation axis, m
+  Vec3 velocity;                     // translation velocity, m/s
+  std::shared_ptr<MeshAccel> accel;  // set for a mesh wall only
 };
 
 struct SourceRuntime {

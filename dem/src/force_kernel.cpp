@@ -79,8 +79,8 @@ struct ThreadPass {
   std::uint64_t old_key[kWallSlots];
   State old_state[kWallSlots];
   WallHit hits[detail::kMaxHitsPerWall];
-  ContactBatch B;
-  WallBatch W;
+  ContactBatch<Law> B;
+  WallBatch<Law> W;
   // The particle whose wall contacts are being collected: its old history is read in place, and copied out
   // only when a flush in the middle of its contacts is about to write its new slots over it.
   int old_n = 0;
@@ -103,7 +103,7 @@ struct ThreadPass {
       in.to[ii] += Vec3{W.tix[c], W.tiy[c], W.tiz[c]};
       e_el += W.e_el[c];
       if constexpr (kState) {
-        if (W.slot[c] >= 0) W.template get_state<Law>(c, in.wst[W.slot[c]]);
+        if (W.slot[c] >= 0) W.get_state(c, in.wst[W.slot[c]]);
       }
     }
     wall_contacts += static_cast<std::size_t>(W.m);
@@ -134,7 +134,7 @@ struct ThreadPass {
         in.pf[B.slot[c]] = fj;
         in.ptj[B.slot[c]] = tj;
       }
-      if constexpr (kState) B.template get_state<Law>(c, in.pst[B.q[c]]);
+      if constexpr (kState) B.get_state(c, in.pst[B.q[c]]);
       e_el += B.e_el[c];
       max_ratio = std::max(max_ratio, B.ratio[c]);
     }
@@ -159,21 +159,7 @@ struct ThreadPass {
       const WallRuntime& wr = in.walls[wn];
       if (!wr.enabled) continue;
       const Vec3 xb = wr.identity ? xi : wr.rot_t * (xi - wr.pose.shift);
-      int nh = 0;
-      switch (wr.kind) {
-        case WallRuntime::Kind::kPlane:
-          nh = detail::plane_hits(std::get<PlaneWall>(wr.spec.shape), xb, ri, hits);
-          break;
-        case WallRuntime::Kind::kDisk:
-          nh = detail::disk_hits(std::get<DiskWall>(wr.spec.shape), xb, ri, hits);
-          break;
-        case WallRuntime::Kind::kFrustum:
-          nh = detail::frustum_hits(std::get<FrustumWall>(wr.spec.shape), xb, ri, hits);
-          break;
-        case WallRuntime::Kind::kMesh:
-          nh = wr.accel->hits(xb, ri, hits);
-          break;
-      }
+      const int nh = detail::wall_hits(wr.spec.shape, wr.accel.get(), xb, ri, hits);
       if (nh == 0) continue;
       const PairParams& pp = (*in.table)(ma, wr.spec.material);
       for (int k = 0; k < nh; ++k) {
@@ -201,7 +187,7 @@ struct ThreadPass {
               st = old_src[sl];
               break;
             }
-          W.template put_state<Law>(c, st);
+          W.put_state(c, st);
           if (nslots < kWallSlots) {
             in.wkey[i * kWallSlots + nslots] = key;
             W.slot[c] = static_cast<std::int32_t>(i * kWallSlots + nslots);
@@ -274,7 +260,7 @@ struct ThreadPass {
         const Vec3 wj = kPeriodic && k ? in.per.rot(k, in.w[j]) : in.w[j];
         B.put_kinematics(l, vr, wi, wj);
         B.put_params(l, (*in.table)(ma, in.mat[j]));
-        if constexpr (kState) B.template put_state<Law>(l, in.pst[qq]);
+        if constexpr (kState) B.put_state(l, in.pst[qq]);
       }
       B.m = c;
     }

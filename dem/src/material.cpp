@@ -1,5 +1,6 @@
 #include "stockline/dem/material.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -94,26 +95,31 @@ PairTable::PairTable(const std::vector<Material>& materials, const std::vector<I
     }
 }
 
+namespace {
+// The names of STOCKLINE_DEM_CONTACT_LAWS, in the order of ContactModel.
+constexpr std::array<const char*, kContactModelCount> kContactModelNames = {
+#define STOCKLINE_X(e, name, type) name,
+    STOCKLINE_DEM_CONTACT_LAWS(STOCKLINE_X)
+#undef STOCKLINE_X
+};
+}  // namespace
+
 const char* to_string(ContactModel m) {
-  switch (m) {
-    case ContactModel::kHertz:
-      return "hertz";
-    case ContactModel::kHertzMindlin:
-      return "hertz_mindlin";
-    case ContactModel::kHertzMindlinEpsd:
-      return "hertz_mindlin_epsd";
-  }
-  return "?";
+  const auto k = static_cast<std::size_t>(m);
+  return k < kContactModelCount ? kContactModelNames[k] : "?";
 }
 
-std::vector<std::string> contact_model_names() { return {"hertz", "hertz_mindlin", "hertz_mindlin_epsd"}; }
+std::vector<std::string> contact_model_names() {
+  return {kContactModelNames.begin(), kContactModelNames.end()};
+}
 
 ContactModel contact_model_from_string(const std::string& name) {
-  if (name == "hertz") return ContactModel::kHertz;
-  if (name == "hertz_mindlin") return ContactModel::kHertzMindlin;
-  if (name == "hertz_mindlin_epsd") return ContactModel::kHertzMindlinEpsd;
-  throw core::InputError("unknown contact model '" + name +
-                         "'; supported: hertz, hertz_mindlin, hertz_mindlin_epsd");
+  std::string known;
+  for (std::size_t k = 0; k < kContactModelCount; ++k) {
+    if (name == kContactModelNames[k]) return static_cast<ContactModel>(k);
+    known += (k ? ", " : "") + std::string(kContactModelNames[k]);
+  }
+  throw core::InputError("unknown contact model '" + name + "'; supported: " + known);
 }
 
 const char* to_string(RunStatus s) {

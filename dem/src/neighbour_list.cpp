@@ -51,7 +51,7 @@ void Simulation::Impl::snapshot_history() {
           } else {
             // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
             // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
-            detail::negate<Law>(s);
+            Law::negate(s);
             if (periodic.on && nl.pair_image[q]) detail::rotate_state<Law>(s, periodic, -nl.pair_image[q]);
             out.push_back({{b, a}, s});
           }
@@ -354,7 +354,7 @@ void Simulation::Impl::carry_history() {
         const auto q = static_cast<std::size_t>(it - nl.nbr.data());
         State st = state;
         if (p.id[i] > p.id[j]) {
-          detail::negate<Law>(st);
+          Law::negate(st);
           if (periodic.on && nl.pair_image[q]) detail::rotate_state<Law>(st, periodic, nl.pair_image[q]);
         }
         L.pair_state[q] = st;

@@ -75,17 +75,7 @@ void Simulation::Impl::init() {
                              " deg is outside (0, 180] deg");
     periodic.set(a);
   }
-  switch (settings.model) {
-    case ContactModel::kHertz:
-      law.emplace<LawData<HertzLaw>>();
-      break;
-    case ContactModel::kHertzMindlin:
-      law.emplace<LawData<HertzMindlinLaw>>();
-      break;
-    case ContactModel::kHertzMindlinEpsd:
-      law.emplace<LawData<HertzMindlinEpsdLaw>>();
-      break;
-  }
+  detail::emplace_law(law, settings.model);
   detail::with_history(law, [&](auto& L) {
     L.wall_key.assign(p.size() * kWallSlots, 0);
     L.wall_state.assign(p.size() * kWallSlots, {});

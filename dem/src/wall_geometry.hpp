@@ -4,8 +4,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <string>
+#include <variant>
 #include <vector>
 
+#include "stockline/core/errors.hpp"
 #include "stockline/dem/walls.hpp"
 
 namespace stockline::dem::detail {
@@ -276,5 +280,43 @@ class MeshAccel {
   std::vector<std::uint32_t> start_, items_;
   std::vector<Vec3> normals_;
 };
+
+// ---- per wall type (docs/extending.md, "A wall type"): one prepare_shape and one shape_hits overload ----
+// prepare_shape checks and normalises a shape when its wall is added (core::InputError naming the wall);
+// shape_hits finds the contacts of a sphere (centre x in the body frame, radius r) with it.
+inline void prepare_shape(PlaneWall& w, const std::string&) { w.normal = normalized(w.normal); }
+inline void prepare_shape(DiskWall& w, const std::string&) { w.normal = normalized(w.normal); }
+inline void prepare_shape(FrustumWall& w, const std::string& name) {
+  w.axis = normalized(w.axis);
+  if (!(w.length > 0.0)) throw core::InputError("add_wall '" + name + "': frustum length must be > 0");
+}
+inline void prepare_shape(std::shared_ptr<const TriangleMesh>& m, const std::string& name) {
+  if (!m || m->triangles.empty()) throw core::InputError("add_wall '" + name + "': empty mesh");
+}
+
+inline int shape_hits(const PlaneWall& w, const MeshAccel*, const Vec3& x, double r, WallHit* out) {
+  return plane_hits(w, x, r, out);
+}
+inline int shape_hits(const DiskWall& w, const MeshAccel*, const Vec3& x, double r, WallHit* out) {
+  return disk_hits(w, x, r, out);
+}
+inline int shape_hits(const FrustumWall& w, const MeshAccel*, const Vec3& x, double r, WallHit* out) {
+  return frustum_hits(w, x, r, out);
+}
+// A mesh is searched through its accelerator (the wall's MeshAccel, built when the wall is added).
+inline int shape_hits(const std::shared_ptr<const TriangleMesh>&, const MeshAccel* accel, const Vec3& x,
+                      double r, WallHit* out) {
+  return accel->hits(x, r, out);
+}
+
+// The contacts of a sphere with a wall, dispatched on the shape variant's own index.
+template <std::size_t I = 0>
+[[gnu::always_inline]] inline int wall_hits(const WallShape& s, const MeshAccel* accel, const Vec3& x,
+                                            double r, WallHit* out) {
+  if constexpr (I + 1 < std::variant_size_v<WallShape>) {
+    if (s.index() != I) return wall_hits<I + 1>(s, accel, x, r, out);
+  }
+  return shape_hits(*std::get_if<I>(&s), accel, x, r, out);
+}
 
 }  // namespace stockline::dem::detail

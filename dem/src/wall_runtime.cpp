@@ -52,7 +52,7 @@ void Simulation::Impl::update_walls(double t) {
 
 void Simulation::Impl::cover_radius(double r) {
   for (auto& w : walls)
-    if (w.kind == WallRuntime::Kind::kMesh && w.accel->inflate() < r)
+    if (w.accel && w.accel->inflate() < r)
       w.accel = std::make_shared<detail::MeshAccel>(
           std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape), r * 1.05);
 }
@@ -62,26 +62,13 @@ WallId Simulation::add_wall(const WallSpec& spec) {
   w.spec = spec;
   if (spec.material >= impl_->materials.size())
     throw core::InputError("add_wall '" + spec.name + "': unknown material");
-  if (auto* pl = std::get_if<PlaneWall>(&w.spec.shape)) {
-    w.kind = WallRuntime::Kind::kPlane;
-    pl->normal = normalized(pl->normal);
-  } else if (auto* d = std::get_if<DiskWall>(&w.spec.shape)) {
-    w.kind = WallRuntime::Kind::kDisk;
-    d->normal = normalized(d->normal);
-  } else if (auto* f = std::get_if<FrustumWall>(&w.spec.shape)) {
-    w.kind = WallRuntime::Kind::kFrustum;
-    f->axis = normalized(f->axis);
-    if (!(f->length > 0.0))
-      throw core::InputError("add_wall '" + spec.name + "': frustum length must be > 0");
-  } else {
-    w.kind = WallRuntime::Kind::kMesh;
-    const auto& mesh = std::get<std::shared_ptr<const TriangleMesh>>(w.spec.shape);
-    if (!mesh || mesh->triangles.empty()) throw core::InputError("add_wall '" + spec.name + "': empty mesh");
+  std::visit([&](auto& shape) { detail::prepare_shape(shape, spec.name); }, w.spec.shape);
+  if (const auto* mesh = std::get_if<std::shared_ptr<const TriangleMesh>>(&w.spec.shape)) {
     double rmax = 0.0;
     for (double r : impl_->p.radius) rmax = std::max(rmax, r);
     for (const auto& s : impl_->sources) rmax = std::max(rmax, s.spec.sizes.max_radius());
     if (rmax <= 0.0) rmax = 0.01;
-    w.accel = std::make_shared<detail::MeshAccel>(mesh, rmax * 1.05);
+    w.accel = std::make_shared<detail::MeshAccel>(*mesh, rmax * 1.05);
   }
   w.t_set = impl_->time;
   impl_->walls.push_back(std::move(w));

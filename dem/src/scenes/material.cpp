@@ -5,6 +5,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "stockline/dem/contact_law.hpp"
+
 namespace stockline::dem::scenes {
 
 Phi0Table Phi0Table::provisional() {
@@ -112,6 +114,8 @@ MaterialConfig parse_material(core::Section& s) {
   m.contact_from = s.choice_or("contact_from", "explicit", {"explicit", "phi0_table"},
                                "where the coke-coke rolling parameters come from");
   m.rolling_f = s.number_or("rolling_f", 0.0, Range::closed(0.0, 1.0), "EPSD factor f of Eq. 6 (seed: 0)");
+  m.contact_model = s.choice_or("contact_model", m.contact_model, contact_model_names(),
+                                "contact law of the DEM engine (docs/physics.md)");
   const bool table = m.contact_from == "phi0_table";
   Phi0Table t = Phi0Table::provisional();
   if (s.has("phi0_table_deg") || s.has("phi0_table_mu_r") || s.has("phi0_table_eta_r")) {

@@ -15,7 +15,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, std::uint64_t seed) {
   SimulationSettings s;
-  s.model = ContactModel::kHertzMindlinEpsd;
+  s.model = contact_model_from_string(m.contact_model);
   s.law.rolling_f = m.rolling_f;
   s.dt_s = r.dt_s;
   s.dt_fraction = r.dt_fraction;

@@ -54,6 +54,7 @@ struct MaterialConfig {
   ContactPair particle_particle;          // coke-coke
   ContactPair particle_wall{0.17, 0.50, 0.30, 0.64};  // coke-wall
   double rolling_f = 0.0;                             // EPSD factor f of Eq. 6 (seed: 0), 1
+  std::string contact_model = "hertz_mindlin_epsd";   // the engine's contact law (contact_model_names())
   double bulk_density_kg_per_m3 =
       600.0;  // bulk density used to convert mass to volume in the growth law, kg/m3
 
