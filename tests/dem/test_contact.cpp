@@ -216,6 +216,74 @@ TEST(DemContact, EpsdRollingStops) {
   }
 }
 
+// CDT (constant directional torque): a sphere rolling on a plane feels mu_r R* k_n d against its spin, so it
+// rolls without slip at the constant deceleration (5/7) mu_r g (m a = F_t, I a / r = -F_t r - mu_r r m g,
+// I = 2/5 m r^2) and stops after v0^2 / (2 (5/7) mu_r g). Without the torque it keeps rolling
+// (EpsdRollingStops).
+TEST(DemContact, CdtRollingDeceleratesAtFiveSeventhsMuRG) {
+  EXPECT_EQ(contact_model_from_string("hertz_mindlin_cdt"), ContactModel::kHertzMindlinCdt);
+  const double r = 1e-3, mu_r = 0.3, v0 = 0.1, g = 9.81;
+  SimulationSettings s;
+  s.model = ContactModel::kHertzMindlinCdt;
+  Simulation sim(s);
+  const MaterialId a = sim.add_material({"m", 5e7, 0.3, 2500});
+  sim.set_interaction(a, a, {0.3, 0.5, mu_r, 0.0});
+  sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "floor"});
+  sim.add_particle({{0, 0, r}, {}, {}, r, a});
+  sim.run(0.02);  // settle on the floor
+  sim.particles_mutable().v[0].x = v0;
+  sim.particles_mutable().w[0].y = v0 / r;
+  const double t0 = sim.time(), x0 = sim.particles().x[0].x;
+  const double decel = 5.0 / 7.0 * mu_r * g;
+  sim.run(t0 + 0.5 * v0 / decel);  // half way to the stop
+  const double measured = (v0 - sim.particles().v[0].x) / (sim.time() - t0);
+  EXPECT_NEAR(measured / decel, 1.0, 0.01);
+  EXPECT_NEAR(sim.particles().w[0].y * r / sim.particles().v[0].x, 1.0, 1e-3) << "rolls without slip";
+  sim.run(t0 + 2.0 * v0 / decel);
+  EXPECT_LT(std::abs(sim.particles().v[0].x), 1e-3 * v0) << "stopped";
+  const double dist = sim.particles().x[0].x - x0;
+  EXPECT_NEAR(dist / (v0 * v0 / (2.0 * decel)), 1.0, 0.01);
+  EXPECT_TRUE(sim.summary().ok()) << sim.summary().message;
+}
+
+// CDT on a slope of angle theta (gravity tilted): the rolling torque mu_r r m g cos(theta) holds the sphere
+// while tan(theta) < mu_r (up to the creep of the torque's step-to-step sign change); above, it rolls down at
+// a = (5/7) g (sin(theta) - mu_r cos(theta)).
+TEST(DemContact, CdtHoldsASphereBelowTheSlopeAtanMuR) {
+  const double r = 1e-3, mu_r = 0.2, g = 9.81;
+  for (const double factor : {0.5, 0.8, 1.5, 2.0}) {
+    const double theta = factor * std::atan(mu_r);
+    SimulationSettings s;
+    s.model = ContactModel::kHertzMindlinCdt;
+    s.gravity = {g * std::sin(theta), 0.0, -g * std::cos(theta)};
+    Simulation sim(s);
+    const MaterialId a = sim.add_material({"m", 5e7, 0.3, 2500});
+    sim.set_interaction(a, a, {0.3, 0.8, mu_r, 0.0});
+    sim.add_wall({PlaneWall{{0, 0, 0}, {0, 0, 1}}, Motion::fixed(), a, "slope"});
+    sim.add_particle({{0, 0, r}, {}, {}, r, a});
+    sim.run(0.02);
+    const double t1 = sim.time(), x1 = sim.particles().x[0].x, v1 = sim.particles().v[0].x;
+    sim.run(t1 + 0.1);
+    const double dx = sim.particles().x[0].x - x1;
+    if (factor < 1.0) {
+      // Held: no acceleration. The torque follows the sign of w_r from step to step (CDT has no spring), so a
+      // held sphere creeps at a constant speed of the order of one step's spin change times r,
+      // 2.5 mu_r g cos(theta) dt (docs/physics.md).
+      const double v_chatter = 2.5 * mu_r * g * std::cos(theta) * sim.dt();
+      EXPECT_LT(std::abs(dx) / (sim.time() - t1), v_chatter) << "theta " << theta << " rad below atan(mu_r)";
+      const double x2 = sim.particles().x[0].x;
+      sim.run(t1 + 0.2);
+      EXPECT_NEAR((sim.particles().x[0].x - x2) / dx, 1.0, 0.01)
+          << "theta " << theta << ": does not accelerate";
+    } else {
+      const double a_expect = 5.0 / 7.0 * g * (std::sin(theta) - mu_r * std::cos(theta));
+      const double dt = sim.time() - t1;
+      const double a_measured = 2.0 * (dx - v1 * dt) / (dt * dt);
+      EXPECT_NEAR(a_measured / a_expect, 1.0, 0.02) << "theta " << theta << " rad above atan(mu_r): rolls";
+    }
+  }
+}
+
 // The EPSD spring torque never exceeds mu_r R_r |F_n|, and with f = 0 neither does the total rolling torque
 // once the spring is fully mobilised. Drives the law directly with random kinematics.
 TEST(DemContact, RollingTorqueBounded) {

@@ -2,7 +2,8 @@
 // Contact laws composed from compile-time policies (docs/physics.md):
 //   normal:      Hertz with restitution damping and the no-attraction clamp (LIGGGHTS `limitForce on`);
 //   tangential:  NoTangential | MindlinTangential (no-slip Mindlin spring with history, Coulomb limit);
-//   rolling:     NoRolling | EpsdRolling (Ai et al. 2011 type C; the seed's Eq. 4-8, factor f).
+//   rolling:     NoRolling | EpsdRolling (Ai et al. 2011 type C; the seed's Eq. 4-8, factor f) |
+//                CdtRolling (constant directional torque, Ai et al. 2011 type A; LIGGGHTS `cdt`).
 // An effect that is off is an empty policy: its state is an empty type held with [[no_unique_address]]
 // (so ContactState<NoTangential, NoRolling> has no data and no history is allocated) and its code is
 // removed by `if constexpr`. The engine instantiates the laws of STOCKLINE_DEM_CONTACT_LAWS and picks one
@@ -240,6 +241,31 @@ struct EpsdRolling : VectorHistory<EpsdState, &EpsdState::spring_torque> {
   }
 };
 
+// Constant directional torque (LIGGGHTS `rolling_friction cdt`; Ai et al. 2011 type A): a torque of
+// magnitude mu_r R* k_n d against the relative angular velocity w_r = w_i - w_j, without history. k_n d is
+// the elastic part of the normal force, as LIGGGHTS takes it. As in LIGGGHTS' code the direction is w_r /
+// |w_r| with the twist included, and the component along n is then removed from the torque (twisting is not
+// resisted); its documentation writes the rolling part of w_r in both places, which agrees unless the
+// contact also twists. No torque at w_r = 0.
+struct CdtRolling : NoHistory {
+  static constexpr bool kOn = true;
+  static constexpr bool kRollingInertia = false;
+  static constexpr std::array<double PairParams::*, 1> kParams{&PairParams::mu_r};
+  [[gnu::always_inline]] static inline void apply(const PairParams& p, const LawConstants&,
+                                                  const ContactInput& in, const NormalResult& nr, double,
+                                                  State&, ContactOutput& out) {
+    const Vec3& n = in.n;
+    const Vec3 w_r = in.w_i - in.w_j;
+    const double w2 = norm2(w_r);
+    const double m_max = p.mu_r * in.r_eff * nr.k_n * in.overlap;
+    const double scale = w2 > 0.0 ? m_max / std::sqrt(std::max(w2, kTiny)) : 0.0;
+    Vec3 m = w_r * scale;
+    m -= n * dot(m, n);
+    out.torque_i -= m;
+    out.torque_j += m;
+  }
+};
+
 namespace detail {
 template <std::size_t... N>
 constexpr auto concat_params(const std::array<double PairParams::*, N>&... lists) {
@@ -305,13 +331,15 @@ struct ContactLaw {
 using HertzLaw = ContactLaw<NoTangential, NoRolling>;
 using HertzMindlinLaw = ContactLaw<MindlinTangential, NoRolling>;
 using HertzMindlinEpsdLaw = ContactLaw<MindlinTangential, EpsdRolling>;
+using HertzMindlinCdtLaw = ContactLaw<MindlinTangential, CdtRolling>;
 
 // The instantiated laws, one line each: enumerator, name (scene configs, checkpoints, --model), type. The
 // enum, the names and the engine's per-law storage are all generated from this list.
-#define STOCKLINE_DEM_CONTACT_LAWS(X)                \
-  X(kHertz, "hertz", HertzLaw)                       \
-  X(kHertzMindlin, "hertz_mindlin", HertzMindlinLaw) \
-  X(kHertzMindlinEpsd, "hertz_mindlin_epsd", HertzMindlinEpsdLaw)
+#define STOCKLINE_DEM_CONTACT_LAWS(X)                             \
+  X(kHertz, "hertz", HertzLaw)                                    \
+  X(kHertzMindlin, "hertz_mindlin", HertzMindlinLaw)              \
+  X(kHertzMindlinEpsd, "hertz_mindlin_epsd", HertzMindlinEpsdLaw) \
+  X(kHertzMindlinCdt, "hertz_mindlin_cdt", HertzMindlinCdtLaw)
 
 enum class ContactModel {
 #define STOCKLINE_X(e, name, type) e,
