@@ -4,10 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
 
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/config.hpp"
 #include "stockline/core/errors.hpp"
 #include "stockline/core/store.hpp"
@@ -212,54 +214,49 @@ std::vector<CaseData> read_csv(const std::filesystem::path& file) {
 }
 
 CaseData read_charging_h5(const std::filesystem::path& file, bool skip_nonfinite) {
-  core::H5Reader r(file);
   const std::string fname = file.string();
-  if (!r.has_attr("/", "kind"))
-    throw InputError(fname + ": no root attribute 'kind'; not a stockline result file");
-  const std::string kind = r.attr_string("/", "kind");
-  if (kind != "charging")
-    throw InputError(fname + ": kind '" + kind +
-                     "' is not a charging result (refit reads kind 'charging' or CSV)");
-  auto attr = [&](const char* name, bool required) -> double {
-    if (!r.has_attr("/", name)) {
+  {
+    core::H5Reader r(file);
+    if (!r.has_attr("/", "kind"))
+      throw InputError(fname + ": no root attribute 'kind'; not a stockline result file");
+    const std::string kind = r.attr_string("/", "kind");
+    if (kind != "charging")
+      throw InputError(fname + ": kind '" + kind +
+                       "' is not a charging result (refit reads kind 'charging' or CSV)");
+  }
+  const core::ChargingResultFile f = core::read_charging(file);
+  auto attr = [&](const char* name, const std::optional<double>& v, bool required) -> double {
+    if (!v) {
       if (required) throw InputError(fname + ": missing root attribute '" + std::string(name) + "'");
       return std::numeric_limits<double>::quiet_NaN();
     }
-    const double v = r.attr_double("/", name);
-    if (!std::isfinite(v))
+    if (!std::isfinite(*v))
       throw InputError(fname + ": root attribute '" + std::string(name) + "' is not finite");
-    return v;
+    return *v;
   };
   CaseData c;
   c.source = fname;
   c.where = fname;
-  c.name = r.has_attr("/", "case_name") ? r.attr_string("/", "case_name") : file.stem().string();
-  c.params.phi0_deg = attr("phi0_deg", true);
-  c.params.theta_ch_deg = attr("theta_ch_deg", true);
-  c.params.depth_m = attr("stock_line_depth_m", false);
+  c.name = f.case_name.empty() ? file.stem().string() : f.case_name;
+  c.params.phi0_deg = attr("phi0_deg", f.phi0_deg, true);
+  c.params.theta_ch_deg = attr("theta_ch_deg", f.theta_ch_deg, true);
+  c.params.depth_m = attr("stock_line_depth_m", f.stock_line_depth_m, false);
   if (!std::isnan(c.params.depth_m) && !(c.params.depth_m > 0.0))
     throw InputError(fname + ": root attribute 'stock_line_depth_m' must be > 0 m");
-  c.length_scale = attr("length_scale", true);
+  c.length_scale = attr("length_scale", f.length_scale, true);
   if (!(c.length_scale > 0.0)) throw InputError(fname + ": root attribute 'length_scale' must be > 0");
-  if (!r.exists("/circles")) throw InputError(fname + ": no group /circles");
-  for (const auto& n : r.list("/circles")) {
-    const std::string g = "/circles/" + n;
-    auto get = [&](const char* ds, const char* unit) {
-      const std::string p = g + "/" + ds;
-      if (!r.exists(p)) throw InputError(fname + ": missing dataset " + p);
-      const std::string u = r.units(p);
-      if (u != unit)
-        throw InputError(fname + ": dataset " + p + " has units '" + u + "', expected '" + unit + "'" +
-                         (std::string(unit) == "m" ? " (heights must be in metres)" : ""));
-      const double v = r.scalar(p);
-      if (!std::isfinite(v) && !skip_nonfinite)
-        throw InputError(fname + ": dataset " + p + " is not finite (" + fmt(v) +
+  for (const auto& ci : f.circles) {
+    const std::string g = "/circles/" + ci.name;
+    auto get = [&](const char* ds, const std::optional<double>& v) {
+      if (!v) throw InputError(fname + ": missing dataset " + g + "/" + ds);
+      if (!std::isfinite(*v) && !skip_nonfinite)
+        throw InputError(fname + ": dataset " + g + "/" + ds + " is not finite (" + fmt(*v) +
                          "); --skip-nonfinite leaves such circles out");
-      return v;
+      return *v;
     };
-    const double h = get("packing_height", "m") * c.length_scale;
+    const double h = get("packing_height", ci.packing_height_m) * c.length_scale;
     if (h < 0.0) throw InputError(fname + ": dataset " + g + "/packing_height is negative");
-    const double pin = get("phi_in", "deg"), pout = get("phi_out", "deg");
+    const double pin = get("phi_in", ci.phi_in_deg), pout = get("phi_out", ci.phi_out_deg);
     const bool hok = std::isfinite(h);
     if (hok && std::isfinite(pin))
       c.flank[kInner].push_back({h, pin, 1.0, fname + ":" + g});

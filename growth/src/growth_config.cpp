@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/errors.hpp"
 #include "stockline/core/store.hpp"
 
@@ -47,8 +48,15 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
 
   // ---- material ----
   core::Section ma = root.table("material", "burden material");
-  g.bulk_density = ma.number("bulk_density_kg_per_m3", Range::positive(),
-                             "bulk density of the bed: V_k = m_k / rho [kg/m^3]");
+  cfg.density_from_dem =
+      ma.boolean_or("bulk_density_from_dem", false,
+                    "take the bulk density from trajectory.dem_file (its bulk_density_kg_per_m3, measured "
+                    "under the DEM stock line), so that V_k = m_k / rho is the DEM's charged volume");
+  if (cfg.density_from_dem && ma.has("bulk_density_kg_per_m3"))
+    ma.fail("bulk_density_kg_per_m3", "give either bulk_density_kg_per_m3 or bulk_density_from_dem = true");
+  if (!cfg.density_from_dem)
+    g.bulk_density = ma.number("bulk_density_kg_per_m3", Range::positive(),
+                               "bulk density of the bed: V_k = m_k / rho [kg/m^3]");
   g.phi0_deg = ma.number("phi0_deg", Range{0.0, 90.0, true, true},
                          "natural repose angle phi0 (coefficient surfaces and both baselines) [deg]");
   ma.finish();
@@ -104,6 +112,10 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   cfg.dem_threshold =
       tr.number_or("dem_threshold", 0.03, Range{0.0, 1.0, true, true},
                    "mass fraction per radial bin that marks the stream edges (the seed: 3 %)");
+  cfg.dem_edges = core::landing_method(tr.choice_or(
+      "dem_edge_method", "walk", {"walk", "cumulative"},
+      "edges = dem: the seed's walk from the maximum to the dem_threshold points, or the "
+      "dem_threshold and 1 - dem_threshold quantiles of the cumulative mass (core/landing.hpp)"));
   g.dem_centroid = tr.boolean_or("dem_centroid", true,
                                  "edges = dem: the centroid at the DEM maximum (else the chute model)");
   const std::string drag =
@@ -133,6 +145,8 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   g.landing_outside = lo == "clip" ? LandingOutside::kClip : LandingOutside::kError;
   sl.finish();
 
+  if (cfg.density_from_dem && dem_file.empty())
+    tr.fail("dem_file", "material.bulk_density_from_dem = true needs trajectory.dem_file");
   if (!dem_file.empty()) {
     cfg.dem_file = resolve(tr, dem_file);
     if (!fs::exists(cfg.dem_file)) tr.fail("dem_file", "no such file: " + cfg.dem_file.string());
@@ -166,12 +180,17 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   g.ceiling_deg =
       an.number_or("ceiling_deg", cfg.law.angle_ceiling_deg.value_or(90.0), Range::open_closed(0.0, 90.0),
                    "no predicted repose angle above this (default: the law file's, else 90) [deg]");
-  const std::string ph =
-      an.choice_or("packing_height", "above-initial-line", {"above-initial-line", "above-base-level"},
-                   "packing height h of the moved centroid point: above the initial stock line, "
-                   "or above z = 0");
-  g.packing_height =
-      ph == "above-base-level" ? PackingHeight::kAboveBaseLevel : PackingHeight::kAboveInitialLine;
+  const std::string ph = an.choice_or(
+      "packing_height", "above-initial-line", {"stock-line-apex", "above-initial-line", "above-base-level"},
+      "packing height h: the apex of the new stock line above the initial line (as the DEM monitors and "
+      "the refit measure it), or the moved centroid point above the initial line, or above z = 0");
+  g.packing_height = ph == "above-base-level"     ? PackingHeight::kAboveBaseLevel
+                     : ph == "above-initial-line" ? PackingHeight::kAboveInitialLine
+                                                  : PackingHeight::kStockLineApex;
+  g.min_law_height = an.number_or(
+      "min_law_height_m", 0.0, Range::non_negative(),
+      "law scale: below this packing height the angles are held at phi(min_law_height_m) instead of "
+      "falling to phi(0) = 0 (set it to the smallest height the laws were fitted on) [m]");
   if (cfg.coefficients == "surfaces" && !cfg.law.surfaces)
     an.fail("coefficients", "coefficients = \"surfaces\" but " + cfg.law_origin + " has no [surfaces]");
   if (cfg.coefficients == "case" && case_name.empty())
@@ -309,75 +328,106 @@ InOutLaws laws_for(const GrowthConfig& cfg, double chute_angle_deg) {
 
 void load_dem_inputs(GrowthConfig& cfg) {
   if (cfg.dem_file.empty()) return;
-  core::H5Reader h(cfg.dem_file);
-  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
-  if (kind != "charging")
-    throw core::InputError(cfg.dem_file.string() +
-                           ": expected a DEM `charging` result (root attribute kind = "
-                           "\"charging\"), found kind = \"" +
-                           kind + "\"");
+  const core::ChargingResultFile dem = core::read_charging(cfg.dem_file);
+  const std::string file = cfg.dem_file.string();
   GrowthSetup& g = cfg.setup;
+  if (cfg.density_from_dem) {
+    if (!dem.bulk_density_kg_per_m3 || !(*dem.bulk_density_kg_per_m3 > 0.0))
+      throw core::InputError(file +
+                             ": material.bulk_density_from_dem needs a positive root attribute "
+                             "bulk_density_kg_per_m3");
+    g.bulk_density = *dem.bulk_density_kg_per_m3;
+  }
+  if (dem.circles.empty()) throw core::InputError(file + ": /circles is empty");
   if (cfg.program_from_dem) {
-    if (!h.has_attr("/", "theta_ch_deg") || !h.exists("/circles"))
-      throw core::InputError(cfg.dem_file.string() +
+    if (!dem.theta_ch_deg)
+      throw core::InputError(file +
                              ": charging.from_dem needs the root attribute theta_ch_deg and "
                              "/circles/NNN/mass_charged");
-    const double theta = h.attr_double("/", "theta_ch_deg");
-    const double factor = h.has_attr("/", "sector_deg") ? 360.0 / h.attr_double("/", "sector_deg") : 1.0;
+    const double theta = *dem.theta_ch_deg;
+    const double factor = dem.ring_factor();
     g.program.clear();
-    for (const auto& n : h.list("/circles")) {
-      const std::string m = "/circles/" + n + "/mass_charged";
-      if (!h.exists(m)) throw core::InputError(cfg.dem_file.string() + ": no " + m + " (charging.from_dem)");
-      const double mass = factor * h.scalar(m);
-      if (!(mass > 0.0)) throw core::InputError(cfg.dem_file.string() + ": " + m + " is not positive");
+    for (const auto& c : dem.circles) {
+      const std::string m = "/circles/" + c.name + "/mass_charged";
+      if (!c.mass_charged_kg) throw core::InputError(file + ": no " + m + " (charging.from_dem)");
+      const double mass = factor * *c.mass_charged_kg;
+      if (!(mass > 0.0)) throw core::InputError(file + ": " + m + " is not positive");
       g.program.push_back({0, theta, mass});
     }
-    if (g.program.empty())
-      throw core::InputError(cfg.dem_file.string() + ": /circles is empty (charging.from_dem)");
     const double a = theta * std::numbers::pi / 180.0;
     if (g.chute.length_m * std::sin(a) - g.chute.floor_offset_m * std::cos(a) >= g.throat_radius_m)
-      throw core::InputError(cfg.dem_file.string() + ": at theta_ch_deg = " + fmt(theta) +
+      throw core::InputError(file + ": at theta_ch_deg = " + fmt(theta) +
                              " the chute tip is outside the throat of the growth config");
     g.ring_laws = {laws_for(cfg, theta)};
   }
   if (cfg.initial_from_dem) {
-    if (!h.exists("/initial/stock_line_r"))
-      throw core::InputError(cfg.dem_file.string() +
-                             ": no /initial/stock_line_r (stock_line.initial = \"dem\")");
-    const auto r = h.doubles("/initial/stock_line_r"), z = h.doubles("/initial/stock_line_z");
-    if (r.size() != z.size() || r.size() < 2)
-      throw core::InputError(cfg.dem_file.string() +
-                             ": /initial/stock_line_r and _z differ in length or are too short");
-    g.initial = StockLine::resampled(r, z, g.throat_radius_m, g.nodes);
+    if (dem.initial_r.empty())
+      throw core::InputError(file + ": no /initial/stock_line_r (stock_line.initial = \"dem\")");
+    g.initial = StockLine::resampled(dem.initial_r, dem.initial_z, g.throat_radius_m, g.nodes);
   }
   if (g.edges != EdgeSource::kDem) return;
-  if (!h.exists("/circles")) throw core::InputError(cfg.dem_file.string() + ": no /circles group");
-  const auto names = h.list("/circles");
-  if (names.empty()) throw core::InputError(cfg.dem_file.string() + ": /circles is empty");
-  std::vector<double> bins;
-  if (h.exists("/radial_bins_r")) bins = h.doubles("/radial_bins_r");
   g.dem_landing.clear();
-  for (const auto& n : names) {
-    const std::string base = "/circles/" + n + "/";
-    if (!bins.empty() && h.exists(base + "mass_fraction")) {
-      const auto f = h.doubles(base + "mass_fraction");
-      if (f.size() != bins.size())
-        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction has " +
-                               std::to_string(f.size()) + " values, /radial_bins_r has " +
-                               std::to_string(bins.size()));
+  for (const auto& c : dem.circles) {
+    const std::string base = "/circles/" + c.name + "/";
+    if (!dem.radial_bins_r.empty() && !c.mass_fraction.empty()) {
       try {
-        g.dem_landing.push_back(landing_from_mass_fraction(bins, f, cfg.dem_threshold));
+        g.dem_landing.push_back(
+            landing_from_mass_fraction(dem.radial_bins_r, c.mass_fraction, cfg.dem_threshold, cfg.dem_edges));
       } catch (const core::InputError& e) {
-        throw core::InputError(cfg.dem_file.string() + ": " + base + "mass_fraction: " + e.what());
+        throw core::InputError(file + ": " + base + "mass_fraction: " + e.what());
       }
-    } else if (h.exists(base + "landing_r_centroid")) {
-      g.dem_landing.push_back({h.scalar(base + "landing_r_lower"), h.scalar(base + "landing_r_centroid"),
-                               h.scalar(base + "landing_r_upper")});
+    } else if (c.landing_r_centroid_m && c.landing_r_lower_m && c.landing_r_upper_m) {
+      g.dem_landing.push_back({*c.landing_r_lower_m, *c.landing_r_centroid_m, *c.landing_r_upper_m});
     } else {
-      throw core::InputError(cfg.dem_file.string() + ": " + base +
-                             " has neither mass_fraction nor landing_r_*");
+      throw core::InputError(file + ": " + base + " has neither mass_fraction nor landing_r_*");
     }
   }
+}
+
+namespace {
+
+GrowthConfig parse_loaded(core::Config& c) {
+  core::Section root = c.root();
+  root.choice("kind", {"growth"}, "what this config describes");
+  GrowthConfig g = parse_growth_config(root);
+  load_dem_inputs(g);
+  return g;
+}
+
+}  // namespace
+
+GrowthConfig growth_config_of_result(const fs::path& growth_file,
+                                     const std::vector<std::string>& extra_sets) {
+  core::H5Reader h(growth_file);
+  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
+  if (kind != "growth")
+    throw core::InputError(growth_file.string() + ": expected a `growth` result, found kind = \"" + kind +
+                           "\"");
+  if (!h.has_attr("/", "config_text") || !h.has_attr("/", "config_source"))
+    throw core::InputError(
+        growth_file.string() +
+        ": records no config (root attributes config_text, config_source); give the growth "
+        "config instead");
+  // config_text is the file as read followed by one "# --set key=value" line per override.
+  std::string text = h.attr_string("/", "config_text");
+  std::vector<std::string> sets;
+  const std::string marker = "\n# --set ";
+  for (auto pos = text.rfind(marker); pos != std::string::npos; pos = text.rfind(marker)) {
+    const std::string tail = text.substr(pos + marker.size());
+    if (tail.find('\n') != std::string::npos) break;
+    sets.insert(sets.begin(), tail);
+    text.erase(pos);
+  }
+  core::Config c = core::Config::parse(text, h.attr_string("/", "config_source"));
+  for (const auto& s : sets) c.set(s);
+  for (const auto& s : extra_sets) c.set(s);
+  return parse_loaded(c);
+}
+
+GrowthConfig growth_config_from_file(const fs::path& config_file, const std::vector<std::string>& sets) {
+  core::Config c = core::Config::load_file(config_file);
+  for (const auto& s : sets) c.set(s);
+  return parse_loaded(c);
 }
 
 }  // namespace stockline::growth

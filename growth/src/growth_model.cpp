@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -65,8 +66,8 @@ class SelfAdaption final : public StackingModel {
     HeapShape h;
     for (int j = 0; j < 3; ++j) h.top.push_back(c.moved(j, s));
     std::sort(h.top.begin(), h.top.end(), [](const Point& a, const Point& b) { return a.r < b.r; });
-    h.packing_height = c.height_of(c.moved(1, s));
-    const double hl = c.length_scale * h.packing_height;
+    h.packing_height = c.packing_height_of(h.top, c.moved(1, s));
+    const double hl = c.law_height(h.packing_height);
     h.phi_in_deg = std::max(0.0, c.laws->inner.angle_deg(hl, c.ceiling_deg));
     h.phi_out_deg = std::max(0.0, c.laws->outer.angle_deg(hl, c.ceiling_deg));
     h.tan_in = std::tan(h.phi_in_deg * kDeg);
@@ -74,7 +75,7 @@ class SelfAdaption final : public StackingModel {
     return h;
   }
   void check(double s, const CircleState& c) const override {
-    const double hl = c.length_scale * c.height_of(c.moved(1, s));
+    const double hl = c.law_height(heap(s, c).packing_height);
     if (!(hl > 0.0)) return;
     const struct {
       const char* side;
@@ -101,7 +102,7 @@ class OneLine final : public StackingModel {
     HeapShape h;
     const Point apex = c.moved(1, s);
     h.top = {apex};
-    h.packing_height = c.height_of(apex);
+    h.packing_height = c.packing_height_of(h.top, apex);
     h.phi_in_deg = h.phi_out_deg = c.phi0_deg;
     h.tan_in = h.tan_out = std::tan(c.phi0_deg * kDeg);
     return h;
@@ -132,7 +133,7 @@ class TwoLine final : public StackingModel {
     HeapShape h;
     const Point a = apex(c);
     h.top = {a};
-    h.packing_height = c.height_of(a);
+    h.packing_height = c.packing_height_of(h.top, a);
     h.phi_out_deg = c.phi0_deg;
     h.tan_out = std::tan(c.phi0_deg * kDeg);
     h.tan_in = std::min(std::tan(c.phi0_deg * kDeg) * std::exp(-s / 0.01), 1e6);
@@ -154,6 +155,17 @@ Point CircleState::moved(int j, double s) const {
 
 double CircleState::height_of(const Point& p) const {
   return packing_height == PackingHeight::kAboveBaseLevel ? p.z : p.z - initial->height_at(p.r);
+}
+
+double CircleState::packing_height_of(const std::vector<Point>& top, const Point& centroid) const {
+  if (packing_height != PackingHeight::kStockLineApex) return height_of(centroid);
+  double h = previous_apex;
+  for (const Point& p : top) h = std::max(h, height_of(p));
+  return h;
+}
+
+double CircleState::law_height(double h_model) const {
+  return std::max(length_scale * h_model, min_law_height);
 }
 
 double HeapShape::height_at(double r) const {
@@ -187,41 +199,14 @@ std::unique_ptr<StackingModel> make_model(const std::string& name) {
 }
 
 LandingRadii landing_from_mass_fraction(const std::vector<double>& r, const std::vector<double>& f,
-                                        double threshold) {
-  if (r.size() != f.size() || r.size() < 3)
-    throw core::InputError("radial mass fraction: need at least 3 bins and as many radii as fractions");
-  const std::size_t n = r.size();
-  const std::size_t k = static_cast<std::size_t>(std::max_element(f.begin(), f.end()) - f.begin());
-  if (!(f[k] > threshold))
-    throw core::InputError("radial mass fraction: the maximum (" + std::to_string(f[k]) +
+                                        double threshold, core::LandingMethod method) {
+  const core::LandingEdges e = core::landing_edges(r, f, threshold, method);
+  if (!e.valid) {
+    const double mx = f.empty() ? 0.0 : *std::max_element(f.begin(), f.end());
+    throw core::InputError("radial mass fraction: the maximum (" + std::to_string(mx) +
                            ") is not above the edge threshold (" + std::to_string(threshold) + ")");
-  LandingRadii out;
-  out.centroid = r[k];
-  if (k > 0 && k + 1 < n) {
-    const double den = f[k - 1] - 2.0 * f[k] + f[k + 1];
-    if (den < 0.0) {
-      const double off = 0.5 * (f[k - 1] - f[k + 1]) / den;
-      const double hl = 0.5 * (r[k + 1] - r[k - 1]);
-      out.centroid = r[k] + std::clamp(off, -0.5, 0.5) * hl;
-    }
   }
-  out.lower = r.front();
-  for (std::size_t i = k; i > 0; --i) {
-    if (f[i - 1] <= threshold) {
-      const double w = (f[i] - threshold) / (f[i] - f[i - 1]);
-      out.lower = r[i] + w * (r[i - 1] - r[i]);
-      break;
-    }
-  }
-  out.upper = r.back();
-  for (std::size_t i = k; i + 1 < n; ++i) {
-    if (f[i + 1] <= threshold) {
-      const double w = (f[i] - threshold) / (f[i] - f[i + 1]);
-      out.upper = r[i] + w * (r[i + 1] - r[i]);
-      break;
-    }
-  }
-  return out;
+  return {e.lower, e.centroid, e.upper};
 }
 
 namespace {
@@ -332,6 +317,10 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   st.ceiling_deg = g.ceiling_deg;
   st.phi0_deg = g.phi0_deg;
   st.packing_height = g.packing_height;
+  st.min_law_height = g.min_law_height;
+  st.previous_apex = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < previous.size(); ++i)
+    st.previous_apex = std::max(st.previous_apex, previous.z[i] - initial.height_at(previous.r[i]));
   const double R = g.throat_radius_m;
   for (int j = 0; j < 3; ++j) {
     st.lines[j] = &cl.lines[j];
@@ -419,6 +408,9 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   res.phi_out_deg = h.phi_out_deg;
   res.packing_height = h.packing_height;
   res.packing_height_law = g.length_scale * h.packing_height;
+  res.negative_rise = s < 0.0;
+  res.reaches_wall =
+      res.line.z.back() > previous.z.back() + 1e-12 * R || res.clipped[0] || res.clipped[1] || res.clipped[2];
   for (int j = 0; j < 3; ++j) {
     res.moved[j] = st.moved(j, s);
     cl.lines[j].sample(48, std::min(res.moved[j].z, res.landing[j].z), res.flow_r[j], res.flow_z[j]);
@@ -451,6 +443,27 @@ ModelRun run_model(const GrowthSetup& g, const StackingModel& model,
     run.circles.push_back(solve_circle(g, model, k, *prev, initial));
     prev = &run.circles.back().line;
     if (progress) progress(k + 1);
+  }
+  return run;
+}
+
+ModelRun run_model_one_step(const GrowthSetup& g, const StackingModel& model,
+                            const std::vector<StockLine>& previous, const StockLine& initial) {
+  ModelRun run;
+  run.model = model.name();
+  const std::size_t n = std::min(g.program.size(), previous.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    try {
+      run.circles.push_back(solve_circle(g, model, k, previous[k], initial));
+    } catch (const std::runtime_error& e) {  // InputError or PhysicsFailure of this circle
+      CircleResult failed;
+      failed.solved = false;
+      failed.failure = e.what();
+      failed.line = previous[k];
+      failed.mass_kg = g.program[k].mass_kg;
+      failed.set_volume = g.program[k].mass_kg / g.bulk_density;
+      run.circles.push_back(std::move(failed));
+    }
   }
   return run;
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/errors.hpp"
 
 namespace stockline::growth {
@@ -141,6 +142,9 @@ std::map<std::string, StockLineSet> read_growth_models(const std::filesystem::pa
       l.r = h.doubles(base + "/" + c + "/stock_line_r");
       l.z = h.doubles(base + "/" + c + "/stock_line_z");
       l.mass_kg = h.scalar(base + "/" + c + "/mass_charged");
+      const std::string nr = base + "/" + c + "/negative_rise", rw = base + "/" + c + "/reaches_wall";
+      if (h.exists(nr) && h.scalar(nr) > 0.5) l.flags |= 1;
+      if (h.exists(rw) && h.scalar(rw) > 0.5) l.flags |= 2;
       s.circles.push_back(std::move(l));
     }
     out[m] = std::move(s);
@@ -150,46 +154,23 @@ std::map<std::string, StockLineSet> read_growth_models(const std::filesystem::pa
 }
 
 StockLineSet read_charging_lines(const std::filesystem::path& file) {
-  core::H5Reader h(file);
-  const std::string kind = h.has_attr("/", "kind") ? h.attr_string("/", "kind") : "";
-  if (kind != "charging")
-    throw core::InputError(file.string() + ": expected a DEM `charging` result, found kind = \"" + kind +
-                           "\"");
+  const core::ChargingResultFile f = core::read_charging(file);
   StockLineSet s;
   s.kind = "charging";
   s.file = file;
-  if (h.has_attr("/", "bulk_density_kg_per_m3"))
-    s.bulk_density = h.attr_double("/", "bulk_density_kg_per_m3");
+  if (f.bulk_density_kg_per_m3) s.bulk_density = *f.bulk_density_kg_per_m3;
   // A DEM run of a sector charges sector_deg / 360 of the ring: its masses are scaled to the full ring, which
   // is what the axisymmetric model and Eq. 16 (2 pi r) describe.
-  double ring_factor = 1.0;
-  if (h.has_attr("/", "sector_deg")) {
-    const double sector = h.attr_double("/", "sector_deg");
-    if (!(sector > 0.0 && sector <= 360.0))
-      throw core::InputError(file.string() + ": root attribute sector_deg = " + std::to_string(sector) +
-                             " is outside (0, 360]");
-    ring_factor = 360.0 / sector;
-  }
-  s.sector_factor = ring_factor;
-  if (h.exists("/initial/stock_line_r")) {
-    s.initial_r = h.doubles("/initial/stock_line_r");
-    s.initial_z = h.doubles("/initial/stock_line_z");
-  }
-  if (!h.exists("/circles")) throw core::InputError(file.string() + ": no /circles group");
-  for (const auto& c : h.list("/circles")) {
-    const std::string b = "/circles/" + c + "/";
-    if (!h.exists(b + "stock_line_r") || !h.exists(b + "stock_line_z"))
-      throw core::InputError(file.string() + ": " + b + " lacks stock_line_r or stock_line_z");
+  s.sector_factor = f.ring_factor();
+  s.initial_r = f.initial_r;
+  s.initial_z = f.initial_z;
+  for (const auto& c : f.circles) {
+    if (!c.has_stock_line())
+      throw core::InputError(file.string() + ": /circles/" + c.name + "/ lacks stock_line_r or stock_line_z");
     CircleLine l;
-    l.r = h.doubles(b + "stock_line_r");
-    l.z = h.doubles(b + "stock_line_z");
-    if (l.r.size() != l.z.size() || l.r.size() < 2)
-      throw core::InputError(file.string() + ": " + b +
-                             "stock_line_r and _z differ in length or are too short");
-    for (std::size_t i = 1; i < l.r.size(); ++i)
-      if (!(l.r[i] > l.r[i - 1]))
-        throw core::InputError(file.string() + ": " + b + "stock_line_r is not strictly increasing");
-    if (h.exists(b + "mass_charged")) l.mass_kg = ring_factor * h.scalar(b + "mass_charged");
+    l.r = c.stock_line_r;
+    l.z = c.stock_line_z;
+    if (c.mass_charged_kg) l.mass_kg = s.sector_factor * *c.mass_charged_kg;
     s.circles.push_back(std::move(l));
   }
   if (s.circles.empty()) throw core::InputError(file.string() + ": /circles is empty");

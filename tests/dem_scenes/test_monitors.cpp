@@ -173,6 +173,7 @@ TEST(Columns, MaskSelectsTheCircle) {
   ColumnGrid g;
   g.radial = 10;
   g.circumferential = 1;
+  g.cell_height = CellHeight::kTop;
   auto s = sample_columns(c.view(), g, mask);
   EXPECT_DOUBLE_EQ(s.total_mass, 4.0);
   const std::size_t i20 = static_cast<std::size_t>(0.20 / (g.r_max / 10));

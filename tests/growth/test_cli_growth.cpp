@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "../cli/run_cli.hpp"
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/store.hpp"
 #include "test_helpers.hpp"
 
@@ -162,4 +163,55 @@ TEST(GrowthCli, BadInputExitsTwoNamingTheKey) {
   EXPECT_NE(r.output.find("angles.coefficients"), std::string::npos) << r.output;
   r = run_stockline("check-config " + kShipped.string() + " --quiet");
   EXPECT_EQ(r.code, 0) << r.output;
+}
+
+namespace {
+
+// A growth config in the geometry of the DEM charging scene's defaults (configs/demo/growth.toml) that takes
+// its program, edges and bulk density from `dem`, with the published NA-3 law.
+std::string chain_config(const fs::path& dem) {
+  return "kind = \"growth\"\nname = \"chain\"\n[furnace]\nthroat_radius_mm = 276.5\npivot_height_mm = 150.0\n"
+         "stock_line_depth_mm = 120.0\n[material]\nbulk_density_from_dem = true\nphi0_deg = 34.5\n"
+         "[chute]\nlength_mm = 259.3\nspeed_rpm = 8.0\nfriction = 0.5\nentry_speed_m_per_s = 1.0\n"
+         "normal_load = \"floor\"\n[trajectory]\ndem_file = \"" +
+         dem.string() +
+         "\"\n[stock_line]\nnodes = 500\nlanding_outside = \"clip\"\n[charging]\nfrom_dem = true\n"
+         "[angles]\ncoefficients = \"case\"\ncase = \"NA-3\"\n" +
+         growth_test::published_inline_law();
+}
+
+}  // namespace
+
+// The model's set volume is the DEM's charged volume at the DEM's bulk density
+// (material.bulk_density_from_dem with the program from the DEM), so V of Eq. 18 is the same on both sides.
+TEST(GrowthCli, SetVolumeIsTheDemChargedVolumeAtTheDemDensity) {
+  const fs::path d = growth_test::temp_dir("density");
+  ASSERT_EQ(run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " -q").code,
+            0);
+  write_synthetic_charging(d / "dem.h5", d / "model.h5", 0.0, 0.2);
+  {  // give it a density other than the shipped config's 600
+    stockline::core::ChargingResultFile f = stockline::core::read_charging(d / "dem.h5");
+    f.bulk_density_kg_per_m3 = 523.0;
+    f.circles.resize(6);  // the chain geometry's chute tip is only 270 mm above the bed
+    H5Writer w(d / "dem523.h5");
+    stockline::core::write_charging(w, f);
+    w.commit();
+  }
+  growth_test::write_file(d / "chain.toml", chain_config(d / "dem523.h5"));
+  auto r = run_stockline("growth " + (d / "chain.toml").string() + " --out " + (d / "chain.h5").string() +
+                         " -q --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto f = stockline::core::read_charging(d / "dem523.h5");
+  H5Reader g(d / "chain.h5");
+  EXPECT_DOUBLE_EQ(g.attr_double("/", "bulk_density_kg_per_m3"), 523.0);
+  const auto vset = g.doubles("/program/set_volume");
+  ASSERT_EQ(vset.size(), f.circles.size());
+  for (std::size_t k = 0; k < vset.size(); ++k)
+    EXPECT_NEAR(vset[k], *f.circles[k].mass_charged_kg * 4.0 / 523.0, 1e-15 * vset[k]) << k;
+  // A fixed density beside bulk_density_from_dem is refused, naming the key.
+  r = run_stockline("growth " + (d / "chain.toml").string() +
+                    " --set material.bulk_density_kg_per_m3=500 -q");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("bulk_density_from_dem"), std::string::npos) << r.output;
+  fs::remove_all(d);
 }

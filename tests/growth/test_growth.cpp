@@ -2,6 +2,7 @@
 // the axis, landing outside the throat, laws that predict negative angles, and edges from DEM radii.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -61,6 +62,36 @@ TEST(Growth, EveryCircleHoldsTheSetVolumeToTheTolerance) {
   const GrowthResult tight = run_growth(t);
   for (const auto& c : tight.runs[0].circles)
     EXPECT_LT(std::abs(c.volume - c.set_volume) / c.set_volume, 1e-6);
+}
+
+TEST(Growth, CentroidPackingHeightIsTheMovedCentroidPoint) {
+  GrowthSetup g = setup_from(growth_config());
+  g.packing_height = PackingHeight::kAboveInitialLine;
+  const ModelRun run = run_model(g, *make_self_adaption());
+  for (const auto& c : run.circles) EXPECT_NEAR(c.packing_height, c.moved[1].z, 1e-12);
+}
+
+// Below min_law_height the angles are held at phi(min_law_height) instead of falling to phi(0) = 0.
+TEST(Growth, AnglesHeldBelowTheLawsFittedRange) {
+  GrowthSetup g = setup_from(growth_config());
+  g.models = {"self-adaption"};
+  const ModelRun free = run_model(g, *make_self_adaption());
+  const double h_min = 2.0 * free.circles.front().packing_height_law;
+  g.min_law_height = h_min;
+  const ModelRun held = run_model(g, *make_self_adaption());
+  const InOutLaws& l = g.ring_laws[0];
+  int below = 0;
+  for (const auto& c : held.circles) {
+    if (c.packing_height_law < h_min) {
+      ++below;
+      EXPECT_NEAR(c.phi_in_deg, l.inner.angle_deg(h_min, 90.0), 1e-9);
+      EXPECT_NEAR(c.phi_out_deg, l.outer.angle_deg(h_min, 90.0), 1e-9);
+    } else {
+      EXPECT_NEAR(c.phi_in_deg, l.inner.angle_deg(c.packing_height_law, 90.0), 1e-9);
+    }
+  }
+  EXPECT_GE(below, 1);
+  EXPECT_GT(held.circles.front().phi_in_deg, free.circles.front().phi_in_deg + 1.0);
 }
 
 TEST(Growth, SelfAdaptionAnglesFollowTheLawAtThePackingHeight) {

@@ -30,8 +30,45 @@ ColumnSample sample_columns(const ParticleView& p, const ColumnGrid& g, std::spa
     const int i = std::min(nr - 1, static_cast<int>((r - g.r_min) / dr));
     const int j = std::min(nc - 1, static_cast<int>(a / dth));
     const std::size_t c = static_cast<std::size_t>(i * nc + j);
-    top[c] = std::max(top[c], p.z[k] + p.radius[k]);
+    if (g.cell_height == CellHeight::kTop) top[c] = std::max(top[c], p.z[k] + p.radius[k]);
     if (!p.mass.empty() && (mask.empty() || mask[k] != 0)) mass[c] += p.mass[k];
+  }
+  if (g.cell_height == CellHeight::kSurface) {
+    // Each particle raises the monitors whose centre it covers; in a periodic sector also through its
+    // images one span either side (a full circle is periodic: its images are the particle itself).
+    const bool images = g.periodic || g.span_rad >= two_pi - 1e-12;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const double R = p.radius[k], R2 = R * R;
+      const double x0 = p.x[k] - g.cx, y0 = p.y[k] - g.cy;
+      const double r = std::hypot(x0, y0);
+      if (r + R < g.r_min || r - R >= g.r_max) continue;
+      const double a0 = std::remainder(std::atan2(y0, x0) - g.theta0_rad, two_pi);  // in [-pi, pi]
+      const int i0 = std::max(0, static_cast<int>(std::floor((r - R - g.r_min) / dr)));
+      const int i1 = std::min(nr - 1, static_cast<int>(std::floor((r + R - g.r_min) / dr)));
+      for (int im = images ? -1 : 0; im <= (images ? 1 : 0); ++im) {
+        const double c = std::cos(im * g.span_rad), sn = std::sin(im * g.span_rad);
+        const double x = c * x0 - sn * y0, y = sn * x0 + c * y0;  // the image, rotated by im spans
+        int j0 = 0, j1 = nc - 1;
+        if (r > R) {
+          // Angular window of the image from theta0, unwrapped.
+          const double a = a0 + im * g.span_rad, half = std::asin(R / r);
+          if (a + half < 0.0 || a - half >= g.span_rad) continue;
+          j0 = std::max(0, static_cast<int>(std::floor((a - half) / dth)));
+          j1 = std::min(nc - 1, static_cast<int>(std::floor((a + half) / dth)));
+        }
+        for (int i = i0; i <= i1; ++i) {
+          const double rc = g.r_min + (i + 0.5) * dr;
+          for (int j = j0; j <= j1; ++j) {
+            const double tc = g.theta0_rad + (j + 0.5) * dth;
+            const double ex = rc * std::cos(tc) - x, ey = rc * std::sin(tc) - y;
+            const double d2 = ex * ex + ey * ey;
+            if (d2 >= R2) continue;
+            const std::size_t cell = static_cast<std::size_t>(i * nc + j);
+            top[cell] = std::max(top[cell], p.z[k] + std::sqrt(R2 - d2));
+          }
+        }
+      }
+    }
   }
   ColumnSample s;
   s.r = g.centres();

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "stockline/core/landing.hpp"
+
 namespace stockline::dem::monitors {
 
 LandingStats landing_statistics(const std::vector<double>& r, const std::vector<double>& mass,
@@ -17,60 +19,26 @@ LandingStats landing_statistics(const std::vector<double>& r, const std::vector<
   s.mass_fraction.assign(static_cast<std::size_t>(nb), 0.0);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   s.r_lower = s.r_centroid = s.r_upper = nan;
-  std::vector<std::pair<double, double>> inside;  // (r, m) for the cumulative method
+  std::vector<double> in_r, in_m;  // the samples inside the range (cumulative method)
   for (std::size_t k = 0; k < std::min(r.size(), mass.size()); ++k) {
     if (r[k] < o.r_min || r[k] >= o.r_max) continue;
     const int i = std::min(nb - 1, static_cast<int>((r[k] - o.r_min) / w));
     s.mass_fraction[static_cast<std::size_t>(i)] += mass[k];
     s.total_mass += mass[k];
     ++s.count;
-    inside.emplace_back(r[k], mass[k]);
+    in_r.push_back(r[k]);
+    in_m.push_back(mass[k]);
   }
   if (!(s.total_mass > 0)) return s;
   for (double& f : s.mass_fraction) f /= s.total_mass;
-
-  if (o.method == "cumulative") {
-    std::sort(inside.begin(), inside.end());
-    auto quantile = [&](double q) {
-      double acc = 0;
-      for (const auto& [rk, mk] : inside) {
-        acc += mk;
-        if (acc >= q * s.total_mass) return rk;
-      }
-      return inside.back().first;
-    };
-    s.r_lower = quantile(o.edge_fraction);
-    s.r_centroid = quantile(0.5);
-    s.r_upper = quantile(1.0 - o.edge_fraction);
-    return s;
-  }
-
-  const auto& f = s.mass_fraction;
-  const std::size_t peak = static_cast<std::size_t>(std::max_element(f.begin(), f.end()) - f.begin());
-  s.r_centroid = s.bin_r[peak];
-  if (peak > 0 && peak + 1 < f.size()) {
-    const double a = f[peak - 1], b = f[peak], c = f[peak + 1];
-    const double den = a - 2 * b + c;
-    if (den < 0) s.r_centroid += 0.5 * (a - c) / den * w;
-  }
-  const double e = o.edge_fraction;
-  // Walk outwards from the peak to the first bin below e; interpolate between it and its neighbour.
-  s.r_lower = o.r_min;
-  for (std::size_t i = peak; i-- > 0;) {
-    if (f[i] < e) {
-      const double t = (f[i + 1] - e) / (f[i + 1] - f[i]);
-      s.r_lower = s.bin_r[i + 1] - t * w;
-      break;
-    }
-  }
-  s.r_upper = o.r_max;
-  for (std::size_t i = peak + 1; i < f.size(); ++i) {
-    if (f[i] < e) {
-      const double t = (f[i - 1] - e) / (f[i - 1] - f[i]);
-      s.r_upper = s.bin_r[i - 1] + t * w;
-      break;
-    }
-  }
+  const core::LandingEdges e = core::landing_method(o.method) == core::LandingMethod::kCumulative
+                                   ? core::landing_edges_of_samples(in_r, in_m, o.edge_fraction)
+                                   : (nb >= 3 ? core::landing_edges(s.bin_r, s.mass_fraction, o.edge_fraction,
+                                                                    core::LandingMethod::kWalk)
+                                              : core::LandingEdges{nan, nan, nan, false});
+  s.r_lower = e.lower;
+  s.r_centroid = e.centroid;
+  s.r_upper = e.upper;
   return s;
 }
 

@@ -6,9 +6,14 @@
 
 #include "chute_mesh.hpp"
 #include "scene_engine.hpp"
+#include "stockline/core/landing.hpp"
 #include "stockline/core/progress.hpp"
 
 namespace stockline::dem::scenes {
+
+namespace {
+constexpr double kEdgeFraction = 0.03;  // the seed's 3 % edges of the landing distribution
+}  // namespace
 
 ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   using namespace detail;
@@ -124,11 +129,6 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                    });
   }
   core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
-  monitors::LandingOptions lo;
-  lo.r_min = grid.r_min;
-  lo.r_max = grid.r_max;
-  lo.bins = grid.radial;
-  lo.edge_fraction = 0.03;
   RunSummary s;
   for (int k = 0; k < cfg.circles; ++k) {
     const auto circle_t0 = std::chrono::steady_clock::now();
@@ -161,7 +161,15 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     c.columns = monitors::sample_columns(p.view(), grid, mask);
     c.flanks = monitors::fit_flanks(c.columns.r, c.columns.height, grid.base_z, cfg.flanks);
     // The three landing radii from this circle's radial mass fraction (the seed's reading: maximum and 3 %).
-    c.landing = monitors::landing_statistics(c.columns.r, c.columns.mass_fraction, lo);
+    const core::LandingEdges e = c.columns.r.size() >= 3
+                                     ? core::landing_edges(c.columns.r, c.columns.mass_fraction,
+                                                           kEdgeFraction, core::LandingMethod::kWalk)
+                                     : core::LandingEdges{std::nan(""), std::nan(""), std::nan(""), false};
+    c.landing.bin_r = c.columns.r;
+    c.landing.mass_fraction = c.columns.mass_fraction;
+    c.landing.r_lower = e.lower;
+    c.landing.r_centroid = e.centroid;
+    c.landing.r_upper = e.upper;
     for (std::size_t q = 0; q < p.id.size(); ++q)
       if (mask[q]) c.mass_charged_kg += p.m[q];
     c.particles = static_cast<std::int64_t>(p.id.size());
@@ -204,78 +212,67 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   return res;
 }
 
-void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const ChargingResult& r) {
-  const double deg = 180.0 / std::numbers::pi;
-  w.attr("/", "kind", std::string("charging"));
-  w.attr("/", "case_name", c.case_name);
-  w.attr("/", "fidelity", c.fidelity);
-  w.attr("/", "phi0_deg", c.material.phi0_deg);
-  w.attr("/", "theta_ch_deg", c.chute.inclination_rad * deg);
-  w.attr("/", "stock_line_depth_m", c.stock_line_depth_m);
-  w.attr("/", "throat_radius_m", c.throat_radius_m);
-  w.attr("/", "bulk_density_kg_per_m3", r.bulk_density_kg_per_m3);
-  w.attr("/", "length_scale", c.length_scale);
-  w.attr("/", "sector_deg", c.sector_deg);
-  w.attr("/", "side", c.side);
-  w.attr("/", "feed_mode", c.feed.mode);
-  w.attr("/", "contact_from", c.material.contact_from);
-  w.attr("/", "status", std::string(to_string(r.status)));
-  w.attr("/", "status_message", r.status_message);
-  w.attr("/", "circles_done", static_cast<std::int64_t>(r.circles.size()));
+core::ChargingResultFile charging_record(const ChargingConfig& c, const ChargingResult& r) {
+  core::ChargingResultFile f;
+  f.case_name = c.case_name;
+  f.fidelity = c.fidelity;
+  f.phi0_deg = c.material.phi0_deg;
+  f.theta_ch_deg = c.chute.inclination_rad * 180.0 / std::numbers::pi;
+  f.stock_line_depth_m = c.stock_line_depth_m;
+  f.throat_radius_m = c.throat_radius_m;
+  f.bulk_density_kg_per_m3 = r.bulk_density_kg_per_m3;
+  f.length_scale = c.length_scale;
+  f.sector_deg = c.sector_deg;
+  f.side = c.side;
+  f.feed_mode = c.feed.mode;
+  f.contact_from = c.material.contact_from;
+  f.status = to_string(r.status);
+  f.status_message = r.status_message;
+  f.circles_done = static_cast<std::int64_t>(r.circles.size());
   // A multi-ring program: theta_ch_deg is its first ring's angle; each circle says its own.
   std::vector<double> circle_angle_deg;
   if (c.rings.size() > 1) {
-    w.attr("/", "rings", static_cast<std::int64_t>(c.rings.size()));
+    f.rings = static_cast<std::int64_t>(c.rings.size());
     for (const auto& ring : c.rings)
-      circle_angle_deg.insert(circle_angle_deg.end(), ring.circles, ring.inclination_rad * deg);
+      circle_angle_deg.insert(circle_angle_deg.end(), static_cast<std::size_t>(ring.circles),
+                              ring.inclination_rad * 180.0 / std::numbers::pi);
   }
   const auto& pp = c.material.particle_particle;
   const auto& pw = c.material.particle_wall;
-  w.write("/contact/particle_particle", std::vector<double>{pp.restitution, pp.mu_s, pp.mu_r, pp.eta_r}, "1",
-          "coke-coke e, mu_s, mu_r, eta_r used");
-  w.write("/contact/particle_wall", std::vector<double>{pw.restitution, pw.mu_s, pw.mu_r, pw.eta_r}, "1",
-          "coke-wall e, mu_s, mu_r, eta_r used");
-  w.write("/initial/stock_line_r", r.initial_r, "m", "stock line before the first circle: radius");
-  w.write("/initial/stock_line_z", r.initial_z, "m", "stock line before the first circle: height");
-  w.write("/radial_bins_r", c.columns.centres(), "m", "centres of the radial monitor columns");
-  w.write_scalar("/chute/v_c", r.exit.v_c, "m/s", "closed-form chute exit speed");
-  w.write_scalar("/chute/rho_t", r.exit.rho_t, "m", "release radius");
-  w.write_scalar("/chute/z_t", r.exit.z_t, "m", "release height above the initial bed");
-  w.write_scalar("/wall_time", r.wall_time_s, "s", "wall time of the whole run");
-  w.write_scalar("/dt", r.dt_s, "s", "time step");
-  for (std::size_t k = 0; k < r.circles.size(); ++k) {
-    const auto& ci = r.circles[k];
-    char g[32];
-    std::snprintf(g, sizeof g, "/circles/%03zu/", k + 1);
-    const std::string p(g);
-    w.write(p + "stock_line_r", ci.columns.r, "m", "stock line after this circle: radius");
-    w.write(p + "stock_line_z", ci.columns.height, "m",
-            "stock line after this circle: height above the initial bed");
-    w.write(p + "mass_fraction", ci.columns.mass_fraction, "1",
-            "radial mass fraction of this circle's material");
-    w.write_scalar(p + "phi_in", ci.flanks.phi_in_deg, "deg", "inner repose angle (least-squares flank fit)");
-    w.write_scalar(p + "phi_out", ci.flanks.phi_out_deg, "deg",
-                   "outer repose angle (least-squares flank fit)");
-    w.write_scalar(p + "packing_height", ci.flanks.packing_height_m, "m",
-                   "packing height (apex above the initial bed)");
-    w.write_scalar(p + "r_apex", ci.flanks.r_apex_m, "m", "radius of the apex");
-    w.write_scalar(p + "mass_charged", ci.mass_charged_kg, "kg",
-                   "mass charged in this circle (simulated sector)");
-    w.write_scalar(p + "landing_r_lower", ci.landing.r_lower, "m",
-                   "lower edge: mass fraction 3 % (inner side)");
-    w.write_scalar(p + "landing_r_centroid", ci.landing.r_centroid, "m",
-                   "radius of the maximum mass fraction");
-    w.write_scalar(p + "landing_r_upper", ci.landing.r_upper, "m",
-                   "upper edge: mass fraction 3 % (outer side)");
-    w.write_scalar(p + "wall_time", ci.wall_time_s, "s", "wall time of this circle");
-    w.write_scalar(p + "simulated_time", ci.simulated_time_s, "s",
-                   "simulated time of this circle (charge + settle)");
-    w.write_scalar(p + "particles", static_cast<double>(ci.particles), "1",
-                   "particles in the bed after this circle");
-    if (k < circle_angle_deg.size())
-      w.write_scalar(p + "chute_angle", circle_angle_deg[k], "deg",
-                     "chute angle of this circle (multi-ring program)");
+  f.contact_particle_particle = {pp.restitution, pp.mu_s, pp.mu_r, pp.eta_r};
+  f.contact_particle_wall = {pw.restitution, pw.mu_s, pw.mu_r, pw.eta_r};
+  f.initial_r = r.initial_r;
+  f.initial_z = r.initial_z;
+  f.radial_bins_r = c.columns.centres();
+  f.chute_v_c = r.exit.v_c;
+  f.chute_rho_t = r.exit.rho_t;
+  f.chute_z_t = r.exit.z_t;
+  f.wall_time_s = r.wall_time_s;
+  f.dt_s = r.dt_s;
+  for (const auto& ci : r.circles) {
+    core::ChargingCircle o;
+    o.stock_line_r = ci.columns.r;
+    o.stock_line_z = ci.columns.height;
+    o.mass_fraction = ci.columns.mass_fraction;
+    o.phi_in_deg = ci.flanks.phi_in_deg;
+    o.phi_out_deg = ci.flanks.phi_out_deg;
+    o.packing_height_m = ci.flanks.packing_height_m;
+    o.r_apex_m = ci.flanks.r_apex_m;
+    o.mass_charged_kg = ci.mass_charged_kg;
+    o.landing_r_lower_m = ci.landing.r_lower;
+    o.landing_r_centroid_m = ci.landing.r_centroid;
+    o.landing_r_upper_m = ci.landing.r_upper;
+    o.wall_time_s = ci.wall_time_s;
+    o.simulated_time_s = ci.simulated_time_s;
+    o.particles = static_cast<double>(ci.particles);
+    if (f.circles.size() < circle_angle_deg.size()) o.chute_angle_deg = circle_angle_deg[f.circles.size()];
+    f.circles.push_back(std::move(o));
   }
+  return f;
+}
+
+void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const ChargingResult& r) {
+  core::write_charging(w, charging_record(c, r));
 }
 
 }  // namespace stockline::dem::scenes

@@ -331,6 +331,11 @@ ChargingConfig parse_charging_config(core::Section& root) {
   c.columns.circumferential =
       static_cast<int>(mon.integer_or("circumferential", circ_default, 1, 10000,
                                       "monitors around the sector per column (default: 15 per 90 deg)"));
+  const std::string cell = mon.choice_or(
+      "cell_height", "top", {"surface", "top"},
+      "height of one monitor: the free surface above its centre (highest particle surface on that vertical), "
+      "or the top of the highest particle centred in it (the floor where none is)");
+  c.columns.cell_height = cell == "top" ? monitors::CellHeight::kTop : monitors::CellHeight::kSurface;
   c.columns.r_min =
       1e-3 * mon.number_or("r_min_mm", 0.0, Range::non_negative(), "inner radius of the monitors (mm)");
   c.columns.r_max = 1e-3 * mon.number_or("r_max_mm", c.throat_radius_m * 1e3, Range::positive(),
@@ -345,6 +350,7 @@ ChargingConfig parse_charging_config(core::Section& root) {
     mon.fail("r_min_mm", "must be smaller than r_max_mm (" + mm(c.columns.r_max) + ")");
   c.columns.theta0_rad = 0.0;
   c.columns.span_rad = c.sector_deg * kDeg;
+  c.columns.periodic = c.side == "periodic" && c.sector_deg < 360.0;
   c.flanks.from = mon.number_or("flank_from", 0.15, Range::closed(0.0, 1.0),
                                 "fitted flank window: start, fraction of the flank's drop below the apex");
   c.flanks.to = mon.number_or("flank_to", 0.85, Range::closed(0.0, 1.0),

@@ -4,6 +4,7 @@
 // them resolved with their meaning and defaults).
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "stockline/core/config.hpp"
 #include "stockline/growth/angle_laws.hpp"
@@ -20,6 +21,8 @@ struct GrowthConfig {
   std::filesystem::path dem_file;  // empty when no DEM input is used
   bool initial_from_dem = false;
   double dem_threshold = 0.03;
+  core::LandingMethod dem_edges = core::LandingMethod::kWalk;
+  bool density_from_dem = false;  // material.bulk_density_from_dem: filled by load_dem_inputs()
   bool program_from_dem = false;  // [charging] from_dem: program filled by load_dem_inputs()
   std::string case_name;          // coefficients = "case"
 };
@@ -42,5 +45,15 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg);
 // with charging.from_dem the program: one ring at the file's theta_ch_deg, one circle per DEM circle, mass =
 // mass_charged x 360 / sector_deg).
 void load_dem_inputs(GrowthConfig& cfg);
+
+// The config a `growth` result was made with: its recorded config_text with the recorded `--set` overrides
+// applied again (and then `extra_sets`), relative paths resolved against the recorded config_source; parsed,
+// with its DEM inputs loaded. InputError naming the result file when it records no config.
+GrowthConfig growth_config_of_result(const std::filesystem::path& growth_file,
+                                     const std::vector<std::string>& extra_sets = {});
+
+// Same, from a config file (with overrides) instead of a result.
+GrowthConfig growth_config_from_file(const std::filesystem::path& config_file,
+                                     const std::vector<std::string>& sets = {});
 
 }  // namespace stockline::growth

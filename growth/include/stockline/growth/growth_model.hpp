@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "stockline/core/landing.hpp"
 #include "stockline/growth/angle_laws.hpp"
 #include "stockline/growth/stock_line.hpp"
 #include "stockline/growth/trajectory.hpp"
@@ -49,11 +50,11 @@ struct LandingRadii {
   double lower = 0.0, centroid = 0.0, upper = 0.0;  // [m]
 };
 
-// From a radial mass-fraction distribution: centroid at the maximum (parabolic refinement through the
-// three bins around it), edges where the fraction falls to `threshold` walking out from the maximum
-// (linear interpolation between bins; the outermost bin when it never falls that low).
+// From a radial mass-fraction distribution, by core::landing_edges (the walk: maximum and the points where
+// the fraction falls to `threshold`; or the cumulative quantiles). InputError where the edges are undefined.
 LandingRadii landing_from_mass_fraction(const std::vector<double>& bins_r,
-                                        const std::vector<double>& fraction, double threshold);
+                                        const std::vector<double>& fraction, double threshold,
+                                        core::LandingMethod method = core::LandingMethod::kWalk);
 
 // What happens when a flow line reaches the throat wall above the stock line.
 enum class LandingOutside {
@@ -61,9 +62,11 @@ enum class LandingOutside {
   kClip,   // the point is put at the wall on the stock line; above it the line follows the wall (r = R)
 };
 
-// How the packing height h (the angle laws' argument) is measured from the moved centroid point.
+// How the packing height h (the angle laws' argument) is measured.
 enum class PackingHeight {
-  kAboveInitialLine,  // h = z_C - z_initial(r_C) (default; equals kAboveBaseLevel on a flat initial bed)
+  kStockLineApex,     // h = max over r of z_new(r) - z_initial(r): the apex of the stock line after the
+                      // circle above the initial line, as the DEM monitors measure it
+  kAboveInitialLine,  // h = z_C - z_initial(r_C) of the moved centroid point (default)
   kAboveBaseLevel,    // h = z_C - 0
 };
 
@@ -78,11 +81,17 @@ struct CircleState {
   double ceiling_deg = 90.0;
   double phi0_deg = 34.5;  // natural repose angle
   PackingHeight packing_height = PackingHeight::kAboveInitialLine;
+  double min_law_height = 0.0;  // law scale: below it the angle laws are held at phi(min_law_height)
+  double previous_apex = 0.0;   // max over r of previous(r) - initial(r) (model scale)
 
   // Landing point j moved up its flow line by s.
   Point moved(int j, double s) const;
-  // Packing height (model scale) of a point.
+  // Height (model scale) of a point above the initial line (or above z = 0 with kAboveBaseLevel).
   double height_of(const Point& p) const;
+  // Packing height (model scale) of a heap with these top points and this centroid point.
+  double packing_height_of(const std::vector<Point>& top, const Point& centroid) const;
+  // The law-scale height at which the angle laws are evaluated: length_scale h, at least min_law_height.
+  double law_height(double h_model) const;
 };
 
 // A heap: top polyline (sorted by r) and the flank angles; the inner flank descends from top.front()
@@ -147,6 +156,7 @@ struct GrowthSetup {
   double length_scale = 1.0;
   double ceiling_deg = 90.0;
   PackingHeight packing_height = PackingHeight::kAboveInitialLine;
+  double min_law_height = 0.0;  // law scale [m]; see CircleState
   std::size_t nodes = 500;
   StockLine initial;  // empty: flat at z = 0 on `nodes` nodes
   LandingOutside landing_outside = LandingOutside::kError;
@@ -171,7 +181,11 @@ struct CircleResult {
   Point moved[3];           // after the rise
   bool clipped[3] = {false, false, false};
   int iterations = 0;
-  bool fallback = false;  // solved by the model's fallback (see make_two_line)
+  bool fallback = false;       // solved by the model's fallback (see make_two_line)
+  bool negative_rise = false;  // the solved rise s < 0: the heap sits below the landing points (a spill)
+  bool reaches_wall = false;   // the new stock line rose at the throat wall (or a line was clipped there)
+  bool solved = true;          // false: this circle failed (one-step runs go on; `failure` says why)
+  std::string failure;
   StockLine line;
   std::vector<double> flow_r[3], flow_z[3];  // sampled flow lines (release to the landing point)
 };
@@ -200,6 +214,12 @@ ModelRun run_model(const GrowthSetup& g, const StackingModel& model,
 // Run every model in g.models.
 GrowthResult run_growth(const GrowthSetup& g,
                         const std::function<void(const std::string&, std::size_t)>& progress = {});
+
+// One-step run: circle k grown on previous[k] (a reference's stock line after circle k - 1, previous[0] its
+// line before the first circle) instead of on the model's own line; the packing height stays measured above
+// `initial`. A circle that fails is kept with solved = false and the run goes on.
+ModelRun run_model_one_step(const GrowthSetup& g, const StackingModel& model,
+                            const std::vector<StockLine>& previous, const StockLine& initial);
 
 // Solve one circle: exposed for tests.
 CircleResult solve_circle(const GrowthSetup& g, const StackingModel& model, std::size_t circle,

@@ -20,6 +20,7 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
 struct CircleLine {
   std::vector<double> r, z;
   double mass_kg = 0.0;  // mass charged in this circle (0 when the file has none)
+  int flags = 0;         // growth files: 1 negative rise, 2 reaches the wall (see CircleResult)
 };
 struct StockLineSet {
   std::string kind;  // "growth" or "charging"

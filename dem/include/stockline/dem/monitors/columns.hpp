@@ -1,10 +1,20 @@
 #pragma once
 // The seed's cuboid monitors (Wu et al. 2024, Section 2.2.3, Fig. 5): 64 radial x 15 circumferential
-// monitors over the cross-section of the bed. Column C_i (radial index i) is the set of monitors
-// C_iR_1..C_iR_15 at the same radius; its packing height is the mean over those monitors of the top of the
-// highest particle (z + radius) in each (base_z where a monitor is empty), and its mass is the mean monitor
-// mass. Dividing the column masses by their sum gives the radial mass-fraction distribution; the column
-// heights at the column centres give the stock line.
+// monitors over the modelled arc of the bed. Column C_i (radial index i) is the set of monitors
+// C_iR_1..C_iR_15 at the same radius; its packing height is the mean over those monitors of each monitor's
+// height, and its mass is the mean monitor mass (particles counted by their centre). Dividing the column
+// masses by their sum gives the radial mass-fraction distribution; the column heights at the column centres
+// give the stock line.
+//
+// A monitor's height (CellHeight):
+//  - kSurface (default): the free surface above the monitor's centre: the highest point of any particle
+//    surface on the vertical through it, max z_k + sqrt(R_k^2 - d_k^2) over the particles at horizontal
+//    distance d_k < R_k (their periodic images included in a periodic sector). Monitors narrower than a
+//    particle (15 over a thin sector) hold no particle centre yet lie under the surface; they get its height
+//    instead of base_z. Only a vertical that meets no particle at all (the bare floor between the first
+//    particles) gives base_z.
+//  - kTop: the top (z + radius) of the highest particle whose centre lies in the monitor, base_z where none
+//    does (right for monitors much wider than a particle).
 //
 // Each "cuboid" here is the cell r_min + i dr <= r < r_min + (i+1) dr, theta0 + j dth <= theta < ... of a
 // vertical prism over the sector (an annular-sector prism; for the seed's fine grid the difference from a
@@ -21,6 +31,8 @@
 
 namespace stockline::dem::monitors {
 
+enum class CellHeight { kSurface, kTop };
+
 struct ColumnGrid {
   double cx = 0.0, cy = 0.0;             // furnace axis, m
   double r_min = 0.0;                    // inner radius of the first column, m
@@ -29,8 +41,10 @@ struct ColumnGrid {
   int circumferential = 15;              // monitors per column around the sector (seed: 15)
   double theta0_rad = 0.0;               // start of the monitored sector, rad
   double span_rad = 1.5707963267948966;  // angular extent of the monitored sector, rad (quarter: pi/2)
-  double base_z = 0.0;                   // height of an empty monitor (initial stock surface), m
-  std::vector<double> centres() const;   // column centre radii, m
+  double base_z = 0.0;                   // height of a monitor no particle covers (initial surface), m
+  CellHeight cell_height = CellHeight::kTop;
+  bool periodic = false;  // the sector [theta0, theta0 + span) is periodic: particles cover across its sides
+  std::vector<double> centres() const;  // column centre radii, m
 };
 
 struct ColumnSample {

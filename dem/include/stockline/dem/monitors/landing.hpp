@@ -1,13 +1,9 @@
 #pragma once
 // Landing radii of a falling stream (Wu et al. 2024, Section 4.1 and Table 6): particles crossing a
-// horizontal capture plane are recorded at their crossing radius; the radial mass-fraction distribution
-// over `bins` equal bins gives
-//  - centroid: the radius of the maximum mass fraction (bin centre, refined by a parabola through the
-//    maximum bin and its neighbours),
-//  - lower / upper edge: where the mass fraction falls to `edge_fraction` (seed: 3 %) walking from the
-//    maximum towards smaller / larger radius, linearly interpolated between bin centres.
-// method "cumulative" instead takes the edge_fraction and 1 - edge_fraction quantiles of the cumulative
-// mass and the median as the centroid (less sensitive to the bin width; not the seed's definition).
+// horizontal capture plane are recorded at their crossing radius and binned into `bins` equal radial bins;
+// the radii come from core::landing_edges (stockline/core/landing.hpp, shared with the growth model):
+// method "bin" is the seed's walk (maximum and the 3 % points), "cumulative" the edge_fraction,
+// 1 - edge_fraction quantiles and the median of the recorded samples.
 #include <cstdint>
 #include <string>
 #include <unordered_set>
@@ -22,7 +18,7 @@ struct LandingOptions {
   double r_max = 0.2765;  // m
   int bins = 64;
   double edge_fraction = 0.03;  // 1
-  std::string method = "bin";   // "bin" (the seed's reading) | "cumulative"
+  std::string method = "bin";   // "bin" (the seed's walk) | "cumulative"
 };
 
 struct LandingStats {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/config.hpp"
 #include "stockline/core/store.hpp"
 #include "stockline/dem/monitors/columns.hpp"
@@ -78,6 +79,8 @@ struct ChargingResult {
 
 ChargingConfig parse_charging_config(core::Section& root);
 ChargingResult run_charging(const ChargingConfig& config, std::uint64_t seed);
+// The `charging` file's contents (core/charging_result.hpp) of a run, and writing them.
+core::ChargingResultFile charging_record(const ChargingConfig& config, const ChargingResult& result);
 void write_charging_result(core::H5Writer& w, const ChargingConfig& config, const ChargingResult& result);
 
 }  // namespace stockline::dem::scenes
