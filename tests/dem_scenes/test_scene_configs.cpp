@@ -45,8 +45,15 @@ TEST(SceneConfig, ChargingDefaultsAreTheSeedSetup) {
   EXPECT_EQ(c.columns.radial, 64);
   EXPECT_EQ(c.columns.circumferential, 15);
   EXPECT_NEAR(c.sector_deg, 90.0, 1e-12);
-  // A thin sector keeps the seed's monitor width (15 per 90 deg) by default.
-  EXPECT_EQ(parse("kind = \"charging\"\n[furnace]\nsector_deg = 12\n", charging).columns.circumferential, 2);
+  // A thin sector keeps the seed's 15 monitors, over its own arc, and surface heights by default.
+  const auto thin = parse(
+      "kind = \"charging\"\n[furnace]\nsector_deg = 12\nside = \"periodic\"\ninner_radius_mm = "
+      "60\n[monitors]\nr_min_mm = 60\n",
+      charging);
+  EXPECT_EQ(thin.columns.circumferential, 15);
+  EXPECT_TRUE(thin.columns.periodic);
+  EXPECT_FALSE(c.columns.periodic);
+  EXPECT_TRUE(c.columns.cell_height == stockline::dem::monitors::CellHeight::kSurface);
   EXPECT_EQ(c.circles, 15);
   EXPECT_EQ(c.material.radii_m.size(), 5u);
   EXPECT_NEAR(c.material.particle_particle.eta_r, 0.32, 1e-12);

@@ -249,8 +249,23 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
   f.chute_z_t = r.exit.z_t;
   f.wall_time_s = r.wall_time_s;
   f.dt_s = r.dt_s;
+  f.monitor_radial = c.columns.radial;
+  f.monitor_circumferential = c.columns.circumferential;
+  f.monitor_cell_height = c.columns.cell_height == monitors::CellHeight::kTop ? "top" : "surface";
+  f.landing_method = core::to_string(core::LandingMethod::kWalk);
+  f.landing_edge_fraction = kEdgeFraction;
+  const double dr = (c.columns.r_max - c.columns.r_min) / c.columns.radial;
+  const std::vector<double>* before = &r.initial_z;
   for (const auto& ci : r.circles) {
     core::ChargingCircle o;
+    // Apparent volume: the stock line's rise in this circle over the monitored part of the sector.
+    double vol = 0.0;
+    for (std::size_t i = 0; i < ci.columns.height.size() && i < before->size(); ++i) {
+      const double ri = c.columns.r_min + static_cast<double>(i) * dr, ro = ri + dr;
+      vol += (ci.columns.height[i] - (*before)[i]) * 0.5 * c.columns.span_rad * (ro * ro - ri * ri);
+    }
+    o.apparent_volume_m3 = vol;
+    before = &ci.columns.height;
     o.stock_line_r = ci.columns.r;
     o.stock_line_z = ci.columns.height;
     o.mass_fraction = ci.columns.mass_fraction;

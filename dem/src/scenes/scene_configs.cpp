@@ -325,14 +325,11 @@ ChargingConfig parse_charging_config(core::Section& root) {
   auto mon = root.table_or_empty("monitors", "cuboid monitors (seed: 64 radial x 15 circumferential)");
   c.columns.radial =
       static_cast<int>(mon.integer_or("radial", 64, 2, 10000, "monitor columns along the radius"));
-  // The seed's 15 monitors span its 90 deg quarter (6 deg each); a thinner sector keeps that width by
-  // default.
-  const auto circ_default = std::max<std::int64_t>(1, std::llround(15.0 * c.sector_deg / 90.0));
-  c.columns.circumferential =
-      static_cast<int>(mon.integer_or("circumferential", circ_default, 1, 10000,
-                                      "monitors around the sector per column (default: 15 per 90 deg)"));
+  // The seed's 15 monitors span its modelled arc (a quarter); a thinner sector keeps 15 over its own arc.
+  c.columns.circumferential = static_cast<int>(mon.integer_or(
+      "circumferential", 15, 1, 10000, "monitors around the modelled arc per column (seed: 15)"));
   const std::string cell = mon.choice_or(
-      "cell_height", "top", {"surface", "top"},
+      "cell_height", "surface", {"surface", "top"},
       "height of one monitor: the free surface above its centre (highest particle surface on that vertical), "
       "or the top of the highest particle centred in it (the floor where none is)");
   c.columns.cell_height = cell == "top" ? monitors::CellHeight::kTop : monitors::CellHeight::kSurface;

@@ -42,7 +42,7 @@ struct ColumnGrid {
   double theta0_rad = 0.0;               // start of the monitored sector, rad
   double span_rad = 1.5707963267948966;  // angular extent of the monitored sector, rad (quarter: pi/2)
   double base_z = 0.0;                   // height of a monitor no particle covers (initial surface), m
-  CellHeight cell_height = CellHeight::kTop;
+  CellHeight cell_height = CellHeight::kSurface;
   bool periodic = false;  // the sector [theta0, theta0 + span) is periodic: particles cover across its sides
   std::vector<double> centres() const;  // column centre radii, m
 };
