@@ -9,4 +9,5 @@ stockline_module(growth
     src/volume_error.cpp
     src/growth_config.cpp
     src/results_io.cpp
+    src/validation.cpp
   DEPS stockline::core Eigen3::Eigen)

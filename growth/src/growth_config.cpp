@@ -181,7 +181,7 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
       an.number_or("ceiling_deg", cfg.law.angle_ceiling_deg.value_or(90.0), Range::open_closed(0.0, 90.0),
                    "no predicted repose angle above this (default: the law file's, else 90) [deg]");
   const std::string ph = an.choice_or(
-      "packing_height", "above-initial-line", {"stock-line-apex", "above-initial-line", "above-base-level"},
+      "packing_height", "stock-line-apex", {"stock-line-apex", "above-initial-line", "above-base-level"},
       "packing height h: the apex of the new stock line above the initial line (as the DEM monitors and "
       "the refit measure it), or the moved centroid point above the initial line, or above z = 0");
   g.packing_height = ph == "above-base-level"     ? PackingHeight::kAboveBaseLevel

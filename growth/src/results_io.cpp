@@ -101,6 +101,10 @@ void write_growth(core::H5Writer& w, const GrowthConfig& cfg, const GrowthResult
       w.write_scalar(b + "fallback", c.fallback ? 1.0 : 0.0, "1",
                      "1 when the model's fallback (one-line heap) solved this circle");
       w.write(b + "clipped", clipped, "1", "1 where the lower/centroid/upper line was clipped at the wall");
+      w.write_scalar(b + "negative_rise", c.negative_rise ? 1.0 : 0.0, "1",
+                     "1 when the solved rise is negative: the heap sits below the landing points (a spill)");
+      w.write_scalar(b + "reaches_wall", c.reaches_wall ? 1.0 : 0.0, "1",
+                     "1 when this circle's material reaches the throat wall (or a line was clipped there)");
       phi_in.push_back(c.phi_in_deg), phi_out.push_back(c.phi_out_deg), h.push_back(c.packing_height);
       hl.push_back(c.packing_height_law), vol.push_back(c.volume), vs.push_back(c.set_volume);
       err.push_back((c.volume - c.set_volume) / c.set_volume), rise.push_back(c.rise),
@@ -175,81 +179,6 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
   }
   if (s.circles.empty()) throw core::InputError(file.string() + ": /circles is empty");
   return s;
-}
-
-ValidationResult validate_models(const std::map<std::string, StockLineSet>& models,
-                                 const std::vector<std::string>& order, const StockLineSet& dem,
-                                 std::size_t nodes) {
-  ValidationResult v;
-  v.models = order;
-  if (order.empty()) throw core::InputError("validate: the model file holds no model");
-  std::size_t n = dem.circles.size();
-  for (const auto& m : order) n = std::min(n, models.at(m).circles.size());
-  v.circles = n;
-  const StockLineSet& first = models.at(order.front());
-  if (first.circles.size() != dem.circles.size()) {
-    std::ostringstream w;
-    w << "the model has " << first.circles.size() << " circles and the DEM " << dem.circles.size()
-      << "; comparing the first " << n;
-    v.warnings.push_back(w.str());
-  }
-  const bool dem_volume =
-      dem.bulk_density > 0.0 && n > 0 &&
-      std::all_of(dem.circles.begin(), dem.circles.begin() + static_cast<std::ptrdiff_t>(n),
-                  [](const CircleLine& c) { return c.mass_kg > 0.0; });
-  v.volume_source = dem_volume ? "dem" : "model";
-  for (std::size_t k = 0; k < n; ++k) {
-    const double vm = first.circles[k].mass_kg / first.bulk_density;
-    double vol = vm;
-    if (dem_volume) {
-      vol = dem.circles[k].mass_kg / dem.bulk_density;
-      if (std::abs(vol - vm) > 0.01 * vol) {
-        std::ostringstream w;
-        w << "circle " << k + 1 << ": the model charged " << vm << " m^3 and the DEM " << vol
-          << " m^3 (more than 1 % apart): the comparison mixes different masses";
-        v.warnings.push_back(w.str());
-      }
-    }
-    v.charged_volume.push_back(vol);
-  }
-  for (const auto& m : order) {
-    auto& list = v.per_model[m];
-    const StockLineSet& s = models.at(m);
-    for (std::size_t k = 0; k < n; ++k)
-      list.push_back(volume_ratio_error(dem.circles[k].r, dem.circles[k].z, s.circles[k].r, s.circles[k].z,
-                                        v.charged_volume[k], nodes));
-  }
-  return v;
-}
-
-void write_validation(core::H5Writer& w, const ValidationResult& v, const std::filesystem::path& model_file,
-                      const std::filesystem::path& dem_file, const StockLineSet& dem) {
-  w.attr("/", "kind", std::string("validation"));
-  w.attr("/", "model_file", model_file.string());
-  w.attr("/", "dem_file", dem_file.string());
-  w.attr("/", "n_circles", static_cast<std::int64_t>(v.circles));
-  w.attr("/", "volume_source", v.volume_source);
-  w.write_strings("/models", v.models, "models compared, in order");
-  w.write("/charged_volume", v.charged_volume, "m^3", "V per circle (Eq. 18 denominator)");
-  if (!dem.initial_r.empty()) {
-    w.write("/dem_initial/stock_line_r", dem.initial_r, "m", "DEM initial stock line");
-    w.write("/dem_initial/stock_line_z", dem.initial_z, "m", "");
-  }
-  for (const auto& m : v.models) {
-    std::vector<double> er, vn;
-    for (const auto& x : v.per_model.at(m)) er.push_back(x.er), vn.push_back(x.enclosed_volume);
-    w.write("/er/" + m, er, "1", "volume-ratio error Er = V_n / V per circle (Eq. 18)");
-    w.write("/enclosed_volume/" + m, vn, "m^3", "V_n per circle (Eq. 17)");
-  }
-  for (std::size_t k = 0; k < v.circles; ++k) {
-    const std::string b = "/circles/" + circle_name(k) + "/";
-    const auto& first = v.per_model.at(v.models.front())[k];
-    w.write(b + "nodes", first.nodes, "m", "common radial nodes");
-    w.write(b + "dem_z", first.y_dem, "m", "DEM stock line on the nodes");
-    for (const auto& m : v.models)
-      w.write(b + "model_z/" + m, v.per_model.at(m)[k].y_model, "m", "model stock line");
-  }
-  if (!v.warnings.empty()) w.write_strings("/warnings", v.warnings, "warnings raised while comparing");
 }
 
 }  // namespace stockline::growth

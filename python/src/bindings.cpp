@@ -19,6 +19,7 @@
 #include "stockline/fit/refit.hpp"
 #include "stockline/growth/growth_config.hpp"
 #include "stockline/growth/results_io.hpp"
+#include "stockline/growth/validation.hpp"
 #include "stockline/growth/volume_error.hpp"
 
 namespace py = pybind11;
@@ -122,23 +123,29 @@ py::dict ratio_dict(const growth::VolumeRatio& v) {
 }
 
 py::dict validate_files(const std::string& model_file, const std::string& dem_file, std::size_t nodes) {
-  std::vector<std::string> order;
-  const auto models = growth::read_growth_models(model_file, &order);
-  const auto dem = growth::read_charging_lines(dem_file);
-  const growth::ValidationResult v = growth::validate_models(models, order, dem, nodes);
+  growth::ValidationInputs in;
+  in.free_run = growth::read_growth_models(model_file, &in.order);
+  in.reference_runs = {growth::read_charging_lines(dem_file)};
+  in.nodes = nodes;
+  const growth::Validation v = growth::validate(in);
   py::dict d, per;
-  for (const auto& [name, ratios] : v.per_model) {
-    std::vector<double> er, vn;
-    for (const auto& x : ratios) er.push_back(x.er), vn.push_back(x.enclosed_volume);
+  for (const auto& name : v.models) {
+    const auto& c = v.per_model.at(name).free_run;
     py::dict m;
-    m["er"] = arr(er);
-    m["enclosed_volume_m3"] = arr(vn);
+    m["er"] = arr(c.er(v.charged_volume));
+    m["er_cumulative"] = arr(c.er(v.cumulative_volume));
+    m["enclosed_volume_m3"] = arr(c.enclosed);
     per[py::str(name)] = m;
   }
+  py::dict dn;
+  dn["er"] = arr(v.do_nothing.er(v.charged_volume));
+  dn["er_cumulative"] = arr(v.do_nothing.er(v.cumulative_volume));
   d["models"] = per;
+  d["do_nothing"] = dn;
   d["model_order"] = v.models;
   d["circles"] = v.circles;
   d["charged_volume_m3"] = arr(v.charged_volume);
+  d["cumulative_volume_m3"] = arr(v.cumulative_volume);
   d["volume_source"] = v.volume_source;
   d["warnings"] = v.warnings;
   return d;

@@ -108,8 +108,10 @@ def volume_error(r_dem, z_dem, r_model, z_model, charged_volume_m3, nodes=0):
 
 def validate(model_file, dem_file, nodes=0):
     """Er per circle of every model in a `growth` file against a DEM `charging` file, as `stockline
-    validate` computes it. Returns a dict: "models" maps each model to arrays er and enclosed_volume_m3
-    (one per circle); charged_volume_m3, volume_source ("dem" or "model"), warnings."""
+    validate` computes it (free run; floor, replicas and one-step: the CLI). Returns a dict: "models" maps
+    each model to arrays er (V of this circle), er_cumulative (V up to and including it) and
+    enclosed_volume_m3 (one per circle); do_nothing (er, er_cumulative: the DEM's line k - 1 as its line k);
+    charged_volume_m3, cumulative_volume_m3, volume_source ("dem" or "model"), warnings."""
     for f in (model_file, dem_file):
         if not os.path.isfile(os.fspath(f)):
             raise InputError(f"{os.fspath(f)}: no such file")

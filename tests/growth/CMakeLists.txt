@@ -1,5 +1,5 @@
 stockline_test(test_growth_unit
-  SOURCES test_angle_laws.cpp test_volume_error.cpp test_config.cpp
+  SOURCES test_angle_laws.cpp test_volume_error.cpp test_config.cpp test_validation.cpp
   LIBS stockline::growth
   LABELS unit)
 stockline_test(test_growth_physics

@@ -215,3 +215,46 @@ TEST(GrowthCli, SetVolumeIsTheDemChargedVolumeAtTheDemDensity) {
   EXPECT_NE(r.output.find("bulk_density_from_dem"), std::string::npos) << r.output;
   fs::remove_all(d);
 }
+
+// A short demo-like chain: a tiny DEM charging run (seconds), the growth model on its program, edges and
+// density, then validate with a replica run of another seed: every reading is reported, the floor is known,
+// and the self-adaption model grown one step on the DEM's previous line beats doing nothing.
+TEST(GrowthCli, DemoLikeChainOneStepSelfAdaptionBeatsDoNothing) {
+  const fs::path d = growth_test::temp_dir("chain");
+  const fs::path tiny = fs::path(STOCKLINE_SOURCE_DIR) / "tests/dem_scenes/data/tiny-charging.toml";
+  for (const char* seed : {"3", "5"}) {
+    auto r = run_stockline("simulate " + tiny.string() + " --seed " + seed +
+                           " --set charge.circles=4 --threads 1 -q --out " +
+                           (d / (std::string("s") + seed + ".h5")).string());
+    ASSERT_EQ(r.code, 0) << r.output;
+  }
+  growth_test::write_file(d / "chain.toml", chain_config(d / "s3.h5"));
+  // The laws held below 0.3 m at the law scale (20 mm in the model, a few of the tiny case's particle
+  // layers): without the hold the first circles' angles fall towards phi(0) = 0 and their heaps spread to the
+  // wall.
+  auto r = run_stockline("growth " + (d / "chain.toml").string() +
+                         " --set angles.min_law_height_m=0.3 --out " + (d / "model.h5").string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "s3.h5").string() + " --replica " +
+                    (d / "s5.h5").string() + " --out " + (d / "v.h5").string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = last_json(r.output);
+  EXPECT_TRUE(j["floor_known"].get<bool>());
+  ASSERT_TRUE(j["mean_er_circle"].contains("self-adaption 1step")) << r.output;
+  for (const char* reading : {"mean_er_circle", "mean_er_cumulative"})
+    for (const char* col :
+         {"floor", "floor-1step", "do-nothing", "self-adaption free", "one-line 1step", "two-line free"})
+      EXPECT_TRUE(j[reading].contains(col)) << reading << " " << col;
+  EXPECT_LT(j["mean_er_circle"]["self-adaption 1step"].get<double>(),
+            j["mean_er_circle"]["do-nothing"].get<double>())
+      << r.output;
+  H5Reader v(d / "v.h5");
+  EXPECT_EQ(v.doubles("/per_model/self-adaption/one_step/er").size(), 4u);
+  EXPECT_EQ(v.doubles("/floor/free_run/er_cumulative").size(), 4u);
+  // A single DEM file: no floor known, said plainly.
+  r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "s3.h5").string() +
+                    " --mode free --out " + (d / "v1.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("no floor is known"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}

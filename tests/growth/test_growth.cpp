@@ -103,8 +103,13 @@ TEST(Growth, SelfAdaptionAnglesFollowTheLawAtThePackingHeight) {
     EXPECT_NEAR(c.packing_height_law, 15.0 * c.packing_height, 1e-15);
     EXPECT_NEAR(c.phi_in_deg, l.inner.angle_deg(c.packing_height_law, 90.0), 1e-9);
     EXPECT_NEAR(c.phi_out_deg, l.outer.angle_deg(c.packing_height_law, 90.0), 1e-9);
-    // The packing height is the moved centroid point's height above the (flat) initial line.
-    EXPECT_NEAR(c.packing_height, c.moved[1].z, 1e-12);
+    // The packing height is the apex of the new stock line above the (flat) initial line, as the DEM
+    // monitors measure it: the highest node of the line, which the heap's top points bound from above.
+    EXPECT_NEAR(c.packing_height, *std::max_element(c.line.z.begin(), c.line.z.end()),
+                g.throat_radius_m / static_cast<double>(g.nodes - 1));  // the apex may lie between nodes
+    double top = 0.0;
+    for (const auto& p : c.moved) top = std::max(top, p.z);
+    EXPECT_NEAR(c.packing_height, std::max(top, last_h), 1e-12);
     EXPECT_NEAR(c.moved[1].z, c.landing[1].z + c.rise, 1e-12);
     EXPECT_GT(c.packing_height, last_h);  // the heap grows circle by circle
     last_h = c.packing_height;

@@ -65,8 +65,8 @@ enum class LandingOutside {
 // How the packing height h (the angle laws' argument) is measured.
 enum class PackingHeight {
   kStockLineApex,     // h = max over r of z_new(r) - z_initial(r): the apex of the stock line after the
-                      // circle above the initial line, as the DEM monitors measure it
-  kAboveInitialLine,  // h = z_C - z_initial(r_C) of the moved centroid point (default)
+                      // circle above the initial line, as the DEM monitors measure it (default)
+  kAboveInitialLine,  // h = z_C - z_initial(r_C) of the moved centroid point
   kAboveBaseLevel,    // h = z_C - 0
 };
 
@@ -80,7 +80,7 @@ struct CircleState {
   double length_scale = 1.0;                               // h_law = length_scale * h_model
   double ceiling_deg = 90.0;
   double phi0_deg = 34.5;  // natural repose angle
-  PackingHeight packing_height = PackingHeight::kAboveInitialLine;
+  PackingHeight packing_height = PackingHeight::kStockLineApex;
   double min_law_height = 0.0;  // law scale: below it the angle laws are held at phi(min_law_height)
   double previous_apex = 0.0;   // max over r of previous(r) - initial(r) (model scale)
 
@@ -155,7 +155,7 @@ struct GrowthSetup {
   std::vector<InOutLaws> ring_laws;
   double length_scale = 1.0;
   double ceiling_deg = 90.0;
-  PackingHeight packing_height = PackingHeight::kAboveInitialLine;
+  PackingHeight packing_height = PackingHeight::kStockLineApex;
   double min_law_height = 0.0;  // law scale [m]; see CircleState
   std::size_t nodes = 500;
   StockLine initial;  // empty: flat at z = 0 on `nodes` nodes

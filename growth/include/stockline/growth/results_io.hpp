@@ -1,7 +1,7 @@
 #pragma once
 // HDF5 files of the growth module: `growth` (model stock lines per circle, written by `stockline growth`)
 // and `validation` (volume-ratio errors against a DEM `charging` file, written by `stockline validate`).
-// Layouts in docs/hdf5-layout.md.
+// Layouts in docs/hdf5-layout.md; the validation itself is in validation.hpp.
 #include <filesystem>
 #include <map>
 #include <string>
@@ -9,7 +9,6 @@
 
 #include "stockline/core/store.hpp"
 #include "stockline/growth/growth_config.hpp"
-#include "stockline/growth/volume_error.hpp"
 
 namespace stockline::growth {
 
@@ -36,23 +35,5 @@ std::map<std::string, StockLineSet> read_growth_models(const std::filesystem::pa
                                                        std::vector<std::string>* order = nullptr);
 // The DEM stock lines of a `charging` file (layout contract in docs/hdf5-layout.md).
 StockLineSet read_charging_lines(const std::filesystem::path& file);
-
-struct ValidationResult {
-  std::vector<std::string> models;
-  std::size_t circles = 0;
-  std::vector<double> charged_volume;  // V per circle [m^3]
-  std::string volume_source;           // "dem" or "model"
-  std::map<std::string, std::vector<VolumeRatio>> per_model;
-  std::vector<std::string> warnings;
-};
-
-// Er per circle (Eq. 14-18) for every model. Circles are matched by number; V per circle is the DEM's mass
-// charged / bulk density when the DEM file has both, else the model's set volume. nodes = 0: the finer grid.
-ValidationResult validate_models(const std::map<std::string, StockLineSet>& models,
-                                 const std::vector<std::string>& order, const StockLineSet& dem,
-                                 std::size_t nodes = 0);
-
-void write_validation(core::H5Writer& w, const ValidationResult& v, const std::filesystem::path& model_file,
-                      const std::filesystem::path& dem_file, const StockLineSet& dem);
 
 }  // namespace stockline::growth
