@@ -11,10 +11,10 @@ bin=$(realpath "${1:-$src/build/release/stockline}")
 out=${OUT:-/tmp/stockline-validation-study}
 here="$src/docs/data/validation"
 ref_seeds=(101)
-replica_seeds=(102 103 104 105 106)
-ens_a=(101 102 103)
-ens_b=(104 105 106)
-fit_seeds=(107 108 109 110)
+replica_seeds=(102 103 104)
+ens_a=(101 102)
+ens_b=(103 104)
+fit_seeds=(105 106)
 mkdir -p "$out/dem"
 run_seed() {
   local s=$1
@@ -23,7 +23,7 @@ run_seed() {
     "$src/configs/cases/quick/NA-3.toml" --threads 1 --seed "$s" -q --json --out "$out/dem/s$s.h5" \
     > "$out/dem/s$s.json"
 }
-all=(101 102 103 104 105 106 107 108 109 110)
+all=(101 102 103 104 105 106)
 for ((i = 0; i < ${#all[@]}; i += 2)); do
   run_seed "${all[i]}" &
   [ $((i + 1)) -lt ${#all[@]} ] && run_seed "${all[i + 1]}" &
@@ -31,14 +31,13 @@ for ((i = 0; i < ${#all[@]}; i += 2)); do
 done
 # CPU cost per run (user + system seconds) and wall time.
 {
-  echo "seed,cpu_s,wall_s,particles,bulk_density_kg_per_m3"
+  echo "seed,cpu_s,wall_s,bulk_density_kg_per_m3"
   for s in "${all[@]}"; do
     read -r u sy e < "$out/dem/s$s.time"
     python3 - "$out/dem/s$s.json" "$s" "$u" "$sy" "$e" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
-n = j.get("particles", "")
-print(f"{sys.argv[2]},{float(sys.argv[3]) + float(sys.argv[4]):.1f},{float(sys.argv[5]):.1f},{n},{j['bulk_density_kg_per_m3']:.1f}")
+print(f"{sys.argv[2]},{float(sys.argv[3]) + float(sys.argv[4]):.1f},{float(sys.argv[5]):.1f},{j['bulk_density_kg_per_m3']:.1f}")
 PY
   done
 } > "$here/quick-NA-3-dem-runs.csv"
@@ -80,6 +79,7 @@ law_file = "$out/laws.toml"
 coefficients = "case"
 case = "NA-3"
 min_law_height_m = $hmin
+length_scale = 15.0
 [stock_line]
 nodes = 500
 landing_outside = "clip"
