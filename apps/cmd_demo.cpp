@@ -1,8 +1,12 @@
 // stockline demo: the end-to-end job on the embedded default config (configs/demo/*.toml):
 // calibrate -> quick DEM charging -> refit -> growth model -> validation -> figures + report.
 // Each step is the subcommand a user would run by hand, run as a child process with its own result file.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -11,6 +15,7 @@
 
 #include "common.hpp"
 #include "demo_configs.hpp"
+#include "stockline/core/store.hpp"
 #include "subprocess.hpp"
 
 namespace stockline::app {
@@ -33,8 +38,10 @@ struct StepResult {
   std::string name;
   std::string command;
   double wall_s = 0.0;
+  double cpu_s = 0.0;  // CPU time of the step's process, all threads
   int exit_code = 0;
   bool reused = false;
+  std::string rerun_reason;  // why a step with a result on disk was run again
   nlohmann::json summary;
 };
 
@@ -44,6 +51,103 @@ std::string shell_join(const std::vector<std::string>& args) {
   std::string s = "stockline";
   for (const auto& a : args) s += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   return s;
+}
+
+// FNV-1a, 64 bit: a stable digest of a step's inputs (the same text gives the same key on every build).
+std::string digest(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  std::ostringstream o;
+  o << std::hex << std::setw(16) << std::setfill('0') << h;
+  return o.str();
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "n/a";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+const nlohmann::json* find_step(const std::vector<StepResult>& results, const std::string& id) {
+  for (const auto& r : results)
+    if (r.name.rfind(id, 0) == 0) return &r.summary;
+  return nullptr;
+}
+
+// The report's first page: what was calibrated, which run used it, what the charging cost, and the
+// volume-ratio error of each model beside the floor.
+std::string headline(const std::vector<StepResult>& results, const fs::path& out, bool calibrated) {
+  std::ostringstream md;
+  md << "## Headline\n\n| quantity | value | where it comes from |\n|---|---|---|\n";
+  const nlohmann::json* cal = find_step(results, "calibrate");
+  std::string key = "material.particle_particle.rolling_damping";
+  if (cal && cal->contains("parameters") && !cal->at("parameters").empty()) {
+    const auto& p = cal->at("parameters")[0];
+    key = p.value("name", key);
+    md << "| calibrated " << p.value("alias", key) << " (`" << key << "`) | **"
+       << fixed(p.value("value", NAN), 3) << " +- " << fixed(p.value("uncertainty", NAN), 3)
+       << "** | `calibrate`: status " << cal->value("status", "?") << ", target "
+       << fixed(cal->value("target_angle_deg", NAN), 2) << " deg, "
+       << (cal->contains("evaluations") ? cal->at("evaluations").value("total", 0) : 0) << " evaluations, "
+       << fixed(cal->value("cpu_s", NAN), 0) << " s CPU; `" << cal->value("contact_file", std::string("?"))
+       << "` |\n";
+    if (cal->contains("recheck"))
+      md << "| angle at the calibrated value | " << fixed(cal->at("recheck").value("mean_angle_deg", NAN), 2)
+         << " +- " << fixed(cal->at("recheck").value("stderr_deg", NAN), 2)
+         << " deg | fresh seeds (re-check) |\n";
+  } else if (!calibrated) {
+    md << "| calibration | skipped (`--skip-calibration`) | the committed `configs/calibration-contact.toml` "
+          "|\n";
+  }
+  // Which run used it: the value the charging result holds.
+  const fs::path ch = out / "charging.h5";
+  if (fs::exists(ch)) {
+    try {
+      core::H5Reader r(ch);
+      const auto pp = r.doubles("/contact/particle_particle");
+      std::string from = r.has_attr("/", "contact_from") ? r.attr_string("/", "contact_from") : "?";
+      std::string file = r.exists("/contact/calibration_file") ? r.string("/contact/calibration_file") : "";
+      md << "| eta_r, mu_r used by the charging run | " << fixed(pp.at(3), 3) << ", " << fixed(pp.at(2), 4)
+         << " | `charging.h5` `/contact/particle_particle` (contact_from = " << from
+         << (file.empty() ? "" : ", `" + file + "`") << ") |\n";
+    } catch (const std::exception& e) {
+      md << "| charging run's contact parameters | unreadable | " << e.what() << " |\n";
+    }
+  }
+  for (const auto& r : results)
+    if (r.name.rfind("charge", 0) == 0) {
+      const auto& s = r.summary;
+      md << "| charging cost | " << fixed(r.wall_s, 0) << " s wall, " << fixed(r.cpu_s, 0) << " s CPU"
+         << (r.reused ? " (reused)" : "") << " | "
+         << (s.contains("circles_done") ? s["circles_done"].dump() : "?") << " circles, case "
+         << s.value("case_name", std::string("?")) << " |\n";
+    }
+  if (const nlohmann::json* v = find_step(results, "validate")) {
+    if (v->contains("mean_er"))
+      for (const auto& [model, er] : v->at("mean_er").items())
+        md << "| mean Er, " << model << " | " << fixed(er.get<double>(), 1) << " % | `validate`, "
+           << v->value("circles", 0) << " circles |\n";
+    if (v->contains("floor"))
+      md << "| Er floor (what the DEM's own scatter allows) | " << v->at("floor").dump()
+         << " | `validate` |\n";
+  }
+  md << "\n";
+  return md.str();
 }
 
 int run_demo(const DemoOptions& o) {
@@ -64,66 +168,103 @@ int run_demo(const DemoOptions& o) {
     if (std::find(kConfigNames.begin(), kConfigNames.end(), target) == kConfigNames.end())
       throw core::InputError("--set " + s +
                              ": the demo's overrides start with the config they change: "
-                             "calibration., charging. or growth. (e.g. --set charging.circles=10)");
+                             "calibration., charging. or growth. (e.g. --set charging.charge.circles=10)");
     sets[target].push_back(s.substr(dot + 1));
   }
   auto cfg = [&](const std::string& name) { return (cfg_dir / (name + ".toml")).string(); };
   auto common = [&](const std::string& name, std::vector<std::string> args) {
     for (const auto& s : sets[name]) args.insert(args.end(), {"--set", s});
     if (o.threads > 0) args.insert(args.end(), {"--threads", std::to_string(o.threads)});
-    if (o.quiet) args.push_back("--quiet");
-    args.push_back("--json");
     return args;
   };
   struct Step {
     std::string name;
     std::vector<std::string> args;
-    fs::path product;
+    std::vector<fs::path> products;  // removed before a rerun with other inputs
+    std::string config;              // demo config it reads ("" for none)
   };
+  const fs::path contact = out / "calibration-contact.toml";
   std::vector<Step> steps;
   if (!o.skip_calibration)
     steps.push_back(
-        {"calibrate the rolling friction on a small heap",
-         common("calibration", {"calibrate", cfg("calibration"), "--out", (out / "calibration.h5").string()}),
-         out / "calibration.h5"});
-  steps.push_back({"quick DEM charging run",
-                   common("charging", {"simulate", cfg("charging"), "--out", (out / "charging.h5").string()}),
-                   out / "charging.h5"});
+        {"calibrate eta_r on the repose heap",
+         common("calibration", {"calibrate", cfg("calibration"), "--out", (out / "calibration.h5").string(),
+                                "--contact", contact.string()}),
+         {out / "calibration.h5", contact},
+         "calibration"});
+  // The charging run takes the contact parameters by reference: the calibration just made, or with
+  // --skip-calibration the committed one beside the config.
+  std::vector<std::string> charge = {"simulate", cfg("charging"), "--out", (out / "charging.h5").string()};
+  if (!o.skip_calibration)
+    charge.insert(charge.end(), {"--set", "material.calibration_file=" + contact.string()});
+  steps.push_back({"charge the furnace with the calibrated material (quick DEM, NA-3)",
+                   common("charging", charge),
+                   {out / "charging.h5"},
+                   "charging"});
   // --skip-nonfinite: the first circle or two of a quick run may have no measurable outer flank (NaN angle).
   steps.push_back(
       {"refit the angle laws (Eq. 9)",
        common("", {"refit", (out / "charging.h5").string(), "--out", (out / "coeffs.toml").string(),
                    "--report", (out / "refit.h5").string(), "--skip-nonfinite"}),
-       out / "refit.h5"});
-  steps.push_back({"self-adaption growth model with the refitted laws",
+       {out / "refit.h5", out / "coeffs.toml"},
+       ""});
+  steps.push_back({"grow the stock lines with the refitted laws (self-adaption model and baselines)",
                    common("growth", {"growth", cfg("growth"), "--set",
                                      "angles.law_file=" + (out / "coeffs.toml").string(), "--set",
                                      "trajectory.dem_file=" + (out / "charging.h5").string(), "--out",
                                      (out / "model.h5").string()}),
-                   out / "model.h5"});
-  steps.push_back({"validation against the DEM stock lines (Eq. 14-18)",
+                   {out / "model.h5"},
+                   "growth"});
+  steps.push_back({"validate against the DEM stock lines (Eq. 14-18)",
                    common("", {"validate", (out / "model.h5").string(), (out / "charging.h5").string(),
                                "--out", (out / "validation.h5").string()}),
-                   out / "validation.h5"});
+                   {out / "validation.h5"},
+                   ""});
 
   std::vector<StepResult> results;
   const auto t0 = std::chrono::steady_clock::now();
+  // Each step's key digests its command, the text of the config it reads and the previous step's key, so
+  // a change anywhere (a --set, an edited config, a rerun upstream with other inputs) reruns that step and
+  // every step after it.
+  std::string key;
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const Step& s = steps[i];
     StepResult r;
     r.name = s.name;
     r.command = shell_join(s.args);
-    const fs::path summary_file = s.product.string() + ".summary.json";
-    if (!o.fresh && fs::exists(s.product) && fs::exists(summary_file)) {
+    key = digest(key + "\n" + r.command + "\n" + (s.config.empty() ? "" : read_text(cfg(s.config))));
+    const fs::path summary_file = s.products.front().string() + ".summary.json";
+    bool have = fs::exists(summary_file);
+    for (const auto& p : s.products) have = have && fs::exists(p);
+    nlohmann::json old;
+    if (have) old = nlohmann::json::parse(read_text(summary_file), nullptr, false);
+    const bool same = have && old.is_object() && old.value("demo_inputs_key", std::string()) == key;
+    if (!o.fresh && same) {
       r.reused = true;
-      r.summary = nlohmann::json::parse(std::ifstream(summary_file));
+      r.summary = old;
       r.wall_s = r.summary.value("demo_wall_s", 0.0);
-      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << ": reusing " << s.product
-                << "\n";
+      r.cpu_s = r.summary.value("demo_cpu_s", 0.0);
+      std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << ": reusing "
+                << s.products.front() << " (same inputs)\n";
     } else {
+      if (have) {
+        r.rerun_reason = o.fresh ? "--fresh" : "its inputs changed";
+        std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << ": " << r.rerun_reason
+                  << ", running it again\n";
+      }
+      // A result made from other inputs is removed, so that nothing resumes from it (a calibration history
+      // of another set-up would be refused, a stale file would be reused).
+      if (have || o.fresh)
+        for (const auto& p : s.products) fs::remove(p);
+      fs::remove(summary_file);
+      std::vector<std::string> args = s.args;
+      if (o.quiet) args.push_back("--quiet");
+      args.push_back("--json");
       std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] " << s.name << "\n    $ " << r.command
                 << "\n";
-      ChildResult c = run_self(s.args);
+      const double cpu0 = children_cpu_s();
+      ChildResult c = run_self(args);
+      r.cpu_s = children_cpu_s() - cpu0;
       r.wall_s = c.wall_s;
       r.exit_code = c.exit_code;
       try {
@@ -137,7 +278,20 @@ int run_demo(const DemoOptions& o) {
         results.push_back(r);
         break;
       }
+      if (s.products.front() == out / "calibration.h5" && r.summary.is_object()) {
+        double cpu = 0;
+        try {
+          core::H5Reader h(out / "calibration.h5");
+          for (double x : h.doubles("/evaluations/cpu_s"))
+            if (std::isfinite(x)) cpu += x;
+        } catch (...) {
+          cpu = r.cpu_s;
+        }
+        r.summary["cpu_s"] = cpu;
+      }
       r.summary["demo_wall_s"] = r.wall_s;
+      r.summary["demo_cpu_s"] = r.cpu_s;
+      r.summary["demo_inputs_key"] = key;
       std::ofstream(summary_file) << r.summary.dump(2);
     }
     std::cerr << "[demo " << i + 1 << "/" << steps.size() << "] done in " << std::fixed
@@ -151,35 +305,40 @@ int run_demo(const DemoOptions& o) {
   std::vector<std::string> pngs;
   if (ok) {
     std::vector<std::string> plot_args = {"plot", "--out", fig_dir.string()};
-    for (const auto& s : steps) plot_args.push_back(s.product.string());
+    for (const auto& s : steps) plot_args.push_back(s.products.front().string());
     ChildResult c = run_self(plot_args);
     std::istringstream is(c.stdout_text);
     for (std::string line; std::getline(is, line);)
       if (line.size() > 4 && line.substr(line.size() - 4) == ".png") pngs.push_back(line);
   }
 
-  // Report.
+  // Report: the headline table first, then the steps, the figures and each step's summary.
   std::ostringstream md;
   md << "# stockline demo report\n\nstockline " << core::version() << " (" << core::git_revision() << "), "
-     << core::utc_now_iso8601() << ", total " << std::fixed << std::setprecision(1) << total << " s.\n\n";
-  md << "| step | wall time [s] | exit | command |\n|---|---:|---:|---|\n";
+     << core::utc_now_iso8601() << ", total " << std::fixed << std::setprecision(1) << total
+     << " s wall.\n\n";
+  md << headline(results, out, !o.skip_calibration);
+  md << "## Steps\n\n| step | wall time [s] | CPU [s] | exit | command |\n|---|---:|---:|---:|---|\n";
   for (const auto& r : results)
-    md << "| " << r.name << (r.reused ? " (reused)" : "") << " | " << r.wall_s << " | " << r.exit_code
-       << " | `" << r.command << "` |\n";
-  md << "\n## Results\n\n";
-  for (const auto& r : results) md << "### " << r.name << "\n\n```json\n" << r.summary.dump(2) << "\n```\n\n";
-  md << "## Figures\n\n";
+    md << "| " << r.name << (r.reused ? " (reused: same inputs)" : "")
+       << (r.rerun_reason.empty() ? "" : " (rerun: " + r.rerun_reason + ")") << " | " << fixed(r.wall_s, 1)
+       << " | " << fixed(r.cpu_s, 1) << " | " << r.exit_code << " | `" << r.command << "` |\n";
+  md << "\n## Figures\n\n";
   for (const auto& p : pngs)
     md << "![" << fs::path(p).stem().string() << "](" << fs::relative(p, out).string() << ")\n\n";
   md << "## Scaling up\n\nThe configs used are in `configs/`. The paper's full set-up is in the repository's "
-        "`configs/cases/*-paper.toml`; see `stockline demo --help`.\n";
+        "`configs/cases/*-paper.toml`; see `stockline demo --help`.\n\n";
+  md << "## Step summaries (JSON)\n\n";
+  for (const auto& r : results) md << "### " << r.name << "\n\n```json\n" << r.summary.dump(2) << "\n```\n\n";
   std::ofstream(out / "report.md") << md.str();
   nlohmann::json j = {{"ok", ok}, {"out", out.string()}, {"total_wall_s", total}, {"figures", pngs}};
   for (const auto& r : results)
     j["steps"].push_back({{"name", r.name},
                           {"wall_s", r.wall_s},
+                          {"cpu_s", r.cpu_s},
                           {"exit_code", r.exit_code},
                           {"reused", r.reused},
+                          {"rerun_reason", r.rerun_reason},
                           {"summary", r.summary}});
   std::ofstream(out / "summary.json") << j.dump(2);
   std::cerr << "[demo] " << (ok ? "finished" : "stopped") << " in " << total
@@ -195,22 +354,27 @@ void register_demo(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
   auto* sub = app.add_subcommand(
       "demo",
-      "The end-to-end job on the embedded default config, in minutes on 2 cores:\n"
-      "  1. calibrate the coke-coke rolling friction mu_r against the 34 deg angle of repose on a small "
-      "heap\n"
-      "     (the scan shows the seed's eta_r is not identifiable from this test; docs/calibration.md);\n"
-      "  2. a quick DEM charging run of the 1/15 scaled furnace (thin 10 deg sector, coarse particles, 12 "
-      "circles);\n"
+      "The seed's method end to end on the embedded default config, in minutes on 2 cores:\n"
+      "  1. calibrate the coke-coke rolling damping eta_r (the seed's parameter) against NA-3's natural "
+      "repose\n"
+      "     angle (34.5 deg) on the cheapest heap where the scan finds it identifiable (40 g on an 80 mm "
+      "disk,\n"
+      "     4 replicates; docs/calibration.md); it writes a contact-parameter file;\n"
+      "  2. a quick DEM charging run of the 1/15 scaled furnace (case NA-3: thin 10 deg sector, coarse\n"
+      "     particles, 12 circles) that takes that file by reference (contact_from = \"calibration\");\n"
       "  3. refit the quadratic angle-height laws (Eq. 9) to its angles;\n"
       "  4. the self-adaption growth model (and the one-line and two-line baselines) with those laws;\n"
       "  5. the volume-ratio error (Eq. 14-18) of each model against the DEM stock lines;\n"
-      "  then PNG figures and report.md + summary.json in the output folder.\n"
-      "Steps whose results exist in the folder are reused (a killed demo resumes); --fresh reruns all.\n"
-      "Scaling up: the configs are written to OUT/configs/; change them with --set calibration.KEY=V, "
-      "--set charging.KEY=V, --set growth.KEY=V, or run the steps by hand with the paper's set-up in "
-      "configs/cases/*-paper.toml (full size distribution, quarter model, 15 circles; hours to days on 2 "
-      "cores; "
-      "docs/accuracy-vs-time.md says what each fidelity costs).");
+      "  then PNG figures, report.md (a headline table first) and summary.json in the output folder.\n"
+      "Each step's result is reused when its inputs are the same (its command, the text of its config and "
+      "the\n"
+      "steps before it): a killed demo resumes, and a changed --set reruns that step and every step after "
+      "it;\n"
+      "--fresh reruns all. Scaling up: the configs are written to OUT/configs/; change them with\n"
+      "--set calibration.KEY=V, --set charging.KEY=V, --set growth.KEY=V, or run the steps by hand with the\n"
+      "paper's set-up in configs/cases/*-paper.toml (full size distribution, quarter model, 15 circles; "
+      "hours to\n"
+      "days on 2 cores; docs/accuracy-vs-time.md says what each fidelity costs).");
   sub->add_option("--out,-o", o->out, "output folder (default: demo-out)")->each([](const std::string& v) {
     announce_missing_folder(v, true);
   });
@@ -221,7 +385,8 @@ void register_demo(CLI::App& app) {
   sub->add_flag("--json", o->json, "print the summary as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress lines from the steps");
   sub->add_flag("--fresh", o->fresh, "rerun every step even if its result exists");
-  sub->add_flag("--skip-calibration", o->skip_calibration, "use the configured rolling damping as is");
+  sub->add_flag("--skip-calibration", o->skip_calibration,
+                "no calibration step: the charging run takes the committed calibration-contact.toml");
   sub->callback([o] { run(guarded([&] { return run_demo(*o); })); });
 }
 

@@ -22,6 +22,8 @@
 #include "stockline/dem/scenes/sweep.hpp"
 #endif
 
+#include "stockline/core/contact_file.hpp"
+#include "stockline/core/phi0_table_file.hpp"
 #include "study_accuracy.hpp"
 
 namespace stockline::app {
@@ -36,6 +38,7 @@ const std::map<std::string, Parser>& parsers() {
 #endif
 #if STOCKLINE_HAVE_CALIBRATE
     {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
+    {"phi0-calibration", [](core::Section& r) { calibrate::parse_phi0_calibration(r); }},
 #endif
 #if STOCKLINE_HAVE_GROWTH
     {"angle-law", [](core::Section& r) { growth::parse_angle_law(r); }},
@@ -47,6 +50,8 @@ const std::map<std::string, Parser>& parsers() {
     {"design", [](core::Section& r) { design::parse_design_config(r); }},
 #endif
     {"accuracy-study", [](core::Section& r) { parse_accuracy_study(r, r.source_name()); }},
+    {"contact-parameters", [](core::Section& r) { core::parse_contact_file(r); }},
+    {"phi0-table", [](core::Section& r) { core::parse_phi0_table(r); }},
   };
   return p;
 }

@@ -78,6 +78,9 @@ AnalyticConfig AnalyticObjective::parse(core::Section& t) {
     c.terms.push_back(std::move(a));
   }
   t.finish();
+  const std::string pre = t.path() + ".";
+  for (const auto& e : t.config().resolved())
+    if (e.path.compare(0, pre.size(), pre) == 0) c.resolved.emplace_back(e.path, e.value);
   return c;
 }
 
@@ -117,6 +120,7 @@ ReplicateResult AnalyticObjective::run(std::span<const double> values, std::uint
 }
 
 std::vector<std::pair<std::string, std::string>> AnalyticObjective::signature() const {
+  if (!cfg_.resolved.empty()) return cfg_.resolved;
   std::vector<std::pair<std::string, std::string>> s = {
       {"analytic.base_deg", num(cfg_.base_deg)},
       {"analytic.noise_deg", num(cfg_.noise_deg)},

@@ -1,6 +1,7 @@
 #include "stockline/calibrate/driver.hpp"
 
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -21,6 +22,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// CPU time of the process, all threads (s): the replicates of an evaluation are all that runs meanwhile.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 std::string fmt(double v, int prec = 3) {
@@ -113,6 +121,13 @@ Driver::Driver(const Objective& objective, Settings settings, std::filesystem::p
     h.parameter_names.push_back(p.name), h.parameter_units.push_back(p.unit);
   if (std::filesystem::exists(path_)) {
     History old = History::load(path_);
+    if (old.header().signature_source != h.signature_source)
+      throw core::InputError(
+          path_.string() +
+          ": this history was written by an older stockline, whose set-up signature was a "
+          "hand-made list of scene keys (it has no signature_source attribute); it cannot be "
+          "matched to this config's resolved keys, so it is not resumed. Its evaluations "
+          "stay readable (stockline plot); move it away or choose another --out to start afresh");
     const std::string diff = History::signature_difference(old.header(), h);
     if (!diff.empty())
       throw core::InputError(path_.string() + ": this history belongs to another calibration set-up (" +
@@ -163,6 +178,18 @@ void Driver::validate() const {
     bad("initial_step must be in (0, 0.5] of the range");
   for (auto c : s_.candidates)
     if (c >= specs.size()) bad("candidate index out of range");
+  // Every point the scan may ask for must be runnable: the start and each bound of each free parameter
+  // (the objective refuses, naming the key, what its own parser would refuse mid-run).
+  std::vector<double> x0;
+  for (const auto& f : s_.free) x0.push_back(f.start);
+  const std::vector<double> base = full(x0);
+  objective_.check(base);
+  for (const auto& f : s_.free)
+    for (double b : {f.lower, f.upper}) {
+      std::vector<double> v = base;
+      v[f.index] = b;
+      objective_.check(v);
+    }
 }
 
 std::vector<double> Driver::full(const std::vector<double>& x) const {
@@ -201,6 +228,7 @@ Evaluation Driver::evaluate(const std::vector<double>& values, const std::vector
   std::exception_ptr interrupt;
   std::mutex mu;
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_s();
   auto work = [&] {
     omp_set_num_threads(inner);  // the DEM's own OpenMP loops share the cores with the other replicates
     for (std::size_t r; (r = next.fetch_add(1)) < R;) {
@@ -235,6 +263,7 @@ Evaluation Driver::evaluate(const std::vector<double>& values, const std::vector
   }
   if (interrupt) std::rethrow_exception(interrupt);
   e.wall_s = seconds_since(t0);
+  e.cpu_s = process_cpu_s() - cpu0;
   history_.append(e);
   ++run_count_;
   save(nullptr);
@@ -692,6 +721,26 @@ Summary Driver::run(const Hooks& hooks) {
   return out;
 }
 
+Settings fallback_settings(const Settings& s, const Objective& objective) {
+  const auto& specs = objective.parameters();
+  Settings f = s;
+  f.free.clear();
+  for (std::size_t i = 0; i < specs.size(); ++i) f.fixed_values[i] = specs[i].nominal;
+  for (auto idx : s.fallback) {
+    const auto& sp = specs[idx];
+    FreeParameter p;
+    p.index = idx;
+    p.lower = sp.default_lower;
+    p.upper = sp.default_upper;
+    p.start = std::clamp(sp.nominal, p.lower, p.upper);
+    p.tolerance = 0.01 * (p.upper - p.lower);
+    f.fixed_values[idx] = p.start;
+    f.free.push_back(p);
+  }
+  f.fallback.clear();
+  return f;
+}
+
 nlohmann::json to_json(const Summary& s, const Objective& objective, const Settings& settings) {
   const auto& specs = objective.parameters();
   nlohmann::json j;
@@ -707,6 +756,7 @@ nlohmann::json to_json(const Summary& s, const Objective& objective, const Setti
     const auto& f = settings.free[i];
     j["parameters"].push_back(
         {{"name", specs[f.index].name},
+         {"alias", specs[f.index].alias},
          {"value", s.value[i]},
          {"uncertainty",
           std::isfinite(s.uncertainty[i]) ? nlohmann::json(s.uncertainty[i]) : nlohmann::json()},
@@ -725,6 +775,7 @@ nlohmann::json to_json(const Summary& s, const Objective& objective, const Setti
                     {"agrees", s.recheck_agrees}};
   for (const auto& l : s.scan)
     j["scan"].push_back({{"name", l.name},
+                         {"alias", specs[l.index].alias},
                          {"calibrated", l.calibrated},
                          {"lower", l.lower},
                          {"upper", l.upper},

@@ -69,6 +69,7 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
   w.provenance(prov);
   w.attr("/", "kind", std::string("calibration"));
   w.attr("/", "objective", header_.objective);
+  w.attr("/header", "signature_source", header_.signature_source);
   std::vector<std::string> keys, vals;
   for (const auto& [k, v] : header_.signature) keys.push_back(k), vals.push_back(v);
   if (keys.empty()) keys.push_back(""), vals.push_back("");
@@ -86,7 +87,7 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
     return;
   }
   std::vector<std::string> phase, messages;
-  std::vector<double> values, angle, time, mean, se, wall;
+  std::vector<double> values, angle, time, mean, se, wall, cpu;
   std::vector<std::int64_t> offset{0}, seeds, status, ok;
   for (const auto& e : evals_) {
     phase.push_back(e.phase);
@@ -102,6 +103,7 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
     mean.push_back(e.mean_deg());
     se.push_back(e.stderr_deg());
     wall.push_back(e.wall_s);
+    cpu.push_back(e.cpu_s);
     ok.push_back(e.ok() ? 1 : 0);
   }
   w.write_strings("/evaluations/phase", phase, "scan, candidate-scan, optimise or recheck");
@@ -117,6 +119,7 @@ void History::save(const std::filesystem::path& path, const core::Provenance& pr
   w.write("/evaluations/mean_angle_deg", mean, "deg", "mean angle over the replicates (NaN when any failed)");
   w.write("/evaluations/stderr_deg", se, "deg", "standard error of the mean angle");
   w.write("/evaluations/wall_s", wall, "s", "wall time of the evaluation");
+  w.write("/evaluations/cpu_s", cpu, "s", "CPU time of the evaluation, all threads (NaN: not recorded)");
   w.write("/evaluations/ok", ok, "1", "1 when every replicate succeeded");
   if (extra) extra(w);
   w.commit();
@@ -129,6 +132,8 @@ History History::load(const std::filesystem::path& path) {
                            ": not a calibration history (root attribute kind != \"calibration\")");
   Header h;
   h.objective = r.attr_string("/", "objective");
+  h.signature_source =
+      r.has_attr("/header", "signature_source") ? r.attr_string("/header", "signature_source") : "";
   const auto keys = r.strings("/header/signature_keys");
   const auto vals = r.strings("/header/signature_values");
   for (std::size_t i = 0; i < keys.size() && i < vals.size(); ++i)
@@ -146,6 +151,8 @@ History History::load(const std::filesystem::path& path) {
   const auto status = r.integers("/evaluations/status");
   const auto messages = r.strings("/evaluations/messages");
   const auto wall = r.doubles("/evaluations/wall_s");
+  // Histories written before CPU time was recorded lack /evaluations/cpu_s.
+  const auto cpu = r.exists("/evaluations/cpu_s") ? r.doubles("/evaluations/cpu_s") : std::vector<double>{};
   const std::size_t n = phase.size(), p = h.parameter_names.size();
   if (values.size() != n * p || offset.size() != n + 1 || wall.size() != n)
     throw core::InputError(path.string() + ": inconsistent calibration history (dataset sizes disagree)");
@@ -163,6 +170,7 @@ History History::load(const std::filesystem::path& path) {
       e.messages.push_back(messages.at(u));
     }
     e.wall_s = wall[i];
+    e.cpu_s = i < cpu.size() ? cpu[i] : std::numeric_limits<double>::quiet_NaN();
     out.append(std::move(e));
   }
   return out;

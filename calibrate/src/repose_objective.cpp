@@ -1,105 +1,142 @@
 #include "stockline/calibrate/repose_objective.hpp"
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
 #include <sstream>
+
+#include "stockline/core/errors.hpp"
 
 namespace stockline::calibrate {
 
 namespace {
+// Round-trip text of a double (17 significant digits): the value the scene parser reads back is the
+// value the optimiser asked for, bit for bit.
 std::string num(double v) {
   std::ostringstream o;
   o.precision(17);
   o << v;
   return o.str();
 }
+
+struct Known {
+  const char* key;
+  const char* alias;
+  const char* description;
+  double lower, upper, allowed_min, allowed_max;
+  bool candidate;
+};
+// The contact coefficients the repose test is sensitive to, with the bounds the driver scans by default.
+constexpr Known kKnown[] = {
+    {"material.particle_particle.rolling_damping", "eta_r",
+     "coke-coke rolling viscous damping ratio (seed Eq. 8, Table 4: 0.32)", 0.05, 1.0, 0.0, 5.0, true},
+    {"material.particle_wall.rolling_damping", "eta_r_wall",
+     "coke-wall rolling viscous damping ratio (Table 4: 0.64)", 0.05, 1.0, 0.0, 5.0, true},
+    {"material.particle_particle.rolling_friction", "mu_r",
+     "coke-coke rolling friction coefficient (Table 4: 0.35)", 0.05, 0.8, 0.0, 2.0, true},
+    {"material.particle_particle.sliding_friction", "mu_s",
+     "coke-coke sliding friction coefficient (Table 4: 0.57)", 0.2, 1.0, 0.0, 2.0, true},
+    {"material.particle_wall.rolling_friction", "mu_r_wall",
+     "coke-wall rolling friction coefficient (Table 4: 0.30)", 0.05, 0.8, 0.0, 2.0, false},
+    {"material.particle_wall.sliding_friction", "mu_s_wall",
+     "coke-wall sliding friction coefficient (Table 4: 0.50)", 0.2, 1.0, 0.0, 2.0, false},
+};
+
+// The value of a resolved numeric entry, or NaN when it is not a single number.
+double as_number(const std::string& text) {
+  double v = std::numeric_limits<double>::quiet_NaN();
+  const char* b = text.data();
+  const char* e = b + text.size();
+  const auto [ptr, ec] = std::from_chars(b, e, v);
+  if (ec != std::errc() || ptr != e) return std::numeric_limits<double>::quiet_NaN();
+  return v;
+}
 }  // namespace
 
-ReposeObjective::ReposeObjective(dem::scenes::ReposeConfig scene,
-                                 std::vector<std::pair<std::string, std::string>> sig)
-    : scene_(std::move(scene)), signature_(std::move(sig)) {
-  const auto& pp = scene_.material.particle_particle;
-  const auto& pw = scene_.material.particle_wall;
-  specs_ = {
-      {"eta_r", "coke-coke rolling viscous damping ratio (seed Eq. 8, Table 4: 0.32)", "1", pp.eta_r, 0.05,
-       1.0, 0.0, 5.0, true},
-      {"eta_r_wall", "coke-wall rolling viscous damping ratio (Table 4: 0.64)", "1", pw.eta_r, 0.05, 1.0, 0.0,
-       5.0, true},
-      {"mu_r", "coke-coke rolling friction coefficient (Table 4: 0.35)", "1", pp.mu_r, 0.05, 0.8, 0.0, 2.0,
-       true},
-      {"mu_s", "coke-coke sliding friction coefficient (Table 4: 0.57)", "1", pp.mu_s, 0.2, 1.0, 0.0, 2.0,
-       true},
-      {"mu_r_wall", "coke-wall rolling friction coefficient (Table 4: 0.30)", "1", pw.mu_r, 0.05, 0.8, 0.0,
-       2.0, false},
-      {"mu_s_wall", "coke-wall sliding friction coefficient (Table 4: 0.50)", "1", pw.mu_s, 0.2, 1.0, 0.0,
-       2.0, false},
+ReposeObjective::ReposeObjective(core::Config base, std::string prefix, dem::scenes::ReposeConfig scene)
+    : base_(std::move(base)), prefix_(std::move(prefix)), scene_(std::move(scene)) {}
+
+ReposeObjective ReposeObjective::parse(core::Section& scene, const std::vector<std::string>& requested) {
+  // The scene parser reads every key of the table and calls finish(); what it read, defaults included,
+  // is in the config's resolved entries under the table's path.
+  dem::scenes::ReposeConfig cfg = dem::scenes::parse_repose_config(scene);
+  ReposeObjective o(scene.config().clone(), scene.path(), std::move(cfg));
+  const std::string pre = o.prefix_.empty() ? "" : o.prefix_ + ".";
+  for (const auto& e : scene.config().resolved())
+    if (e.path.compare(0, pre.size(), pre) == 0) {
+      core::ResolvedEntry r = e;
+      r.path = e.path.substr(pre.size());
+      o.resolved_.push_back(std::move(r));
+    }
+  auto resolved_value = [&](const std::string& key) -> const core::ResolvedEntry* {
+    for (const auto& e : o.resolved_)
+      if (e.path == key) return &e;
+    return nullptr;
   };
+  for (const auto& k : kKnown) {
+    ParameterSpec p;
+    p.name = k.key;
+    p.alias = k.alias;
+    p.description = k.description;
+    // The value the parsed scene holds (with contact_from = "phi0_table" the table's, as the rolling
+    // keys are then not read).
+    const auto& m = o.scene_.material;
+    const std::string key = k.key;
+    p.nominal = key == kKnown[0].key   ? m.particle_particle.eta_r
+                : key == kKnown[1].key ? m.particle_wall.eta_r
+                : key == kKnown[2].key ? m.particle_particle.mu_r
+                : key == kKnown[3].key ? m.particle_particle.mu_s
+                : key == kKnown[4].key ? m.particle_wall.mu_r
+                                       : m.particle_wall.mu_s;
+    p.default_lower = k.lower, p.default_upper = k.upper;
+    p.allowed_min = k.allowed_min, p.allowed_max = k.allowed_max;
+    p.scan_candidate = k.candidate;
+    o.specs_.push_back(std::move(p));
+  }
+  for (const auto& name : requested) {
+    const bool known = std::any_of(o.specs_.begin(), o.specs_.end(),
+                                   [&](const ParameterSpec& p) { return p.name == name || p.alias == name; });
+    if (known) continue;
+    const auto* e = resolved_value(name);
+    if (!e || !std::isfinite(as_number(e->value))) continue;  // parse_settings names the unknown key
+    ParameterSpec p;
+    p.name = name;
+    p.description = e->description;
+    p.nominal = as_number(e->value);
+    p.default_lower = p.default_upper = std::numeric_limits<double>::quiet_NaN();
+    p.allowed_min = -std::numeric_limits<double>::infinity();
+    p.allowed_max = std::numeric_limits<double>::infinity();
+    p.scan_candidate = false;
+    o.specs_.push_back(std::move(p));
+  }
+  for (const auto& e : o.resolved_) o.signature_.emplace_back(pre + e.path, e.value);
+  return o;
 }
 
-ReposeObjective ReposeObjective::parse(core::Section& scene) {
-  // The scene parser reads every key of the table and calls finish(); its resolved values (defaults
-  // included) identify the set-up, so a history is resumed only for the same scene.
-  dem::scenes::ReposeConfig cfg = dem::scenes::parse_repose_config(scene);
-  std::vector<std::pair<std::string, std::string>> sig;
-  const auto& m = cfg.material;
-  auto add = [&](const std::string& k, double v) { sig.emplace_back(k, num(v)); };
-  sig.emplace_back("scene.name", cfg.name);
-  sig.emplace_back("scene.pour", cfg.pour);
-  sig.emplace_back("scene.material.contact_from", m.contact_from);
-  for (std::size_t i = 0; i < m.radii_m.size(); ++i)
-    add("scene.material.radius_m." + std::to_string(i), m.radii_m[i]);
-  for (std::size_t i = 0; i < m.mass_fractions.size(); ++i)
-    add("scene.material.mass_fraction." + std::to_string(i), m.mass_fractions[i]);
-  add("scene.material.radius_scale", m.radius_scale);
-  add("scene.material.shear_modulus_pa", m.shear_modulus_pa);
-  add("scene.material.poisson", m.poisson);
-  add("scene.material.density_kg_per_m3", m.density_kg_per_m3);
-  add("scene.material.phi0_deg", m.phi0_deg);
-  add("scene.material.rolling_f", m.rolling_f);
-  for (const auto* pair : {&m.particle_particle, &m.particle_wall}) {
-    const std::string k = pair == &m.particle_particle ? "scene.material.pp." : "scene.material.pw.";
-    add(k + "restitution", pair->restitution);
-    add(k + "mu_s", pair->mu_s);
-    add(k + "mu_r", pair->mu_r);
-    add(k + "eta_r", pair->eta_r);
+dem::scenes::ReposeConfig ReposeObjective::scene_at(std::span<const double> values) const {
+  if (values.size() != specs_.size())
+    throw core::InputError("repose objective: " + std::to_string(values.size()) + " values for " +
+                           std::to_string(specs_.size()) + " parameters");
+  core::Config c = base_.clone();
+  const std::string pre = prefix_.empty() ? "" : prefix_ + ".";
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    // A known parameter at the value the scene holds is left alone: a key the scene did not read (the
+    // rolling coefficients under contact_from = "phi0_table") must stay unset.
+    if (i < std::size(kKnown) && values[i] == specs_[i].nominal) continue;
+    c.set(pre + specs_[i].name + "=" + num(values[i]));
   }
-  add("scene.base_diameter_m", cfg.base_diameter_m);
-  add("scene.kill_depth_m", cfg.kill_depth_m);
-  add("scene.pour_height_m", cfg.pour_height_m);
-  add("scene.funnel_outlet_diameter_m", cfg.funnel_outlet_diameter_m);
-  add("scene.funnel_top_diameter_m", cfg.funnel_top_diameter_m);
-  add("scene.funnel_height_m", cfg.funnel_height_m);
-  add("scene.cylinder_diameter_m", cfg.cylinder_diameter_m);
-  add("scene.cylinder_height_m", cfg.cylinder_height_m);
-  add("scene.cylinder_lift_speed_m_per_s", cfg.cylinder_lift_speed_m_per_s);
-  add("scene.mass_kg", cfg.mass_kg);
-  add("scene.mass_rate_kg_per_s", cfg.mass_rate_kg_per_s);
-  add("scene.radial_bins", cfg.radial_bins);
-  add("scene.sectors", cfg.sectors);
-  add("scene.flank_from", cfg.flank_from);
-  add("scene.flank_to", cfg.flank_to);
-  const auto& r = cfg.run;
-  add("scene.run.dt_fraction", r.dt_fraction);
-  add("scene.run.dt_s", r.dt_s);
-  add("scene.run.force_dt", r.force_dt ? 1.0 : 0.0);
-  add("scene.run.v_max_m_per_s", r.v_max_m_per_s);
-  add("scene.run.settle_ke_per_mass", r.settle_ke_per_mass);
-  add("scene.run.settle_check_s", r.settle_check_s);
-  add("scene.run.min_settle_s", r.min_settle_s);
-  add("scene.run.max_time_s", r.max_time_s);
-  add("scene.run.max_wall_s", r.max_wall_s);
-  return ReposeObjective(std::move(cfg), std::move(sig));
+  core::Section root = c.root();
+  core::Section scene = prefix_.empty() ? root : root.table(prefix_, "the repose-test scene");
+  return dem::scenes::parse_repose_config(scene);
 }
+
+void ReposeObjective::check(std::span<const double> values) const { (void)scene_at(values); }
 
 ReplicateResult ReposeObjective::run(std::span<const double> v, std::uint64_t seed) const {
-  dem::scenes::ReposeOverrides o;
-  o.eta_r_pp = v[0];
-  o.eta_r_pw = v[1];
-  o.mu_r = v[2];
-  o.mu_s = v[3];
-  o.mu_r_pw = v[4];
-  o.mu_s_pw = v[5];
-  dem::scenes::ReposeConfig cfg = scene_;
+  dem::scenes::ReposeConfig cfg = scene_at(v);
   cfg.run.snapshots = 0;  // no ParaView output from calibration replicates
-  const dem::scenes::ReposeResult res = dem::scenes::run_repose_test(cfg, seed, o);
+  const dem::scenes::ReposeResult res = dem::scenes::run_repose_test(cfg, seed);
   ReplicateResult r;
   r.ok = res.ok();
   r.angle_deg = res.angle_deg;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -6,10 +7,24 @@
 
 namespace stockline::calibrate {
 
-Settings parse_settings(core::Section& root, const Objective& objective) {
+namespace {
+// Index of the parameter named `name` (its key path or its alias), or specs.size().
+std::size_t find_parameter(const std::vector<ParameterSpec>& specs, const std::string& name) {
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (specs[i].name == name || (!specs[i].alias.empty() && specs[i].alias == name)) return i;
+  return specs.size();
+}
+std::string known_list(const std::vector<ParameterSpec>& specs) {
+  std::string list;
+  for (const auto& p : specs)
+    list += (list.empty() ? "" : ", ") + p.name + (p.alias.empty() ? "" : " (" + p.alias + ")");
+  return list;
+}
+}  // namespace
+
+Settings parse_settings(core::Section& root, const Objective& objective,
+                        const std::vector<std::string>& wanted) {
   const auto& specs = objective.parameters();
-  std::vector<std::string> names;
-  for (const auto& p : specs) names.push_back(p.name);
   Settings s;
   s.target_deg = root.number_or("target_angle_deg", 34.0, core::Range{0.0, 90.0, true, true},
                                 "measured angle of repose to match (deg); the seed's coke: 34");
@@ -31,29 +46,39 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
   s.fixed_values.resize(specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) s.fixed_values[i] = specs[i].nominal;
 
-  std::vector<std::string> wanted = root.strings_or(
-      "calibrate", {names.front()}, "parameters to calibrate (default: the objective's first)");
   if (wanted.empty()) root.fail("calibrate", "expected at least one parameter name");
   auto ptab = root.table_or_empty("parameter", "bounds, start and tolerance per calibrated parameter");
   std::set<std::size_t> seen;
   for (const auto& name : wanted) {
-    auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) {
-      std::string list, hint;
+    const std::size_t idx = find_parameter(specs, name);
+    if (idx == specs.size()) {
+      std::string hint;
       std::size_t best = 4;
-      for (const auto& nm : names) {
-        list += (list.empty() ? "" : ", ") + nm;
-        if (const auto d = core::edit_distance(name, nm); d < best) best = d, hint = nm;
-      }
-      root.fail("calibrate", "unknown parameter name \"" + name + "\" (known to the " + objective.name() +
-                                 " objective: " + list + ")" +
-                                 (hint.empty() ? "" : "; did you mean \"" + hint + "\"?"));
+      for (const auto& sp : specs)
+        for (const auto& nm : {sp.name, sp.alias})
+          if (const auto d = core::edit_distance(name, nm); !nm.empty() && d < best) best = d, hint = nm;
+      root.fail("calibrate",
+                "unknown parameter name \"" + name + "\" (known to the " + objective.name() +
+                    " objective: " + known_list(specs) +
+                    (objective.name() == "repose" ? "; or any numeric key path of the scene" : "") + ")" +
+                    (hint.empty() ? "" : "; did you mean \"" + hint + "\"?"));
     }
-    const auto idx = static_cast<std::size_t>(it - names.begin());
     if (!seen.insert(idx).second) root.fail("calibrate", "parameter \"" + name + "\" is listed twice");
     const auto& sp = specs[idx];
-    auto p = ptab.table_or_empty(name, "bounds of " + name);
+    // The bounds table may be named by the key path or by the alias, not both.
+    const bool by_name = ptab.has(sp.name), by_alias = !sp.alias.empty() && ptab.has(sp.alias);
+    if (by_name && by_alias)
+      ptab.fail(sp.alias, "the bounds of " + sp.name + " are given twice (as " + sp.name + " and as " +
+                              sp.alias + "); keep one");
+    const std::string tname = by_alias ? sp.alias : sp.name;
+    auto p = ptab.table_or_empty(tname, "bounds of " + sp.name);
     const core::Range allowed = core::Range::closed(sp.allowed_min, sp.allowed_max);
+    if (!std::isfinite(sp.default_lower) || !std::isfinite(sp.default_upper))
+      for (const char* k : {"lower", "upper"})
+        if (!p.has(k))
+          p.fail(k, std::string("missing: ") + sp.name +
+                        " has no default search bounds, give both lower and upper (its value in the scene: " +
+                        std::to_string(sp.nominal) + ")");
     FreeParameter f;
     f.index = idx;
     f.lower = p.number_or("lower", sp.default_lower, allowed, "lower search bound");
@@ -103,13 +128,24 @@ Settings parse_settings(core::Section& root, const Objective& objective) {
   const auto cands =
       scan.strings_or("candidates", default_cands, "other parameters to scan when one is not identifiable");
   for (const auto& c : cands) {
-    auto it = std::find(names.begin(), names.end(), c);
-    if (it == names.end()) {
-      std::string list;
-      for (const auto& nm : names) list += (list.empty() ? "" : ", ") + nm;
-      scan.fail("candidates", "unknown parameter '" + c + "' (known: " + list + ")");
-    }
-    s.candidates.push_back(static_cast<std::size_t>(it - names.begin()));
+    const std::size_t idx = find_parameter(specs, c);
+    if (idx == specs.size() || !std::isfinite(specs[idx].default_lower))
+      scan.fail("candidates", "unknown parameter '" + c +
+                                  "' (candidates need default bounds; known: " + known_list(specs) + ")");
+    s.candidates.push_back(idx);
+  }
+  const auto fb = scan.strings_or("fallback", {},
+                                  "parameters calibrated instead (default bounds, in the same history) when "
+                                  "the scan finds the calibrated "
+                                  "one not identifiable or the target out of its reach; empty: stop there");
+  for (const auto& c : fb) {
+    const std::size_t idx = find_parameter(specs, c);
+    if (idx == specs.size() || !std::isfinite(specs[idx].default_lower))
+      scan.fail("fallback", "unknown parameter '" + c +
+                                "' (a fallback needs default bounds; known: " + known_list(specs) + ")");
+    for (const auto& f : s.free)
+      if (f.index == idx) scan.fail("fallback", "'" + c + "' is calibrated already");
+    s.fallback.push_back(idx);
   }
   scan.finish();
   return s;

@@ -211,6 +211,12 @@ void Config::set(std::string_view assignment) {
   override_keys_.push_back(key);
 }
 
+Config Config::clone() const {
+  Config c = parse(text_, source_name_);
+  for (const auto& o : overrides_) c.set(o);
+  return c;
+}
+
 bool Config::overridden(const std::string& path) const {
   for (const auto& k : override_keys_)
     if (path == k || (path.size() > k.size() && path.compare(0, k.size(), k) == 0 && path[k.size()] == '.'))

@@ -54,7 +54,8 @@ void calibrate_and_check(const std::string& config, const std::string& extra) {
     }
   }
   const auto& scan0 = j["scan"][0];
-  ASSERT_EQ(scan0["name"], "eta_r");
+  ASSERT_EQ(scan0["name"], "material.particle_particle.rolling_damping");
+  EXPECT_EQ(scan0["alias"], "eta_r");
   double amin = 1e9, amax = -1e9, se_max = 0.0;
   int n_ok = 0;
   for (const auto& e : hist.evaluations()) {

@@ -1,14 +1,17 @@
-// The README's main job end to end: `stockline demo` on the embedded config (about 90 s on 2 cores). It
-// catches a chain that breaks between steps (a session once shipped a demo whose refit refused the first
-// circle's NaN outer angle). Label physics: not in the asan-unit preset.
+// The README's main job end to end: `stockline demo` on the embedded config (a few minutes on 2 cores). It
+// catches a chain that breaks between steps (a refit that refuses the first circle's NaN outer angle, a
+// charging run that does not take the calibrated value) and checks the step cache: a changed --set reruns
+// that step and the ones after it. Label physics: not in the asan-unit preset.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "run_cli.hpp"
+#include "stockline/core/store.hpp"
 
 namespace fs = std::filesystem;
 
@@ -42,5 +45,47 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   EXPECT_EQ(er.at("self-adaption").size(), 12u);
   EXPECT_LT(mean("self-adaption"), mean("one-line"));
   EXPECT_LT(mean("self-adaption"), mean("two-line"));
+
+  // The chain: the charging run used the calibrated eta_r (the value in its result is the calibration's).
+  const auto& cal = steps.at(0).at("summary");
+  ASSERT_EQ(cal.at("parameters")[0].at("name"), "material.particle_particle.rolling_damping");
+  const double eta_r = cal.at("parameters")[0].at("value").get<double>();
+  {
+    stockline::core::H5Reader h(d / "charging.h5");
+    EXPECT_EQ(h.doubles("/contact/particle_particle").at(3), eta_r);
+    EXPECT_EQ(h.attr_string("/", "contact_from"), "calibration");
+  }
+  std::ifstream rep(d / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
+  EXPECT_LT(report.find("## Headline"), report.find("## Steps"));
+
+  // A changed --set reruns that step and every step after it; the steps before are reused.
+  auto steps_of = [&](const std::string& args) {
+    const auto r2 = run_stockline("demo -q --out " + d.string() + " " + args);
+    std::ifstream in2(d / "summary.json");
+    return std::make_pair(r2, nlohmann::json::parse(in2));
+  };
+  auto [r2, s2] = steps_of("--set growth.stock_line.nodes=400");
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  const auto& st2 = s2.at("steps");
+  ASSERT_EQ(st2.size(), 5u);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(st2.at(i).at("reused").get<bool>()) << i;
+  for (int i = 3; i < 5; ++i) {
+    EXPECT_FALSE(st2.at(i).at("reused").get<bool>()) << i;
+    EXPECT_EQ(st2.at(i).at("rerun_reason"), "its inputs changed") << i;
+  }
+  // The same command again: everything reused.
+  auto [r3, s3] = steps_of("--set growth.stock_line.nodes=400");
+  ASSERT_EQ(r3.code, 0) << r3.output;
+  for (const auto& st : s3.at("steps")) EXPECT_TRUE(st.at("reused").get<bool>());
+  // A changed charging config reruns the charging and what follows (3 circles: the refit may then refuse
+  // the run, which does not matter here), never the calibration.
+  auto [r4, s4] = steps_of("--set charging.charge.circles=3");
+  EXPECT_TRUE(s4.at("steps").at(0).at("reused").get<bool>());
+  EXPECT_FALSE(s4.at("steps").at(1).at("reused").get<bool>());
+  {
+    stockline::core::H5Reader h(d / "charging.h5");
+    EXPECT_EQ(h.attr_double("/", "circles_done"), 3.0);
+  }
   fs::remove_all(d);
 }

@@ -288,6 +288,7 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
 
 void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const ChargingResult& r) {
   core::write_charging(w, charging_record(c, r));
+  write_contact_source(w, c.material);
 }
 
 }  // namespace stockline::dem::scenes

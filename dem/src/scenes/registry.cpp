@@ -1,6 +1,7 @@
 #include "stockline/dem/scenes/registry.hpp"
 
 #include <cmath>
+#include <iostream>
 
 #include "stockline/dem/scenes/charging.hpp"
 #include "stockline/dem/scenes/repose.hpp"
@@ -17,6 +18,9 @@ template <class Config, class Result, class Parse, class Run, class Write, class
 SceneOutcome run_scene(core::Section& root, const SceneRequest& rq, Parse parse, Run run, Write write,
                        Summary summary) {
   const Config c = parse(root);
+  // What the material reader noticed (another fidelity than its calibration file, a provisional phi0 row):
+  // on stderr now, in the summary and, through the scene's writer, in the result (/contact/warnings).
+  for (const auto& m : c.material.warnings) std::cerr << "warning: " << m << "\n";
   SceneOutcome o;
   o.seed = rq.seed.value_or(c.seed);
   o.snapshots = c.run.wants_snapshots();
@@ -33,6 +37,7 @@ SceneOutcome run_scene(core::Section& root, const SceneRequest& rq, Parse parse,
   o.status = to_string(r.status);
   o.message = r.status_message;
   summary(o.summary, c, r);
+  for (const auto& m : c.material.warnings) o.summary["warnings"].push_back(m);
   return o;
 }
 
@@ -44,7 +49,7 @@ Scene repose_scene() {
   s.run = [](core::Section& root, const SceneRequest& rq) {
     return run_scene<ReposeConfig, ReposeResult>(
         root, rq, parse_repose_config,
-        [](const ReposeConfig& c, std::uint64_t seed) { return run_repose_test(c, seed, {}); },
+        [](const ReposeConfig& c, std::uint64_t seed) { return run_repose_test(c, seed); },
         write_repose_result,
         [](nlohmann::json& j, const ReposeConfig&, const ReposeResult& r) {
           j["angle_deg"] = nan_safe(r.angle_deg);

@@ -10,18 +10,12 @@
 
 namespace stockline::dem::scenes {
 
-ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed, const ReposeOverrides& ov) {
+ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
   using namespace detail;
   const auto wall_t0 = std::chrono::steady_clock::now();
   ReposeConfig cfg = cfg_in;
   auto& pp = cfg.material.particle_particle;
   auto& pw = cfg.material.particle_wall;
-  if (ov.eta_r_pp) pp.eta_r = *ov.eta_r_pp;
-  if (ov.eta_r_pw) pw.eta_r = *ov.eta_r_pw;
-  if (ov.mu_r) pp.mu_r = *ov.mu_r;
-  if (ov.mu_s) pp.mu_s = *ov.mu_s;
-  if (ov.mu_r_pw) pw.mu_r = *ov.mu_r_pw;
-  if (ov.mu_s_pw) pw.mu_s = *ov.mu_s_pw;
 
   const double R = 0.5 * cfg.base_diameter_m;
   SimulationSettings st = make_settings(cfg.material, cfg.run, seed);
@@ -198,6 +192,7 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
           "coke-coke e, mu_s, mu_r, eta_r used");
   w.write("/contact/particle_wall", std::vector<double>{pw.restitution, pw.mu_s, pw.mu_r, pw.eta_r}, "1",
           "coke-wall e, mu_s, mu_r, eta_r used");
+  write_contact_source(w, c.material);
 }
 
 }  // namespace stockline::dem::scenes

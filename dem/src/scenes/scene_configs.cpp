@@ -104,6 +104,7 @@ ReposeConfig parse_repose_config(core::Section& root) {
     meas.fail("flank_to", "must be larger than flank_from (" + std::to_string(c.flank_from) + ")");
   meas.finish();
   c.run = read_run(root);
+  note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
   root.finish();
   return c;
 }
@@ -217,6 +218,7 @@ TrajectoryConfig parse_trajectory_config(core::Section& root) {
                                ") is not below the chute tip (z = " + mm(tip_z) + ")");
   cap.finish();
   c.run = read_run(root);
+  note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
   root.finish();
   return c;
 }
@@ -356,6 +358,7 @@ ChargingConfig parse_charging_config(core::Section& root) {
     mon.fail("flank_to", "must be larger than flank_from (" + std::to_string(c.flanks.from) + ")");
   mon.finish();
   c.run = read_run(root);
+  note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
   root.finish();
   return c;
 }

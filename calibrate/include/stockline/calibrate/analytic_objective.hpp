@@ -29,6 +29,9 @@ struct AnalyticConfig {
   double common_noise_deg = 0.0;  // shared by all points at the same seed
   double delay_s = 0.0;
   std::vector<AnalyticTerm> terms;
+  // The `[analytic]` table's resolved config (key path, value), the history signature; when empty (a
+  // config built in code) the signature lists the fields above.
+  std::vector<std::pair<std::string, std::string>> resolved;
 };
 
 class AnalyticObjective final : public Objective {

@@ -65,7 +65,10 @@ struct Settings {
   int scan_points = 2;               // points across [lower, upper] incl. both bounds (>= 2), plus the start
   double identifiable_factor = 2.0;  // identifiable iff effect >= factor x noise
   std::vector<std::size_t> candidates;  // other parameters to scan when one is not identifiable
-  bool force = false;                   // optimise even when not identifiable
+  // Calibrated instead, with their default bounds, when the scan stops the run (not identifiable, out of
+  // reach); see fallback_settings().
+  std::vector<std::size_t> fallback;
+  bool force = false;  // optimise even when not identifiable
   // Execution.
   int threads = 0;  // replicates run in parallel on this many threads (0: hardware concurrency)
 };
@@ -163,6 +166,11 @@ class Driver {
   Hooks hooks_;
   int run_count_ = 0, replay_count_ = 0;
 };
+
+// The settings of the fallback calibration: the `fallback` parameters free (default bounds, start at the
+// nominal value kept inside them, tolerance 1 % of the range), everything else at its nominal value, the
+// rest of `s` unchanged. Its evaluations share the history of the first run (same objective and seeds).
+Settings fallback_settings(const Settings& s, const Objective& objective);
 
 // JSON form of a summary (for --json).
 nlohmann::json to_json(const Summary& s, const Objective& objective, const Settings& settings);

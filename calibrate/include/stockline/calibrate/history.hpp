@@ -15,6 +15,9 @@
 
 namespace stockline::calibrate {
 
+// The signature of a history holds the resolved config keys of the objective (core::Config::resolved()).
+inline constexpr const char* kSignatureResolved = "resolved-config";
+
 // Phases of a calibration, in the order they run.
 inline constexpr const char* kPhaseScan = "scan";  // sensitivity scan of the calibrated parameters
 inline constexpr const char* kPhaseCandidates =
@@ -32,6 +35,7 @@ struct Evaluation {
   std::vector<std::int64_t> status;   // per replicate: 0 ok, 1 failed
   std::vector<std::string> messages;  // per replicate ("" when ok)
   double wall_s = 0.0;                // wall time of the whole evaluation (replicates run in parallel)
+  double cpu_s = 0.0;                 // CPU time of the whole evaluation, all threads (NaN: not recorded)
 
   bool ok() const;            // every replicate succeeded
   double mean_deg() const;    // mean angle over the replicates (NaN unless ok)
@@ -46,6 +50,9 @@ class History {
   struct Header {
     std::string objective;
     std::vector<std::pair<std::string, std::string>> signature;
+    // How the signature was made: kSignatureResolved (the objective's resolved config keys); "" in a
+    // history written before that (a hand-made key list), which is read but never resumed.
+    std::string signature_source = kSignatureResolved;
     std::vector<std::string> parameter_names;
     std::vector<std::string> parameter_units;
   };

@@ -14,12 +14,15 @@ namespace stockline::calibrate {
 // One parameter an objective can vary (e.g. the coke-coke rolling viscous damping ratio eta_r, the
 // seed's Eq. (8) and Table 4). Values are dimensionless unless `unit` says otherwise.
 struct ParameterSpec {
-  std::string name;            // config name, e.g. "eta_r"
+  std::string name;            // config name: the objective's TOML key path, e.g. for the repose test
+                               // "material.particle_particle.rolling_damping" (a key of the scene table)
+  std::string alias;           // a short name accepted in its place, e.g. "eta_r" ("" when none)
   std::string description;     // one line, for messages and the docs
   std::string unit = "1";      // HDF5 units string
   double nominal = 0.0;        // value used when the parameter is not calibrated (the seed's Table 4)
   double default_lower = 0.0;  // default search bounds
   double default_upper = 1.0;
+  // Default search bounds may be NaN (a parameter without defaults: the config must give both bounds).
   double allowed_min = 0.0;  // bounds given in a config must lie within [allowed_min, allowed_max]
   double allowed_max = 1.0;
   bool scan_candidate = true;  // scanned by default when a calibrated parameter is not identifiable
@@ -47,6 +50,9 @@ class Objective {
   // Identity of the measurement set-up (resolved scene keys and values). A history written for another
   // identity is not resumed: its evaluations would not belong to this problem.
   virtual std::vector<std::pair<std::string, std::string>> signature() const = 0;
+  // Refuse (core::InputError, naming the key) a parameter vector the objective cannot run, before any
+  // run; the driver calls it with the start point and every bound. Default: everything is accepted.
+  virtual void check(std::span<const double> /*values*/) const {}
 };
 
 }  // namespace stockline::calibrate

@@ -87,6 +87,8 @@ class Section {
   const std::string& path() const { return path_; }
   // Name of the file (or "--set") the config came from, for resolving relative paths.
   const std::string& source_name() const;
+  // The config this section reads from (its resolved entries, or a clone() to vary a key).
+  const Config& config() const { return *config_; }
 
  private:
   friend class Config;
@@ -114,6 +116,9 @@ class Config {
 
   // Apply a `--set key.path=value` override; value is a TOML value ("3", "1.5", "\"x\"", "[1,2]").
   void set(std::string_view assignment);
+  // A fresh copy: the same text parsed again and the same overrides applied, nothing read or resolved
+  // yet (so a caller can set() one more key and parse the result as the original was parsed).
+  Config clone() const;
 
   Section root();
   const std::string& source_name() const { return source_name_; }

@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "stockline/core/config.hpp"
+#include "stockline/core/contact_file.hpp"
+#include "stockline/core/store.hpp"
 
 namespace stockline::dem::scenes {
 
@@ -50,13 +52,26 @@ struct MaterialConfig {
   double poisson = 0.22;                  // nu, 1
   double density_kg_per_m3 = 1000.0;      // particle density, kg/m3
   double phi0_deg = 34.0;                 // natural repose angle (recorded; drives the table lookup), deg
-  std::string contact_from = "explicit";  // "explicit" | "phi0_table"
+  std::string contact_from = "explicit";  // "explicit" | "phi0_table" | "calibration"
   ContactPair particle_particle;          // coke-coke
   ContactPair particle_wall{0.17, 0.50, 0.30, 0.64};  // coke-wall
   double rolling_f = 0.0;                             // EPSD factor f of Eq. 6 (seed: 0), 1
   std::string contact_model = "hertz_mindlin_epsd";   // the engine's contact law (contact_model_names())
   double bulk_density_kg_per_m3 =
       600.0;  // bulk density used to convert mass to volume in the growth law, kg/m3
+  // contact_from = "calibration": the contact-parameter file (core/contact_file.hpp) as given in the
+  // config, the path it was read from, its text (recorded in the result) and its content.
+  // contact_from = "phi0_table" with phi0_table_file: the table file as given, as read, and its text.
+  std::string phi0_table_file;
+  std::string phi0_table_path;
+  std::string phi0_table_text;
+  std::string calibration_file;
+  std::string calibration_path;
+  std::string calibration_text;
+  core::ContactFile calibration;
+  // What the reader noticed but did not refuse (another fidelity than the calibration's, ...); printed by
+  // `stockline simulate` and recorded in the result.
+  std::vector<std::string> warnings;
 
   double min_radius() const;
   double max_radius() const;
@@ -65,6 +80,18 @@ struct MaterialConfig {
 };
 
 // Read `[material]` (all keys optional; defaults above). Calls finish() on the table.
+// contact_from = "calibration" takes the coefficients named in `calibration_file` (a contact-parameter
+// file of `stockline calibrate`); a file of another material, a key it lacks (`calibration_parameters`)
+// or a key of the file that is not a contact coefficient here is refused, naming file and key.
 MaterialConfig parse_material(core::Section& material);
+
+// After the scene's [run] is read: a warning in `m.warnings` for each way the run's fidelity (size
+// classes, coarse graining, time step) differs from the calibration's (contact_from = "calibration").
+void note_calibration_fidelity(MaterialConfig& m, double dt_fraction, double dt_s);
+
+// Record where the contact coefficients came from in a result: root attribute contact_from and, with a
+// calibration file, /contact/calibration_file (path), /contact/calibration_text (the file's text) and the
+// warnings (/contact/warnings). Writes nothing else for explicit coefficients without warnings.
+void write_contact_source(core::H5Writer& w, const MaterialConfig& m);
 
 }  // namespace stockline::dem::scenes

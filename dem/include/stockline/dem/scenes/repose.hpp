@@ -52,16 +52,6 @@ struct ReposeConfig {
   RunControl run;  // [run]: time step, settling threshold, time limits, snapshots
 };
 
-// Parameters the calibration varies (issue 5). Unset fields keep the config's value.
-struct ReposeOverrides {
-  std::optional<double> eta_r_pp;  // coke-coke rolling viscous damping ratio, 1
-  std::optional<double> eta_r_pw;  // coke-wall rolling viscous damping ratio, 1
-  std::optional<double> mu_r;      // coke-coke rolling friction, 1
-  std::optional<double> mu_s;      // coke-coke sliding friction, 1
-  std::optional<double> mu_r_pw;   // coke-wall rolling friction, 1
-  std::optional<double> mu_s_pw;   // coke-wall sliding friction, 1
-};
-
 struct ReposeResult {
   RunStatus status = RunStatus::kOk;  // the engine's RunSummary status (kOk, kDiverged, kEscaped, kTimeout)
   std::string status_message;         // the engine's message when not kOk
@@ -83,7 +73,7 @@ struct ReposeResult {
   double simulated_time_s = 0.0;
   double wall_time_s = 0.0;
   double dt_s = 0.0;
-  ContactPair particle_particle, particle_wall;  // the coefficients used (config + overrides)
+  ContactPair particle_particle, particle_wall;  // the coefficients used
   bool ok() const { return status == RunStatus::kOk; }
 };
 
@@ -92,11 +82,11 @@ ReposeConfig parse_repose_config(core::Section& root);
 // Convenience: load and parse a file (ConfigError on bad input).
 ReposeConfig load_repose_config(const std::string& path);
 
-// Run the repose test. Deterministic for a given (config, seed, params, OpenMP thread count).
+// Run the repose test. Deterministic for a given (config, seed, OpenMP thread count). A calibration
+// varies the config itself (calibrate/repose_objective.hpp sets keys and parses the scene again).
 // Never throws for a failed physical run (status says it); throws core::InputError for an inconsistent
 // config.
-ReposeResult run_repose_test(const ReposeConfig& config, std::uint64_t seed,
-                             const ReposeOverrides& params = {});
+ReposeResult run_repose_test(const ReposeConfig& config, std::uint64_t seed);
 
 // Write a result into an open file per docs/hdf5-layout.md, section `repose` (sets root attribute kind).
 void write_repose_result(core::H5Writer& w, const ReposeConfig& config, const ReposeResult& result);
