@@ -162,7 +162,19 @@ int calibrate_phi0_table(const std::string& file, const CommonOptions& common,
     if (selected) {
       core::Config c = core::Config::load_file(pc.calibration);
       c.set("target_angle_deg=" + level_name(level));
-      c.set("scene.material.phi0_deg=" + level_name(level));
+      // Every level runs the same scene (only the target differs), so a new level's history starts as a
+      // copy of the fullest other one: the evaluations they share (the scan) are replayed, not rerun.
+      if (!std::filesystem::exists(history)) {
+        std::string seed_from;
+        std::int64_t most = 0;
+        for (double other : pc.levels_deg) {
+          const auto h = std::filesystem::path(pc.runs_dir) / ("phi0-" + level_name(other) + ".h5");
+          if (other == level || !std::filesystem::exists(h)) continue;
+          const auto n = static_cast<std::int64_t>(calibrate::History::load(h).evaluations().size());
+          if (n > most) most = n, seed_from = h.string();
+        }
+        if (!seed_from.empty()) std::filesystem::copy_file(seed_from, history);
+      }
       if (core::Progress::enabled()) std::cerr << "[phi0 " << level << " deg] " << history << "\n";
       std::filesystem::remove(contact);  // rewritten below when this level ends with a value
       Outcome r = calibrate_one(c, pc.calibration, history, contact, common.threads, force);

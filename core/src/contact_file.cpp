@@ -3,8 +3,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <charconv>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,12 +14,12 @@
 namespace stockline::core {
 
 namespace {
-// A TOML float that reads back bit for bit (17 significant digits, always with a decimal point or
-// exponent so that it stays a float).
+// A TOML float that reads back bit for bit: the shortest text of the double (std::to_chars), always
+// with a decimal point or exponent so that it stays a float.
 std::string toml_number(double v) {
-  std::ostringstream o;
-  o << std::setprecision(17) << v;
-  std::string s = o.str();
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
   if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
   return s;
 }

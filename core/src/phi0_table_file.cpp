@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,9 +14,10 @@ namespace stockline::core {
 
 namespace {
 std::string num(double v) {
-  std::ostringstream o;
-  o << std::setprecision(17) << v;
-  std::string s = o.str();
+  // The shortest text that reads back as the same double (std::to_chars), kept a TOML float.
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
   if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
   return s;
 }
