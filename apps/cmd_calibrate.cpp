@@ -110,8 +110,11 @@ Outcome calibrate_one(core::Config& cfg, const std::string& config_name, const s
     r.contact = contact_path.empty() ? default_contact(out) : contact_path;
     const calibrate::History h = calibrate::History::load(out);
     core::ContactFile f = calibrate::contact_file_of(s, *p.objective, p.settings, h);
-    f.calibration_config = config_name;
-    f.history = std::filesystem::absolute(out).lexically_normal().string();
+    // Paths relative to the contact file's folder, so that the files can move together.
+    const auto here = std::filesystem::absolute(r.contact).parent_path();
+    f.calibration_config =
+        std::filesystem::absolute(config_name).lexically_normal().lexically_relative(here).string();
+    f.history = std::filesystem::absolute(out).lexically_normal().lexically_relative(here).string();
     f.note = note;
     core::write_contact_file(r.contact, f);
   }

@@ -1,5 +1,6 @@
 #include "stockline/calibrate/history.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -43,7 +44,8 @@ const Evaluation* History::find(const std::vector<double>& values,
   return nullptr;
 }
 
-std::string History::signature_difference(const Header& a, const Header& b) {
+std::string History::signature_difference(const Header& a, const Header& b,
+                                          const std::vector<std::string>& b_defaults) {
   if (a.objective != b.objective) return "objective '" + a.objective + "' vs '" + b.objective + "'";
   if (a.parameter_names != b.parameter_names) return "the objective's parameter list differs";
   for (const auto& [k, v] : a.signature) {
@@ -58,7 +60,8 @@ std::string History::signature_difference(const Header& a, const Header& b) {
   for (const auto& [k2, v2] : b.signature) {
     bool found = false;
     for (const auto& [k, v] : a.signature) found = found || k == k2;
-    if (!found) return k2 + " = " + v2 + " now, absent in the history";
+    const bool defaulted = std::find(b_defaults.begin(), b_defaults.end(), k2) != b_defaults.end();
+    if (!found && !defaulted) return k2 + " = " + v2 + " now, absent in the history";
   }
   return "";
 }

@@ -110,7 +110,10 @@ ReposeObjective ReposeObjective::parse(core::Section& scene, const std::vector<s
     p.scan_candidate = false;
     o.specs_.push_back(std::move(p));
   }
-  for (const auto& e : o.resolved_) o.signature_.emplace_back(pre + e.path, e.value);
+  for (const auto& e : o.resolved_) {
+    o.signature_.emplace_back(pre + e.path, e.value);
+    if (e.from_default) o.defaults_.push_back(pre + e.path);
+  }
   return o;
 }
 

@@ -11,6 +11,7 @@
 #include "stockline/core/config.hpp"
 #include "stockline/core/contact_file.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/phi0_table_file.hpp"
 #include "stockline/core/store.hpp"
 #include "stockline/dem/scenes/charging.hpp"
 
@@ -198,4 +199,55 @@ TEST(ContactFile, SimulateUsesTheFileAndRecordsIt) {
   EXPECT_NE(r.output.find("ore.toml"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("'material'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir() / "ore.h5"));
+}
+
+// The phi0 table: a case config takes mu_r and eta_r for its phi0 from the calibrated table file; a row
+// that is not calibrated yet, or the built-in provisional table, gives a warning.
+TEST(Phi0TableFile, CaseTakesTheCalibratedRowAndWarnsOnProvisionalOnes) {
+  core::Phi0TableFile t;
+  t.material = "coke";
+  t.heap = "funnel pour of 0.04 kg onto a 80 mm disk";
+  t.levels.push_back({28.5, "provisional", "", 0.2817, 0.32, 0, "", 0, 0, "", ""});
+  t.levels.push_back({34.5, "calibrated", "material.particle_particle.rolling_damping", 0.35, 0.8125, 0.3,
+                      "converged", 5, 90.5, "phi0-runs/phi0-34.5-contact.toml", ""});
+  t.levels.push_back({37.5, "calibrated", "material.particle_particle.rolling_friction", 0.4375, 0.32, 0.05,
+                      "converged", 9, 160, "phi0-runs/phi0-37.5-contact.toml", "eta_r out of reach"});
+  core::write_phi0_table(dir() / "phi0-table.toml", t);
+  const auto back = core::read_phi0_table(dir() / "phi0-table.toml");
+  ASSERT_EQ(back.levels.size(), 3u);
+  EXPECT_EQ(back.levels[1].eta_r, 0.8125);
+  EXPECT_EQ(back.levels[2].note, "eta_r out of reach");
+
+  const std::string base =
+      "kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_table_file = "
+      "\"phi0-table.toml\"\n";
+  // A calibrated row: its values, no warning.
+  auto c = parse_charging(base + "phi0_deg = 34.5\n");
+  EXPECT_EQ(c.material.particle_particle.eta_r, 0.8125);
+  EXPECT_EQ(c.material.particle_particle.mu_r, 0.35);
+  EXPECT_TRUE(c.material.warnings.empty());
+  // Between two calibrated rows: interpolated, no warning.
+  c = parse_charging(base + "phi0_deg = 36\n");
+  EXPECT_NEAR(c.material.particle_particle.mu_r, 0.5 * (0.35 + 0.4375), 1e-15);
+  EXPECT_NEAR(c.material.particle_particle.eta_r, 0.5 * (0.8125 + 0.32), 1e-15);
+  EXPECT_TRUE(c.material.warnings.empty());
+  // Next to a provisional row: a warning naming it.
+  c = parse_charging(base + "phi0_deg = 31.5\n");
+  ASSERT_EQ(c.material.warnings.size(), 1u);
+  EXPECT_NE(c.material.warnings[0].find("phi0 = 28.5 deg"), std::string::npos) << c.material.warnings[0];
+  EXPECT_NE(c.material.warnings[0].find("provisional"), std::string::npos);
+  // Outside the table: refused, naming the file.
+  const std::string e = [&] {
+    try {
+      parse_charging(base + "phi0_deg = 40\n");
+    } catch (const core::InputError& x) {
+      return std::string(x.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(e.find("phi0-table.toml"), std::string::npos) << e;
+  // No table file: the built-in provisional table, with a warning.
+  c = parse_charging("kind = \"charging\"\n[material]\ncontact_from = \"phi0_table\"\nphi0_deg = 34.5\n");
+  ASSERT_EQ(c.material.warnings.size(), 1u);
+  EXPECT_NE(c.material.warnings[0].find("built-in phi0 table, which is provisional"), std::string::npos);
 }

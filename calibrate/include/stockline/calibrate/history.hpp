@@ -70,7 +70,10 @@ class History {
   void append(Evaluation e) { evals_.push_back(std::move(e)); }
 
   // The first difference between two signatures ("" when equal), for the resume refusal message.
-  static std::string signature_difference(const Header& stored, const Header& current);
+  // A key of `current` that `stored` lacks is no difference when it is listed in `current_defaults` (a key
+  // added since, at its default).
+  static std::string signature_difference(const Header& stored, const Header& current,
+                                          const std::vector<std::string>& current_defaults = {});
 
   // Write the whole history to `path` atomically, with provenance; `extra` adds the settings and, at the
   // end, the summary.

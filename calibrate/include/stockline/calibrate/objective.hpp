@@ -50,6 +50,10 @@ class Objective {
   // Identity of the measurement set-up (resolved scene keys and values). A history written for another
   // identity is not resumed: its evaluations would not belong to this problem.
   virtual std::vector<std::pair<std::string, std::string>> signature() const = 0;
+  // The signature keys whose value is the reader's default (not written in the config). A history that
+  // lacks such a key was written before the key existed, when the behaviour was its default's: it is
+  // still the same set-up.
+  virtual std::vector<std::string> signature_defaults() const { return {}; }
   // Refuse (core::InputError, naming the key) a parameter vector the objective cannot run, before any
   // run; the driver calls it with the start point and every bound. Default: everything is accepted.
   virtual void check(std::span<const double> /*values*/) const {}

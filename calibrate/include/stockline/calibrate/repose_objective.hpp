@@ -40,6 +40,7 @@ class ReposeObjective final : public Objective {
   const std::vector<ParameterSpec>& parameters() const override { return specs_; }
   ReplicateResult run(std::span<const double> values, std::uint64_t seed) const override;
   std::vector<std::pair<std::string, std::string>> signature() const override { return signature_; }
+  std::vector<std::string> signature_defaults() const override { return defaults_; }
   void check(std::span<const double> values) const override;
   const dem::scenes::ReposeConfig& scene() const { return scene_; }
   // The scene as it runs at `values` (one per parameters() entry): the config with every parameter set.
@@ -57,6 +58,7 @@ class ReposeObjective final : public Objective {
   std::vector<ParameterSpec> specs_;
   std::vector<core::ResolvedEntry> resolved_;
   std::vector<std::pair<std::string, std::string>> signature_;
+  std::vector<std::string> defaults_;
 };
 
 }  // namespace stockline::calibrate

@@ -12,8 +12,8 @@
 //   evaluations = 7                    # DEM evaluations in the history
 //   replicate_runs = 28
 //   cpu_s = 190.0                      # CPU time of all evaluations
-//   calibration_config = "configs/demo/calibration.toml"
-//   history = "calibration.h5"
+//   calibration_config = "calibration.toml"   # relative to this file's folder
+//   history = "calibration.h5"                # relative to this file's folder
 //   note = ""                          # e.g. why a fallback parameter was calibrated instead
 //   stockline_version = "..."   git_revision = "..."   created_utc = "..."
 //
