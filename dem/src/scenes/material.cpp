@@ -190,7 +190,7 @@ MaterialConfig parse_material(core::Section& s) {
   m.contact_model = s.choice_or("contact_model", m.contact_model, contact_model_names(),
                                 "contact law of the DEM engine (docs/physics.md)");
   Phi0Table t = Phi0Table::provisional();
-  std::vector<std::string> row_source(t.phi0_deg.size(), "provisional");
+  std::vector<std::string> row_source(t.phi0_deg.size(), "provisional"), row_status(t.phi0_deg.size());
   const bool inline_table = s.has("phi0_table_deg") || s.has("phi0_table_mu_r") || s.has("phi0_table_eta_r");
   if (s.has("phi0_table_file")) {
     if (!table) s.fail("phi0_table_file", "given but contact_from is not \"phi0_table\"");
@@ -210,11 +210,13 @@ MaterialConfig parse_material(core::Section& s) {
                                     "\", this config's material is \"" + m.name + "\"");
     t = Phi0Table{};
     row_source.clear();
+    row_status.clear();
     for (const auto& l : f.levels) {
       t.phi0_deg.push_back(l.phi0_deg);
       t.mu_r.push_back(l.mu_r);
       t.eta_r.push_back(l.eta_r);
       row_source.push_back(l.source);
+      row_status.push_back(l.status);
     }
   } else if (inline_table) {
     t.phi0_deg =
@@ -227,6 +229,7 @@ MaterialConfig parse_material(core::Section& s) {
       if (!(t.phi0_deg[k] > t.phi0_deg[k - 1])) s.fail("phi0_table_deg", "must be strictly increasing");
     if (!table) s.fail("phi0_table_deg", "given but contact_from is not \"phi0_table\"");
     row_source.assign(t.phi0_deg.size(), "given");
+    row_status.assign(t.phi0_deg.size(), "");
   }
   if (table) {
     try {
@@ -252,13 +255,17 @@ MaterialConfig parse_material(core::Section& s) {
         << "(configs/calibration/phi0-table.toml)";
       m.warnings.push_back(w.str());
     } else if (!m.phi0_table_path.empty()) {
-      for (auto k : rows)
-        if (row_source[k] != "calibrated") {
-          w.str("");
+      for (auto k : rows) {
+        w.str("");
+        if (row_source[k] != "calibrated")
           w << "phi0 " << m.phi0_deg << " deg: the row phi0 = " << t.phi0_deg[k] << " deg of "
             << m.phi0_table_path << " is provisional, not calibrated yet";
-          m.warnings.push_back(w.str());
-        }
+        else if (row_status[k] != "converged")
+          w << "phi0 " << m.phi0_deg << " deg: the calibration of the row phi0 = " << t.phi0_deg[k]
+            << " deg of " << m.phi0_table_path << " ended " << row_status[k]
+            << ": its values miss that angle";
+        if (!w.str().empty()) m.warnings.push_back(w.str());
+      }
     }
   }
   const std::string source =
