@@ -140,8 +140,9 @@ std::string headline(const std::vector<StepResult>& results, const fs::path& out
   if (const nlohmann::json* v = find_step(results, "validate")) {
     if (v->contains("mean_er"))
       for (const auto& [model, er] : v->at("mean_er").items())
-        md << "| mean Er, " << model << " | " << fixed(er.get<double>(), 1) << " % | `validate`, "
-           << v->value("circles", 0) << " circles |\n";
+        md << "| mean Er, " << model << " (free run, V of the circle) | "
+           << fixed(100.0 * er.get<double>(), 1) << " % | `validate`, " << v->value("circles", 0)
+           << " circles |\n";
     if (v->contains("floor"))
       md << "| Er floor (what the DEM's own scatter allows) | " << v->at("floor").dump()
          << " | `validate` |\n";
