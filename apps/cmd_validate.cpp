@@ -54,6 +54,7 @@ void register_validate(CLI::App& app) {
     std::vector<std::string> dem, replicas;
     std::string mode = "both", growth_config;
     std::size_t nodes = 0;
+    bool split_floor = false;
     CommonOptions common;
   };
   auto o = std::make_shared<Opts>();
@@ -84,6 +85,11 @@ void register_validate(CLI::App& app) {
       "--replica", o->replicas,
       "further DEM runs of the same case (other seeds) for the floor; grouped in order into ensembles "
       "of as many runs as the reference has");
+  sub->add_flag(
+      "--split-floor", o->split_floor,
+      "also estimate the floor from the reference ensemble's own members (N >= 2 runs, no replicas "
+      "needed): the Er between the mean lines of two halves, averaged over the splits and scaled by "
+      "sqrt((2 / N) / (1 / a + 1 / b)) to two ensembles of N (docs/growth-model.md)");
   sub->add_option("--mode", o->mode, "free, one-step or both (default both)")
       ->check(CLI::IsMember({"free", "one-step", "both"}));
   sub->add_option("--growth-config", o->growth_config,
@@ -101,6 +107,7 @@ void register_validate(CLI::App& app) {
       for (const auto& f : o->dem) in.reference_runs.push_back(growth::read_charging_lines(f));
       for (const auto& f : o->replicas) in.replica_runs.push_back(growth::read_charging_lines(f));
       in.nodes = o->nodes;
+      in.split_floor = o->split_floor;
       std::vector<std::string> notes;
       if (o->mode != "free") {
         growth::GrowthConfig gc;
@@ -145,8 +152,12 @@ void register_validate(CLI::App& app) {
         << v.reference_files.size() << " run(s); V from the " << v.volume_source << "\n";
       if (v.floor)
         t << "floor: reference against " << v.floor->replicas << " replica(s) of it (mean)\n";
-      else
+      else if (!v.split_floor)
         t << "floor: no floor is known (give further DEM runs of the same case with --replica)\n";
+      if (v.split_floor)
+        t << "split floor: the reference's " << v.reference_files.size() << " runs, half against half, "
+          << v.split_floor->replicas << " split(s), scaled by " << std::setprecision(4)
+          << v.split_floor->scale << std::setprecision(6) << "\n";
       struct Column {
         std::string name;
         std::vector<double> vn;
@@ -156,6 +167,10 @@ void register_validate(CLI::App& app) {
       if (v.floor) {
         cols.push_back({"floor", v.floor->free_run.enclosed, {}});
         cols.push_back({"floor-1step", v.floor->one_step.enclosed, {}});
+      }
+      if (v.split_floor) {
+        cols.push_back({"floor-split", v.split_floor->free_run.enclosed, {}});
+        cols.push_back({"floor-split-1step", v.split_floor->one_step.enclosed, {}});
       }
       cols.push_back({"do-nothing", v.do_nothing.enclosed, {}});
       for (const auto& m : v.models) {
@@ -169,6 +184,12 @@ void register_validate(CLI::App& app) {
       j["volume_source"] = v.volume_source;
       j["reference_files"] = v.reference_files;
       j["floor_known"] = v.floor.has_value();
+      j["split_floor"] = v.split_floor.has_value();
+      if (v.floor) j["floor_replicas"] = v.floor->replicas;
+      if (v.split_floor) {
+        j["split_floor_splits"] = v.split_floor->replicas;
+        j["split_floor_scale"] = v.split_floor->scale;
+      }
       for (const auto r : {growth::VolumeReading::kCircle, growth::VolumeReading::kCumulative}) {
         const auto& vol = v.volume(r);
         t << "\nEr = V_n / V in %, V = the volume charged "

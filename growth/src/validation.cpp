@@ -41,7 +41,44 @@ double increment_volume(const CircleLine& a, const CircleLine& b) {
   return revolved_volume(hi, lo);
 }
 
+// A run's line before its first circle: its /initial line, else flat z = 0 on its first circle's radii.
+CircleLine ref_initial_of(const StockLineSet& s) {
+  CircleLine i;
+  if (!s.initial_r.empty()) {
+    i.r = s.initial_r;
+    i.z = s.initial_z;
+  } else {
+    i.r = s.circles.front().r;
+    i.z.assign(i.r.size(), 0.0);
+  }
+  return i;
+}
+
+// Adds the errors of b against a for the first n circles to f: free run (line against line) and one-step
+// (a's line k - 1 plus b's increment of circle k, against a's line k).
+void accumulate_pair(FloorEstimate& f, const StockLineSet& a, const CircleLine& a_initial,
+                     const StockLineSet& b, std::size_t n, std::size_t nodes) {
+  const CircleLine b_initial = ref_initial_of(b);
+  for (std::size_t k = 0; k < n; ++k) {
+    const CircleLine& ap = k == 0 ? a_initial : a.circles[k - 1];
+    const CircleLine& bp = k == 0 ? b_initial : b.circles[k - 1];
+    f.free_run.enclosed[k] += enclosed_between(a.circles[k], b.circles[k], nodes);
+    f.one_step.enclosed[k] += enclosed_between(a.circles[k], grafted(ap, bp, b.circles[k]), nodes);
+  }
+}
+
+void scale_floor(FloorEstimate& f, double factor) {
+  for (auto* c : {&f.free_run, &f.one_step})
+    for (double& x : c->enclosed) x *= factor;
+}
+
 }  // namespace
+
+double split_floor_scale(std::size_t n) {
+  if (n < 2) throw core::InputError("split floor: an ensemble of at least two runs is needed");
+  const double a = static_cast<double>(n / 2), b = static_cast<double>(n - n / 2);
+  return std::sqrt((2.0 / static_cast<double>(n)) / (1.0 / a + 1.0 / b));
+}
 
 const char* to_string(VolumeReading v) { return v == VolumeReading::kCircle ? "circle" : "cumulative"; }
 
@@ -168,14 +205,7 @@ Validation validate(const ValidationInputs& in) {
     cum += vol;
     v.cumulative_volume.push_back(cum);
   }
-  CircleLine ref_initial;
-  if (!ref.initial_r.empty()) {
-    ref_initial.r = ref.initial_r;
-    ref_initial.z = ref.initial_z;
-  } else {
-    ref_initial.r = ref.circles.front().r;
-    ref_initial.z.assign(ref_initial.r.size(), 0.0);
-  }
+  const CircleLine ref_initial = ref_initial_of(ref);
   auto ref_previous = [&](std::size_t k) -> const CircleLine& {
     return k == 0 ? ref_initial : ref.circles[k - 1];
   };
@@ -195,7 +225,6 @@ Validation validate(const ValidationInputs& in) {
   }
   if (groups > 0) {
     FloorEstimate f;
-    f.replicas = groups;
     f.free_run.enclosed.assign(n, 0.0);
     f.one_step.enclosed.assign(n, 0.0);
     for (std::size_t gi = 0; gi < groups; ++gi) {
@@ -204,28 +233,47 @@ Validation validate(const ValidationInputs& in) {
           in.replica_runs.begin() + static_cast<std::ptrdiff_t>((gi + 1) * size));
       std::vector<std::string> names;
       for (const auto& m : members) names.push_back(m.file.string());
-      f.groups.push_back(join(names, ", "));
       const StockLineSet rep = ensemble_mean(members);
       if (rep.circles.size() < n) {
-        v.warnings.push_back("replica " + f.groups.back() + " has only " +
+        v.warnings.push_back("replica " + join(names, ", ") + " has only " +
                              std::to_string(rep.circles.size()) + " circles: left out of the floor");
         continue;
       }
-      CircleLine rep_initial;
-      rep_initial.r = rep.initial_r.empty() ? rep.circles.front().r : rep.initial_r;
-      rep_initial.z = rep.initial_r.empty() ? std::vector<double>(rep_initial.r.size(), 0.0) : rep.initial_z;
-      for (std::size_t k = 0; k < n; ++k) {
-        f.free_run.enclosed[k] += enclosed_between(ref.circles[k], rep.circles[k], in.nodes);
-        const CircleLine& rp = k == 0 ? rep_initial : rep.circles[k - 1];
-        f.one_step.enclosed[k] +=
-            enclosed_between(ref.circles[k], grafted(ref_previous(k), rp, rep.circles[k]), in.nodes);
+      f.groups.push_back(join(names, ", "));
+      accumulate_pair(f, ref, ref_initial_of(ref), rep, n, in.nodes);
+    }
+    if (!f.groups.empty()) {
+      f.replicas = f.groups.size();
+      scale_floor(f, 1.0 / static_cast<double>(f.replicas));
+      v.floor = std::move(f);
+    }
+  }
+  // Split floor: the reference's members against each other, half against half.
+  if (in.split_floor) {
+    if (size < 2) {
+      v.warnings.push_back("split floor: the reference is one run; it needs an ensemble of at least two");
+    } else {
+      const std::size_t a = size / 2, splits = size % 2 == 0 ? a : size;
+      FloorEstimate f;
+      f.free_run.enclosed.assign(n, 0.0);
+      f.one_step.enclosed.assign(n, 0.0);
+      for (std::size_t s = 0; s < splits; ++s) {
+        std::vector<StockLineSet> ha, hb;
+        std::vector<std::string> na, nb;
+        for (std::size_t i = 0; i < size; ++i) {
+          const StockLineSet& run = in.reference_runs[(s + i) % size];
+          (i < a ? ha : hb).push_back(run);
+          (i < a ? na : nb).push_back(run.file.string());
+        }
+        const StockLineSet ma = ensemble_mean(ha), mb = ensemble_mean(hb);
+        f.groups.push_back(join(na, ", ") + " | " + join(nb, ", "));
+        accumulate_pair(f, ma, ref_initial_of(ma), mb, n, in.nodes);
       }
+      f.replicas = splits;
+      f.scale = split_floor_scale(size);
+      scale_floor(f, f.scale / static_cast<double>(splits));
+      v.split_floor = std::move(f);
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      f.free_run.enclosed[k] /= static_cast<double>(groups);
-      f.one_step.enclosed[k] /= static_cast<double>(groups);
-    }
-    v.floor = std::move(f);
   }
 
   for (const auto& m : in.order) {
@@ -292,6 +340,17 @@ void write_validation(core::H5Writer& w, const Validation& v, const std::filesys
     put("/floor/free_run", v.floor->free_run, "reference against replica, mean over the replicas");
     put("/floor/one_step", v.floor->one_step,
         "reference against its line k - 1 plus a replica's increment of circle k, mean over the replicas");
+  }
+  if (v.split_floor) {
+    w.write_strings("/split_floor/splits", v.split_floor->groups,
+                    "the two halves of each split of the reference's members (half a | half b)");
+    w.write_scalar("/split_floor/scale", v.split_floor->scale, "1",
+                   "sqrt((2 / N) / (1 / a + 1 / b)): the halves' error scaled to two ensembles of N");
+    put("/split_floor/free_run", v.split_floor->free_run,
+        "estimated floor: half against half of the reference's members, mean over the splits, scaled");
+    put("/split_floor/one_step", v.split_floor->one_step,
+        "estimated one-step floor: a half's line k - 1 plus the other half's increment, against its line k, "
+        "mean over the splits, scaled");
   }
   for (const auto& m : v.models) {
     const ModelValidation& mv = v.per_model.at(m);

@@ -251,6 +251,24 @@ TEST(GrowthCli, DemoLikeChainOneStepSelfAdaptionBeatsDoNothing) {
   H5Reader v(d / "v.h5");
   EXPECT_EQ(v.doubles("/per_model/self-adaption/one_step/er").size(), 4u);
   EXPECT_EQ(v.doubles("/floor/free_run/er_cumulative").size(), 4u);
+  // Both runs as the reference ensemble, its floor estimated from its own spread (one split: s3 against
+  // s5, scaled by sqrt(1/2)): the replica floor of s3 against s5 times sqrt(1/2).
+  r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "s3.h5").string() + " " +
+                    (d / "s5.h5").string() + " --split-floor --mode free --out " + (d / "v2.h5").string() +
+                    " --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j2 = last_json(r.output);
+  EXPECT_FALSE(j2["floor_known"].get<bool>());
+  EXPECT_TRUE(j2["split_floor"].get<bool>());
+  EXPECT_EQ(j2["split_floor_splits"].get<int>(), 1);
+  {
+    H5Reader v2(d / "v2.h5");
+    const auto split = v2.doubles("/split_floor/free_run/enclosed_volume");
+    const auto pair = v.doubles("/floor/free_run/enclosed_volume");
+    ASSERT_EQ(split.size(), pair.size());
+    for (std::size_t k = 0; k < split.size(); ++k)
+      EXPECT_NEAR(split[k], std::sqrt(0.5) * pair[k], 1e-12 * pair[k] + 1e-18) << k;
+  }
   // A single DEM file: no floor known, said plainly.
   r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "s3.h5").string() +
                     " --mode free --out " + (d / "v1.h5").string());

@@ -157,6 +157,113 @@ TEST(Validation, FloorFromTwoSyntheticDemFiles) {
   fs::remove_all(d);
 }
 
+namespace {
+
+// A DEM run of one case written through the charging contract (a 10 deg sector: masses x 36), flat lines at
+// the given heights after each circle, each circle charging 1/36 kg at 500 kg/m^3.
+void write_flat_charging(const fs::path& f, const std::vector<double>& h, double mass_kg = 1.0 / 36.0) {
+  core::ChargingResultFile r;
+  r.case_name = "synthetic";
+  r.sector_deg = 10.0;
+  r.bulk_density_kg_per_m3 = 500.0;
+  const CircleLine i = flat_line(0.0);
+  r.initial_r = i.r;
+  r.initial_z = i.z;
+  for (double z : h) {
+    core::ChargingCircle c;
+    const CircleLine l = flat_line(z);
+    c.stock_line_r = l.r;
+    c.stock_line_z = l.z;
+    c.mass_charged_kg = mass_kg;
+    r.circles.push_back(c);
+  }
+  core::H5Writer w(f);
+  core::write_charging(w, r);
+  w.commit();
+}
+
+}  // namespace
+
+// The reference of an ensemble is the mean of its runs' lines; the floor of an ensemble of two comes from a
+// disjoint ensemble of two (the replicas), compared as means.
+TEST(Validation, EnsembleReferenceIsTheMeanAndItsFloorComesFromADisjointEnsemble) {
+  const fs::path d = growth_test::temp_dir("ensemble");
+  write_flat_charging(d / "a.h5", {0.010, 0.020}, 1.0 / 36.0);
+  write_flat_charging(d / "b.h5", {0.014, 0.022}, 3.0 / 36.0);
+  write_flat_charging(d / "c.h5", {0.011, 0.019});
+  write_flat_charging(d / "d.h5", {0.015, 0.025});
+  ValidationInputs in;
+  in.order = {"one-line"};
+  in.reference_runs = {read_charging_lines(d / "a.h5"), read_charging_lines(d / "b.h5")};
+  in.replica_runs = {read_charging_lines(d / "c.h5"), read_charging_lines(d / "d.h5")};
+  in.free_run["one-line"] = model_run({0.012, 0.021}, 2.0, 500.0);
+  const Validation v = validate(in);
+  // The mean of two files: 12 and 21 mm; V the mean of the runs' volumes (1 and 3 kg over the ring).
+  ASSERT_EQ(v.reference.size(), 2u);
+  for (double z : v.reference[0].z) EXPECT_NEAR(z, 0.012, 1e-15);
+  for (double z : v.reference[1].z) EXPECT_NEAR(z, 0.021, 1e-15);
+  EXPECT_NEAR(v.charged_volume[0], 2.0 / 500.0, 1e-15);
+  EXPECT_NEAR(v.per_model.at("one-line").free_run.enclosed[1], 0.0, 1e-15);
+  ASSERT_TRUE(v.floor.has_value());
+  EXPECT_EQ(v.floor->replicas, 1u);
+  // Replica ensemble: 13 and 22 mm, 1 mm from the reference in both circles.
+  EXPECT_NEAR(v.floor->free_run.enclosed[0], gap_volume(0.001), 1e-12);
+  EXPECT_NEAR(v.floor->free_run.enclosed[1], gap_volume(0.001), 1e-12);
+  // One-step: 12 + (22 - 13) = 21 mm against 21: no error; circle 1 from the initial line: 13 against 12.
+  EXPECT_NEAR(v.floor->one_step.enclosed[0], gap_volume(0.001), 1e-12);
+  EXPECT_NEAR(v.floor->one_step.enclosed[1], 0.0, 1e-12);
+  EXPECT_FALSE(v.split_floor.has_value());  // not asked for
+  fs::remove_all(d);
+}
+
+TEST(Validation, SplitFloorScalesHalfAgainstHalfToTwoEnsemblesOfTheFullSize) {
+  EXPECT_NEAR(split_floor_scale(2), std::sqrt(0.5), 1e-15);  // 1 against 1 -> 2 against 2
+  EXPECT_NEAR(split_floor_scale(3), 2.0 / 3.0, 1e-15);       // 1 against 2 -> 3 against 3
+  EXPECT_NEAR(split_floor_scale(8), std::sqrt(0.5), 1e-15);  // 4 against 4 -> 8 against 8
+  EXPECT_THROW(split_floor_scale(1), core::InputError);
+  const fs::path d = growth_test::temp_dir("split");
+  write_flat_charging(d / "a.h5", {0.010, 0.020});
+  write_flat_charging(d / "b.h5", {0.014, 0.022});
+  write_flat_charging(d / "c.h5", {0.011, 0.019});
+  write_flat_charging(d / "d.h5", {0.015, 0.025});
+  ValidationInputs in;
+  in.order = {"one-line"};
+  in.free_run["one-line"] = model_run({0.012, 0.021}, 1.0, 500.0);
+  in.split_floor = true;
+  // Two runs: one split, a against b (4 and 2 mm apart), scaled by sqrt(1/2).
+  in.reference_runs = {read_charging_lines(d / "a.h5"), read_charging_lines(d / "b.h5")};
+  Validation v = validate(in);
+  ASSERT_TRUE(v.split_floor.has_value());
+  EXPECT_FALSE(v.floor.has_value());
+  EXPECT_EQ(v.split_floor->replicas, 1u);
+  EXPECT_NEAR(v.split_floor->free_run.enclosed[0], std::sqrt(0.5) * gap_volume(0.004), 1e-12);
+  EXPECT_NEAR(v.split_floor->free_run.enclosed[1], std::sqrt(0.5) * gap_volume(0.002), 1e-12);
+  // One-step: a's 10 mm plus b's increment of 8 mm against a's 20 mm.
+  EXPECT_NEAR(v.split_floor->one_step.enclosed[1], std::sqrt(0.5) * gap_volume(0.002), 1e-12);
+  // Four runs: splits {a, b} | {c, d} (12 | 13 mm, 21 | 22 mm) and {b, c} | {d, a} (12.5 | 12.5 mm,
+  // 20.5 | 22.5 mm); the mean over the two, scaled by sqrt((2/4) / (1/2 + 1/2)).
+  in.reference_runs.push_back(read_charging_lines(d / "c.h5"));
+  in.reference_runs.push_back(read_charging_lines(d / "d.h5"));
+  v = validate(in);
+  ASSERT_TRUE(v.split_floor.has_value());
+  EXPECT_EQ(v.split_floor->replicas, 2u);
+  EXPECT_NEAR(v.split_floor->scale, std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(v.split_floor->free_run.enclosed[0], std::sqrt(0.5) * gap_volume(0.0005), 1e-12);
+  EXPECT_NEAR(v.split_floor->free_run.enclosed[1], std::sqrt(0.5) * gap_volume(0.0015), 1e-12);
+  // One-step: 0 + 13 against 12 and 0 + 12.5 against 12.5 (circle 1); 12 + 9 against 21 and 12.5 + 10
+  // against 20.5 (circle 2).
+  EXPECT_NEAR(v.split_floor->one_step.enclosed[0], std::sqrt(0.5) * gap_volume(0.0005), 1e-12);
+  EXPECT_NEAR(v.split_floor->one_step.enclosed[1], std::sqrt(0.5) * gap_volume(0.001), 1e-12);
+  ASSERT_EQ(v.split_floor->groups.size(), 2u);
+  EXPECT_NE(v.split_floor->groups[1].find(" | "), std::string::npos);
+  // One run: no split floor, and a warning says why.
+  in.reference_runs = {read_charging_lines(d / "a.h5")};
+  v = validate(in);
+  EXPECT_FALSE(v.split_floor.has_value());
+  EXPECT_FALSE(v.warnings.empty());
+  fs::remove_all(d);
+}
+
 TEST(Validation, OneStepPreviousLinesAreTheReferencesShiftedByOneCircle) {
   const StockLineSet ref = dem_run({0.010, 0.020, 0.030}, 1.0, 500.0, "dem");
   const auto prev = one_step_previous(ref, 0.2765, 101);

@@ -5,6 +5,8 @@
 //  - the reference is the mean stock line of one or more DEM `charging` runs of one case (one run: itself);
 //  - the floor is the same error between the reference and independent replicas of it (further DEM runs of
 //    the case grouped into ensembles of the reference's size): what two realisations of the DEM differ by;
+//    or, without replicas, estimated from the spread of the reference's own members (split floor: the error
+//    between the means of two halves of the ensemble, scaled to two ensembles of its full size);
 //  - do-nothing takes the reference's line k - 1 as the prediction of its line k;
 //  - each model in two modes: free run (each circle on the model's own previous line, as `stockline growth`
 //    ran it) and one-step (each circle grown on the reference's line k - 1, run here);
@@ -49,10 +51,20 @@ struct ModelValidation {
 };
 
 struct FloorEstimate {
-  std::vector<std::string> groups;  // the files of each replica ensemble, joined
-  Comparison free_run, one_step;    // mean over the replica ensembles
-  std::size_t replicas = 0;
+  std::vector<std::string> groups;  // the files of each replica ensemble (split floor: each half), joined
+  Comparison free_run, one_step;    // mean over the replica ensembles (split floor: over the splits, scaled)
+  std::size_t replicas = 0;         // replica ensembles compared (split floor: splits)
+  double scale = 1.0;               // split floor: the factor applied to the halves' error (1 for replicas)
 };
+
+// The split floor of an ensemble of N >= 2 runs: each split of the members into two halves of sizes a =
+// floor(N / 2) and b = N - a (contiguous in cyclic order: for even N the a distinct splits, for odd N all
+// N), the halves' mean lines compared as the replica floor compares two ensembles (free run and one-step),
+// averaged over the splits and scaled by sqrt((2 / N) / (1 / a + 1 / b)). The scale is what turns the
+// difference of two means of a and b runs into that of two means of N runs when the runs scatter
+// independently about one expectation (the difference's standard deviation goes as sqrt(1/a + 1/b), and
+// V_n is linear in it): the floor two disjoint ensembles of N would give, from N runs instead of 2N.
+double split_floor_scale(std::size_t n);
 
 struct Validation {
   std::vector<std::string> reference_files;
@@ -62,6 +74,7 @@ struct Validation {
   std::vector<double> apparent_volume;  // the reference's stock-line increment per circle (full ring) [m^3]
   std::string volume_source;            // "dem" or "model"
   std::optional<FloorEstimate> floor;   // absent: no replica given, no floor known
+  std::optional<FloorEstimate> split_floor;  // from the reference's own members (asked for, N >= 2)
   Comparison do_nothing;
   std::map<std::string, ModelValidation> per_model;
   std::vector<CircleLine> reference;  // the reference's lines (ensemble mean)
@@ -79,6 +92,7 @@ struct ValidationInputs {
   std::vector<StockLineSet> reference_runs;  // >= 1
   std::vector<StockLineSet> replica_runs;    // further runs of the same case, for the floor
   std::size_t nodes = 0;                     // 0: the finer grid of each pair
+  bool split_floor = false;                  // also estimate the floor from the reference's spread
 };
 
 Validation validate(const ValidationInputs& in);
