@@ -31,6 +31,9 @@ void register_check_config(CLI::App& app) {
         for (const auto& e : cfg.resolved())
           j["resolved"][e.path] = {{"value", e.value}, {"default", e.from_default}};
         emit_json(o->common, j);
+      } else if (!o->common.out.empty()) {
+        core::write_text_file(o->common.out, cfg.resolved_toml());
+        std::cerr << "wrote " << o->common.out << "\n";
       } else {
         std::cout << cfg.resolved_toml();
       }

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
+#include <sstream>
 
 #include "stockline/core/progress.hpp"
 #include "stockline/growth/growth_config.hpp"
@@ -22,12 +24,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void write_csv(const fs::path& dir, const growth::GrowthResult& r) {
-  fs::create_directories(dir);
+// The stock lines as CSV, one file per model, written to temporaries; committed by the caller once the
+// HDF5 result is complete.
+std::vector<std::unique_ptr<core::TextFileWriter>> write_csv(const fs::path& dir,
+                                                             const growth::GrowthResult& r) {
+  std::vector<std::unique_ptr<core::TextFileWriter>> files;
   for (const auto& run : r.runs) {
     const fs::path f = dir / (run.model + "_stock_lines.csv");
-    std::ofstream o(f);
-    if (!o) throw core::InputError(f.string() + ": cannot be written");
+    auto w = std::make_unique<core::TextFileWriter>(f);
+    std::ostringstream o;
     o << std::setprecision(9) << "r_m,z_initial_m";
     for (std::size_t k = 0; k < run.circles.size(); ++k) {
       char b[48];
@@ -40,7 +45,10 @@ void write_csv(const fs::path& dir, const growth::GrowthResult& r) {
       for (const auto& c : run.circles) o << "," << c.line.z[i];
       o << "\n";
     }
+    w->write(o.str());
+    files.push_back(std::move(w));
   }
+  return files;
 }
 
 }  // namespace
@@ -70,9 +78,16 @@ void register_growth(CLI::App& app) {
       core::Section root = cfg.root();
       root.choice("kind", {"growth"}, "what this config describes");
       growth::GrowthConfig gc = growth::parse_growth_config(root);
+      if (!gc.dem_file.empty()) core::note_input(gc.dem_file);
       growth::load_dem_inputs(gc);
       const std::string out =
           o->common.out.empty() ? fs::path(o->file).stem().string() + ".h5" : o->common.out;
+      core::require_output_path(out);
+      if (!o->csv.empty()) {
+        std::error_code ec;
+        if (fs::exists(o->csv, ec) && !fs::is_directory(o->csv, ec))
+          throw core::InputError("--csv " + o->csv + ": exists and is not a folder");
+      }
 
       const auto t0 = std::chrono::steady_clock::now();
       const double n = static_cast<double>(gc.setup.program.size());
@@ -93,8 +108,12 @@ void register_growth(CLI::App& app) {
       w.provenance(provenance(cfg, 0));
       growth::write_growth(w, gc, res);
       w.write_scalar("/wall_time", wall, "s", "wall time of the model runs");
+      // Everything is written before anything is committed, so a failure (a full disk) reports an error
+      // and leaves no partial result.
+      std::vector<std::unique_ptr<core::TextFileWriter>> csv;
+      if (!o->csv.empty()) csv = write_csv(o->csv, res);
       w.commit();
-      if (!o->csv.empty()) write_csv(o->csv, res);
+      for (auto& f : csv) f->commit();
 
       nlohmann::json j;
       j["out"] = out;

@@ -2,6 +2,8 @@
 // (matplotlib + h5py from Debian packages). The script picks the figure from the file's `kind` attribute;
 // anything else (a CSV file, a folder, a particle snapshot) is refused with exit 2 and a message saying what
 // plot accepts.
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -30,15 +32,27 @@ std::filesystem::path plot_script() {
 int run_plot(const std::vector<std::string>& files, const std::string& out_dir) {
   const auto script = plot_script();
   if (!std::filesystem::exists(script)) throw core::InputError("plot script not found: " + script.string());
-  for (const auto& f : files)
-    if (!std::filesystem::exists(f)) throw core::InputError(f + ": no such file");
+  std::error_code ec;
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f, ec)) throw core::InputError(f + ": no such file");
+    if (!std::filesystem::is_regular_file(f, ec) && !std::filesystem::is_directory(f, ec))
+      throw core::InputError(f + ": not a regular file (a device, FIFO or socket), expected an HDF5 result");
+  }
+  if (!out_dir.empty() && std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
+    throw core::InputError("--out " + out_dir + ": exists and is not a folder");
   std::string cmd = "/usr/bin/python3 " + shell_quote(script.string());
   if (!out_dir.empty()) cmd += " --out " + shell_quote(out_dir);
   for (const auto& f : files) cmd += " " + shell_quote(f);
   const int rc = std::system(cmd.c_str());
-  if (rc != 0 && WEXITSTATUS(rc) == 2)
+  if (rc == -1) throw core::InputError("cannot start /usr/bin/python3 for plotting");
+  if (WIFSIGNALED(rc))
+    throw core::InputError("plotting stopped by signal " + std::to_string(WTERMSIG(rc)) + " (" +
+                           script.string() + ")");
+  if (WEXITSTATUS(rc) == 2)
     throw core::InputError("plot: not every input could be drawn (the lines above say which and why)");
-  if (rc != 0) throw core::InputError("plotting failed (exit " + std::to_string(WEXITSTATUS(rc)) + ")");
+  if (WEXITSTATUS(rc) != 0)
+    throw core::InputError("plotting failed (exit " + std::to_string(WEXITSTATUS(rc)) +
+                           "); the message above names the file");
   return 0;
 }
 

@@ -70,6 +70,30 @@ void apply_terms(fit::RefitOptions& ro, const std::vector<std::string>& specs) {
   }
 }
 
+// Values a fit cannot mean: angles outside [0, 90] deg, heights outside [0, 1000] m, a non-positive or
+// non-finite length scale.
+void check_case_values(const std::vector<fit::CaseData>& cases) {
+  auto angle = [](const std::string& where, const char* what, double v, bool allow_zero) {
+    if (!std::isfinite(v) || v > 90.0 || v < 0.0 || (!allow_zero && v == 0.0))
+      throw core::InputError(where + ": " + what + " = " + std::to_string(v) + " deg, expected an angle in " +
+                             (allow_zero ? "[0, 90]" : "(0, 90]") + " deg");
+  };
+  for (const auto& c : cases) {
+    angle(c.where, "phi0", c.params.phi0_deg, false);
+    angle(c.where, "theta_ch", c.params.theta_ch_deg, true);
+    if (!std::isnan(c.length_scale) && !(std::isfinite(c.length_scale) && c.length_scale > 0.0))
+      throw core::InputError(c.where + ": length_scale = " + std::to_string(c.length_scale) +
+                             ", expected a finite number > 0");
+    for (const auto& fl : c.flank)
+      for (const auto& pt : fl) {
+        if (std::isfinite(pt.phi_deg)) angle(pt.where, "repose angle", pt.phi_deg, true);
+        if (std::isfinite(pt.h_m) && !(pt.h_m >= 0.0 && pt.h_m <= 1000.0))
+          throw core::InputError(pt.where + ": packing height " + std::to_string(pt.h_m) +
+                                 " m, expected a height in [0, 1000] m at the law's scale");
+      }
+  }
+}
+
 int run_refit(const RefitOpts& o) {
   apply_runtime(o.common);
   if (!o.common.sets.empty())
@@ -85,7 +109,9 @@ int run_refit(const RefitOpts& o) {
   ro.write_surfaces = o.write_surfaces;
   ro.length_scale = o.length_scale;
 
+  note_inputs(o.inputs);
   std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs, o.skip_nonfinite);
+  check_case_values(cases);
   for (const auto& c : cases)
     if (c.skipped > 0 && !o.common.quiet)
       std::cerr << "note: " << c.where << ": " << c.skipped
@@ -111,21 +137,16 @@ int run_refit(const RefitOpts& o) {
   std::string source = "stockline refit of " + std::to_string(r.cases.size()) + " cases from";
   for (const auto& f : o.inputs) source += " " + std::filesystem::path(f).filename().string();
   const fit::AngleLaw law = fit::to_angle_law(r, source);
-  for (const auto& p : {out, report})
-    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  {
-    // Same discipline as the HDF5 store: write beside, rename when complete.
-    const std::filesystem::path tmp = out.string() + ".tmp-" + std::to_string(::getpid());
-    std::ofstream f(tmp);
-    if (!f) throw core::InputError(out.string() + ": cannot write");
-    f << fit::angle_law_toml(law);
-    f.close();
-    if (!f) throw core::InputError(out.string() + ": write failed");
-    std::filesystem::rename(tmp, out);
-  }
+  // The angle-law file is written to a temporary first and committed only after the report: a failure
+  // of either leaves neither half-written, and older files stay intact.
+  core::require_output_path(out);
+  core::require_output_path(report);
+  core::TextFileWriter law_file(out);
+  law_file.write(fit::angle_law_toml(law));
   core::Provenance prov{command_line(), "<command line>",
                         "refit takes no config; the command line is: " + command_line(), 0};
   fit::write_report(report, r, prov, out.string());
+  law_file.commit();
   const auto t_write = std::chrono::steady_clock::now();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -180,10 +201,20 @@ void register_refit(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--level", o->level, "Confidence level of the printed intervals")
       ->check(CLI::Range(0.5, 0.9999));
-  sub->add_option(
-      "--length-scale", o->length_scale,
-      "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' attribute, else 1. "
-      "CSV heights are taken as law-scale heights");
+  sub->add_option("--length-scale", o->length_scale,
+                  "length_scale to write (h_law = length_scale * h_model). Default: the HDF5 inputs' "
+                  "attribute, else 1. "
+                  "CSV heights are taken as law-scale heights")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              const double x = std::stod(v);
+              if (std::isfinite(x) && x > 0.0) return {};
+            } catch (const std::exception&) {
+            }
+            return "expected a finite number > 0, found " + v;
+          },
+          "POSITIVE"));
   sub->add_option(
          "--surfaces", o->surfaces,
          "auto: fit the surfaces when every surface has more cases than terms, else skip them with a note; "

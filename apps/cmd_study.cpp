@@ -66,6 +66,23 @@ struct Ranks {
   }
 };
 
+// A case whose result exists, came from the same config text (overrides included) and program, and ended
+// with status ok: a rerun of the sweep skips it.
+bool finished_case(const std::filesystem::path& out, const core::Config& cfg) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(out, ec)) return false;
+  try {
+    core::H5Reader h(out);
+    return h.has_attr("/", "config_text") && h.attr_string("/", "config_text") == cfg.provenance_text() &&
+           h.has_attr("/", "stockline_version") &&
+           h.attr_string("/", "stockline_version") == core::version() && h.has_attr("/", "git_revision") &&
+           h.attr_string("/", "git_revision") == core::git_revision() && h.has_attr("/", "status") &&
+           h.attr_string("/", "status") == "ok";
+  } catch (const core::InputError&) {
+    return false;  // unreadable: run the case again
+  }
+}
+
 int run_sweep(const std::string& file, std::optional<int> case_index, const CommonOptions& o) {
   core::Config sweep_cfg = core::Config::load_file(file);
   core::Section root = sweep_cfg.root();
@@ -75,8 +92,19 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
   if (case_index && (*case_index < 0 || static_cast<std::size_t>(*case_index) >= n))
     throw core::InputError("--case-index " + std::to_string(*case_index) + " is outside the sweep's " +
                            std::to_string(n) + " cases (0.." + std::to_string(n - 1) + ")");
+  if (!o.sets.empty()) {
+    // The command line's overrides too are checked on every case before the first case runs.
+    std::vector<std::string> all = sweep.sets;
+    all.insert(all.end(), o.sets.begin(), o.sets.end());
+    for (const auto& c : sweep.cases) dem::scenes::validate_sweep_case(c, all);
+  }
   const std::filesystem::path out_dir =
       o.out.empty() ? std::filesystem::path(sweep.name) : std::filesystem::path(o.out);
+  {
+    std::error_code ec;
+    if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
+      throw core::InputError("--out " + out_dir.string() + ": exists and is not a folder");
+  }
   std::filesystem::create_directories(out_dir);
   Ranks ranks;
   std::vector<int> codes(n, -1);
@@ -97,7 +125,14 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
       core::Config cfg = core::Config::load_file(sweep.cases[i]);
       for (const auto& s : sweep.sets) cfg.set(s);
       for (const auto& s : o.sets) cfg.set(s);  // --set applies to every case, after the sweep's own `set`
-      j = simulate_config(cfg, out, std::nullopt);
+      if (finished_case(out, cfg)) {
+        if (!o.quiet)
+          std::cerr << "[sweep " << sweep.name << "] case " << i << ": " << out.string()
+                    << " is finished (same config, program and status ok); skipped\n";
+        j = {{"out", out.string()}, {"status", "ok"}, {"skipped", true}};
+      } else {
+        j = simulate_config(cfg, out, std::nullopt);
+      }
       codes[i] = 0;
     } catch (const core::InputError& e) {
       codes[i] = 2;

@@ -95,13 +95,24 @@ void register_validate(CLI::App& app) {
   sub->add_option("--growth-config", o->growth_config,
                   "growth config for the one-step runs (default: the config recorded in MODEL.h5); --set "
                   "overrides apply to it");
-  sub->add_option("--nodes", o->nodes,
-                  "common radial nodes for each comparison (default: the finer of the two lines)");
+  sub->add_option(
+         "--nodes", o->nodes,
+         "common radial nodes for each comparison, 2 to 100000 (default: the finer of the two lines)")
+      ->check(CLI::Range(2, 100000));
   add_common(sub, o->common, "validation HDF5 file (default: validation.h5 beside MODEL.h5)");
   sub->callback([o] {
     run(guarded([&] {
       apply_runtime(o->common);
       namespace fs = std::filesystem;
+      std::vector<std::string> inputs_read = {o->model};
+      inputs_read.insert(inputs_read.end(), o->dem.begin(), o->dem.end());
+      inputs_read.insert(inputs_read.end(), o->replicas.begin(), o->replicas.end());
+      if (!o->growth_config.empty()) inputs_read.push_back(o->growth_config);
+      note_inputs(inputs_read);
+      const std::string out = o->common.out.empty()
+                                  ? (fs::path(o->model).parent_path() / "validation.h5").string()
+                                  : o->common.out;
+      core::require_output_path(out);
       growth::ValidationInputs in;
       in.free_run = growth::read_growth_models(o->model, &in.order);
       for (const auto& f : o->dem) in.reference_runs.push_back(growth::read_charging_lines(f));
@@ -136,9 +147,6 @@ void register_validate(CLI::App& app) {
       const growth::Validation v = growth::validate(in);
       for (const auto& w : notes) std::cerr << "note: " << w << "\n";
       for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
-      const std::string out = o->common.out.empty()
-                                  ? (fs::path(o->model).parent_path() / "validation.h5").string()
-                                  : o->common.out;
       core::H5Writer w(out);
       std::string inputs = o->model;
       for (const auto& f : o->dem) inputs += " " + f;

@@ -1,10 +1,14 @@
 #include "common.hpp"
 
+#include <H5Cpp.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <new>
 
 #include "stockline/core/progress.hpp"
 
@@ -62,10 +66,40 @@ int guarded(const std::function<int()>& body) {
   } catch (const core::PhysicsFailure& e) {
     std::cerr << "run failed: " << e.what() << "\n";
     return static_cast<int>(core::ExitCode::kPhysicsFailed);
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that cannot be used (read-only filesystem, a file where a folder must be, a name
+    // too long, ...).
+    std::cerr << "error: " << e.what() << "\n";
+    return static_cast<int>(core::ExitCode::kBadInput);
+  } catch (const H5::Exception& e) {
+    // The store maps HDF5 failures to InputError; this catches any that reach here another way.
+    std::cerr << "error: HDF5: " << e.getFuncName() << ": " << e.getDetailMsg() << "\n";
+    return static_cast<int>(core::ExitCode::kBadInput);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory: the input asks for more memory than this machine has\n";
+    return static_cast<int>(core::ExitCode::kBadInput);
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
     return static_cast<int>(core::ExitCode::kInternal);
+  } catch (...) {
+    std::cerr << "internal error: unknown exception\n";
+    return static_cast<int>(core::ExitCode::kInternal);
   }
+}
+
+void note_inputs(const std::vector<std::string>& files) {
+  for (const auto& f : files) core::note_input(f);
+}
+
+std::uint64_t parse_seed(const std::string& text) {
+  // Digits only, at most 2^63 - 1: the seed is recorded as a signed 64-bit attribute.
+  const bool digits = !text.empty() && text.size() <= 19 &&
+                      std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
+  if (digits) {
+    const unsigned long long v = std::stoull(text);
+    if (v <= static_cast<unsigned long long>(std::numeric_limits<std::int64_t>::max())) return v;
+  }
+  throw core::InputError("--seed " + text + ": expected an integer in [0, 9223372036854775807]");
 }
 
 void emit_json(const CommonOptions& o, const nlohmann::json& j) {

@@ -40,8 +40,16 @@ void set_command_line(int argc, char** argv);
 const std::string& command_line();
 
 // Run a subcommand body; maps exceptions to exit codes and prints the message on stderr:
-// InputError/ConfigError -> 2, PhysicsFailure -> 3, anything else -> 1.
+// InputError/ConfigError, filesystem errors, HDF5 errors and out-of-memory -> 2, PhysicsFailure -> 3,
+// anything else -> 1.
 int guarded(const std::function<int()>& body);
+
+// Note files a command reads (besides its configs, which Config::load_file notes): no writer of this
+// process replaces them (core::note_input).
+void note_inputs(const std::vector<std::string>& files);
+
+// --seed: an integer in [0, 2^63 - 1] (InputError otherwise; CLI11 would take -1 as 2^64 - 1).
+std::uint64_t parse_seed(const std::string& text);
 
 // Subcommand callbacks store their exit code here; main returns it.
 void set_exit_code(int code);

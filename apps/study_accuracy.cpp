@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "kinds.hpp"
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
 #include "subprocess.hpp"
@@ -60,7 +61,30 @@ AccuracyStudy parse_accuracy_study(core::Section& root, const fs::path& study_fi
   if (s.metric == "scalar" && s.dataset.empty()) root.fail("dataset", "a scalar metric needs a dataset path");
   std::error_code ec;
   if (!fs::exists(s.base_config, ec)) root.fail("base_config", "no such file: " + s.base_config.string());
+  if (fs::equivalent(s.base_config, study_file, ec))
+    root.fail("base_config", "is this study itself; it must be the config the study varies");
   root.finish();
+  // Every setting is read now with its overrides, so a misspelt `set` key or a bad value is reported
+  // before anything runs (a run that fails on it would only show up as a FAILED row).
+  for (std::size_t k = 0; k < s.settings.size(); ++k) {
+    try {
+      core::Config base = core::Config::load_file(s.base_config);
+      if (!s.seed_key.empty()) base.set(s.seed_key + "=" + std::to_string(s.seeds.front()));
+      for (const auto& o : s.settings[k].sets) base.set(o);
+      const std::string kind = validate_config(base);
+      if (s.command == "growth" && kind != "growth")
+        root.fail("command", "\"growth\" runs growth configs, but the base config is kind \"" + kind + "\"");
+      if (s.command == "simulate" && kind != "repose" && kind != "trajectory" && kind != "charging")
+        root.fail("command", "\"simulate\" runs scene configs, but the base config is kind \"" + kind + "\"");
+    } catch (const core::ConfigError& e) {
+      if (e.file() == study_file.string()) throw;
+      root.fail("settings", "setting " + std::to_string(k) + " (" + s.settings[k].knob + " = " +
+                                s.settings[k].label + "): " + e.what());
+    } catch (const core::InputError& e) {
+      root.fail("settings", "setting " + std::to_string(k) + " (" + s.settings[k].knob + " = " +
+                                s.settings[k].label + "): " + e.what());
+    }
+  }
   return s;
 }
 

@@ -1,14 +1,16 @@
 #include "subprocess.hpp"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <stdexcept>
 
-extern char** environ;
+#include "stockline/core/errors.hpp"
 
 namespace stockline::app {
 
@@ -23,20 +25,33 @@ ChildResult run_self(const std::vector<std::string>& args, const std::filesystem
   argv.push_back(nullptr);
 
   int out_pipe[2];
-  if (pipe(out_pipe) != 0) throw std::runtime_error("pipe failed");
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, out_pipe[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&fa, out_pipe[0]);
-  if (!stderr_log.empty())
-    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND,
-                                     0644);
+  if (pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+  int err_fd = -1;
+  if (!stderr_log.empty()) {
+    err_fd = ::open(stderr_log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (err_fd < 0) {
+      close(out_pipe[0]);
+      close(out_pipe[1]);
+      throw core::InputError("cannot open the log " + stderr_log.string());
+    }
+  }
+  const pid_t parent = getpid();
   const auto t0 = std::chrono::steady_clock::now();
-  pid_t pid;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
+  // fork + exec rather than posix_spawn: the child asks to be killed when this process dies
+  // (PR_SET_PDEATHSIG), so a killed study or demo never leaves a run behind. Only async-signal-safe calls
+  // between fork and exec.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the parent died before prctl
+    dup2(out_pipe[1], STDOUT_FILENO);
+    if (err_fd >= 0) dup2(err_fd, STDERR_FILENO);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
   close(out_pipe[1]);
-  if (rc != 0) {
+  if (err_fd >= 0) close(err_fd);
+  if (pid < 0) {
     close(out_pipe[0]);
     throw std::runtime_error("cannot start " + exe);
   }
@@ -46,7 +61,8 @@ ChildResult run_self(const std::vector<std::string>& args, const std::filesystem
   while ((n = read(out_pipe[0], buf, sizeof buf)) > 0) r.stdout_text.append(buf, static_cast<std::size_t>(n));
   close(out_pipe[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return r;

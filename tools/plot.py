@@ -11,12 +11,18 @@ import argparse
 import importlib
 import inspect
 import os
+import shutil
 import sys
+import tempfile
 
-import h5py
-import matplotlib
+try:
+    import h5py
+    import matplotlib
 
-matplotlib.use("Agg")
+    matplotlib.use("Agg")
+except ImportError as e:  # a missing Debian package: one line, exit 2, no traceback
+    print(f"error: stockline plot needs python3-h5py and python3-matplotlib: {e}", file=sys.stderr)
+    sys.exit(2)
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plots"))
 
@@ -70,6 +76,11 @@ def main():
         kinds.setdefault(kind, []).append(f)
     for kind, files in kinds.items():
         name = kind.replace("-", "_")
+        if not name.replace("_", "").isalnum():
+            for f in files:
+                print(f"{f}: no figure for kind '{kind}'", file=sys.stderr)
+            status = 2
+            continue
         try:
             mod = importlib.import_module(name)
         except ModuleNotFoundError:
@@ -80,11 +91,48 @@ def main():
         takes_context = "context" in inspect.signature(mod.plot).parameters
         for f in files:
             out = args.out or os.path.dirname(os.path.abspath(f))
-            os.makedirs(out, exist_ok=True)
-            pngs = mod.plot(f, out, context=kinds) if takes_context else mod.plot(f, out)
-            for png in pngs:
-                print(png)
+            try:
+                plot_file(mod, f, out, kinds if takes_context else None)
+            except Exception as e:  # a bad or unexpected file: one line naming it, exit 2, no traceback
+                print(f"error: {f}: cannot plot: {type(e).__name__}: {e}", file=sys.stderr)
+                status = 2
     return status
+
+
+def max_elements():
+    try:
+        return int(os.environ.get("STOCKLINE_MAX_READ_ELEMENTS", "")) or 1 << 28
+    except ValueError:
+        return 1 << 28
+
+
+def check_sizes(h, f):
+    """Refuse a dataset declaring more elements than stockline reads (a damaged or hostile file)."""
+    limit = max_elements()
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and obj.size is not None and obj.size > limit:
+            raise ValueError(f"dataset /{name} declares {obj.size} elements, above the limit {limit} "
+                             "(STOCKLINE_MAX_READ_ELEMENTS)")
+
+    h.visititems(visit)
+
+
+def plot_file(mod, f, out, context):
+    with h5py.File(f, "r") as h:
+        check_sizes(h, f)
+    os.makedirs(out, exist_ok=True)
+    # Figures are drawn into a staging folder and moved into place only when every figure of the file is
+    # done: a file that fails half-way leaves no figure behind.
+    stage = tempfile.mkdtemp(prefix=".plot-", dir=out)
+    try:
+        pngs = list(mod.plot(f, stage, context=context) if context is not None else mod.plot(f, stage))
+        for png in pngs:
+            final = os.path.join(out, os.path.basename(png))
+            os.replace(png, final)
+            print(final)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 if __name__ == "__main__":

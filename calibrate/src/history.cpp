@@ -159,6 +159,15 @@ History History::load(const std::filesystem::path& path) {
   const std::size_t n = phase.size(), p = h.parameter_names.size();
   if (values.size() != n * p || offset.size() != n + 1 || wall.size() != n)
     throw core::InputError(path.string() + ": inconsistent calibration history (dataset sizes disagree)");
+  const std::size_t reps = seeds.size();
+  if (angle.size() != reps || time.size() != reps || status.size() != reps || messages.size() != reps)
+    throw core::InputError(path.string() +
+                           ": inconsistent calibration history (per-replicate datasets differ in length)");
+  for (std::size_t i = 0; i < n; ++i)
+    if (offset[i] < 0 || offset[i] > offset[i + 1] || static_cast<std::size_t>(offset[i + 1]) > reps)
+      throw core::InputError(path.string() + ": /evaluations/replicate_offset[" + std::to_string(i + 1) +
+                             "] = " + std::to_string(offset[i + 1]) + " is out of order or beyond the " +
+                             std::to_string(reps) + " replicates");
   for (std::size_t i = 0; i < n; ++i) {
     Evaluation e;
     e.phase = phase[i];

@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <regex>
 #include <sstream>
+#include <vector>
+
+#include "stockline/core/store.hpp"
 
 namespace stockline::core {
 
@@ -75,6 +80,13 @@ std::string quote(std::string_view s) {
   return os.str();
 }
 
+// A value that was meant as a number (so a parse failure is not taken as a bare string).
+bool looks_numeric(const std::string& v) {
+  static const std::regex re(R"(\s*[+-]?(\d[\d_]*)?(\.[\d_]*)?([eE][+-]?\d+)?\s*)");
+  return std::any_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c); }) &&
+         std::regex_match(v, re);
+}
+
 bool looks_binary(const std::string& text) {
   std::size_t bad = 0;
   for (unsigned char c : text) {
@@ -136,17 +148,151 @@ Config::Config(Config&&) noexcept = default;
 Config& Config::operator=(Config&&) noexcept = default;
 Config::~Config() = default;
 
+namespace {
+
+std::size_t env_limit(const char* name, std::size_t fallback) {
+  if (const char* e = std::getenv(name)) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(e, &end, 10);
+    if (end && end != e && *end == '\0' && v > 0) return static_cast<std::size_t>(v);
+  }
+  return fallback;
+}
+
+// Deepest nesting of a TOML text, counted before parsing (the parser recurses on dotted keys and nested
+// tables, and a key of 100 000 components would overflow its stack): components of a dotted key or table
+// header plus the open arrays and inline tables around it. Strings and comments are skipped.
+std::size_t toml_nesting(std::string_view t) {
+  std::vector<char> stack;  // '[' array, '{' inline table
+  std::size_t deepest = 0, components = 0;
+  bool key = true, header = false, line_start = true;
+  std::size_t i = 0;
+  const std::size_t n = t.size();
+  auto skip_string = [&]() {
+    const char q = t[i];
+    const bool multi = i + 2 < n && t[i + 1] == q && t[i + 2] == q;
+    if (multi) {
+      i += 3;
+      while (i < n) {
+        if (q == '"' && t[i] == '\\') {
+          i += 2;
+          continue;
+        }
+        if (i + 2 < n && t[i] == q && t[i + 1] == q && t[i + 2] == q) {
+          i += 3;
+          while (i < n && t[i] == q) ++i;
+          return;
+        }
+        ++i;
+      }
+      return;
+    }
+    ++i;
+    while (i < n && t[i] != q && t[i] != '\n') {
+      if (q == '"' && t[i] == '\\') ++i;
+      ++i;
+    }
+    if (i < n && t[i] == q) ++i;
+  };
+  while (i < n) {
+    const char c = t[i];
+    if (c == '#') {
+      while (i < n && t[i] != '\n') ++i;
+      continue;
+    }
+    if (c == '\n') {
+      if (stack.empty()) key = true, header = false, line_start = true, components = 0;
+      ++i;
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') {
+      ++i;
+      continue;
+    }
+    if (line_start && stack.empty() && c == '[') {
+      header = true, key = true, line_start = false, components = 1;
+      while (i < n && t[i] == '[') ++i;
+      continue;
+    }
+    line_start = false;
+    if (c == '"' || c == '\'') {
+      skip_string();
+      continue;
+    }
+    if (key) {
+      if (c == '.') {
+        ++components;
+        deepest = std::max(deepest, stack.size() + components + 1);
+      } else if (c == '=' && !header) {
+        key = false;
+        deepest = std::max(deepest, stack.size() + components + 1);
+      } else if (c == ']' && header) {
+        header = false, key = false;
+      }
+      ++i;
+      continue;
+    }
+    if (c == '[' || c == '{') {
+      stack.push_back(c);
+      deepest = std::max(deepest, stack.size() + components + 1);
+      if (c == '{') key = true;
+    } else if ((c == ']' || c == '}') && !stack.empty()) {
+      stack.pop_back();
+    } else if (c == ',' && !stack.empty() && stack.back() == '{') {
+      key = true;
+    }
+    ++i;
+  }
+  return deepest;
+}
+
+void check_nesting(std::string_view text, const std::string& source) {
+  const std::size_t depth = toml_nesting(text), limit = Config::max_depth();
+  if (depth > limit)
+    throw ConfigError(source, 0, 0, "",
+                      "nests " + std::to_string(depth) +
+                          " levels deep (dotted keys, tables, arrays), above the "
+                          "limit of " +
+                          std::to_string(limit) +
+                          " (raise it with the environment variable STOCKLINE_MAX_CONFIG_DEPTH)");
+}
+
+}  // namespace
+
+std::size_t Config::max_bytes() { return env_limit("STOCKLINE_MAX_CONFIG_BYTES", std::size_t{4} << 20); }
+std::size_t Config::max_depth() { return env_limit("STOCKLINE_MAX_CONFIG_DEPTH", 64); }
+
 Config Config::load_file(const std::filesystem::path& file) {
   const std::string name = file.string();
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw ConfigError(name, 0, 0, "", "no such file");
-  if (std::filesystem::is_directory(file, ec))
+  const auto st = std::filesystem::status(file, ec);
+  if (st.type() == std::filesystem::file_type::not_found) throw ConfigError(name, 0, 0, "", "no such file");
+  if (ec) throw ConfigError(name, 0, 0, "", "cannot be read: " + ec.message());
+  if (st.type() == std::filesystem::file_type::directory)
     throw ConfigError(name, 0, 0, "", "is a directory, expected a TOML file");
+  if (st.type() != std::filesystem::file_type::regular)
+    throw ConfigError(name, 0, 0, "",
+                      "is not a regular file (a device, FIFO or socket), expected a TOML file");
+  const std::size_t limit = max_bytes();
+  const auto size = std::filesystem::file_size(file, ec);
+  if (!ec && size > limit)
+    throw ConfigError(name, 0, 0, "",
+                      "is " + std::to_string(size) + " bytes, above the limit of " + std::to_string(limit) +
+                          " bytes for a config (raise it with the environment variable "
+                          "STOCKLINE_MAX_CONFIG_BYTES)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(name, 0, 0, "", "cannot be opened for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), name);
+  // Read at most limit + 1 bytes: a file that grows while being read is still bounded.
+  std::string text(limit + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw ConfigError(name, 0, 0, "", "read error");
+  if (text.size() > limit)
+    throw ConfigError(name, 0, 0, "",
+                      "is above the limit of " + std::to_string(limit) +
+                          " bytes for a config (raise it with STOCKLINE_MAX_CONFIG_BYTES)");
+  note_input(file);
+  return parse(std::move(text), name);
 }
 
 Config Config::parse(std::string text, std::string source_name) {
@@ -157,6 +303,11 @@ Config Config::parse(std::string text, std::string source_name) {
   if (looks_binary(text))
     throw ConfigError(c.source_name_, 0, 0, "",
                       "the file holds binary data (control bytes), expected TOML text");
+  if (text.size() > max_bytes())
+    throw ConfigError(c.source_name_, 0, 0, "",
+                      "is " + std::to_string(text.size()) + " bytes, above the limit of " +
+                          std::to_string(max_bytes()) + " bytes (raise it with STOCKLINE_MAX_CONFIG_BYTES)");
+  check_nesting(text, c.source_name_);
   try {
     *c.table_ = toml::parse(std::string_view(text), std::string_view(c.source_name_));
   } catch (const toml::parse_error& e) {
@@ -175,10 +326,15 @@ void Config::set(std::string_view assignment) {
   std::string key(assignment.substr(0, eq));
   std::string value(assignment.substr(eq + 1));
   while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+  check_nesting(key + " = " + value, "--set " + key);
   toml::table parsed;
   try {
     parsed = toml::parse(std::string_view(std::string("v = ") + value), std::string_view("--set"));
-  } catch (const toml::parse_error&) {
+  } catch (const toml::parse_error& e) {
+    if (looks_numeric(value))
+      throw ConfigError("--set", 0, 0, key,
+                        "value " + value + " is not a representable number (" + std::string(e.description()) +
+                            "); a float must lie within +-1.8e308 and an integer within +-9.2e18");
     // Bare words are taken as strings, so --set material.name=coke works without quotes.
     try {
       parsed = toml::parse(std::string_view("v = " + quote(value)), std::string_view("--set"));
@@ -303,9 +459,29 @@ void Section::fail_at(const toml::node* node, std::string_view key, const std::s
     line = static_cast<int>(table_->source().begin.line);
     col = static_cast<int>(table_->source().begin.column);
   }
+  std::string text = message;
+  if (!node && table_ && message.rfind("missing required", 0) == 0) {
+    // A required key that is absent is often a misspelt one: name the nearest key of this table that is
+    // not a known key.
+    std::string hint;
+    const toml::node* hint_node = nullptr;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;
+    for (const auto& [k, n] : *table_) {
+      if (std::find(used_.begin(), used_.end(), k.str()) != used_.end()) continue;
+      const auto d = edit_distance(k.str(), key);
+      if (d < best) best = d, hint = std::string(k.str()), hint_node = &n;
+    }
+    if (!hint.empty()) {
+      text += " (did you mean '" + std::string(key) + "' where the file has '" + hint + "'?)";
+      if (hint_node->source().begin.line > 0) {
+        line = static_cast<int>(hint_node->source().begin.line);
+        col = static_cast<int>(hint_node->source().begin.column);
+      }
+    }
+  }
   const bool from_set = config_->overridden(full(key));
   throw ConfigError(from_set ? "--set" : config_->source_name_, from_set ? 0 : line, from_set ? 0 : col,
-                    full(key), message);
+                    full(key), text);
 }
 
 void Section::fail(std::string_view key, const std::string& message) const {

@@ -2,11 +2,18 @@
 
 #include <H5Cpp.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
+#include <mutex>
+#include <set>
+#include <system_error>
 
 #include "stockline/core/errors.hpp"
 #include "stockline/core/version.hpp"
@@ -78,21 +85,202 @@ void put_num_attr(H5::H5Object& obj, const std::string& name, const H5::PredType
 
 }  // namespace
 
+namespace {
+
+// The HDF5 C++ layer throws H5::Exception, which is not a std::exception: every entry point of the store
+// turns it into an InputError naming the file and what failed (a full disk, a corrupted file, ...).
+[[noreturn]] void rethrow_hdf5(const std::string& file, const std::string& what, const H5::Exception& e) {
+  std::string detail = e.getDetailMsg();
+  if (detail.empty()) detail = "HDF5 error";
+  throw InputError(file + ": " + what + ": " + detail);
+}
+
+std::string errno_text(int err) { return std::error_code(err, std::generic_category()).message(); }
+
+// An existing path that a writer would replace: only a regular file may be replaced (never a device, a
+// folder, a FIFO or a socket: renaming onto /dev/full would replace the device node).
+void require_replaceable(const std::filesystem::path& p) {
+  std::error_code ec;
+  const auto st = std::filesystem::symlink_status(p, ec);
+  if (ec || st.type() == std::filesystem::file_type::not_found) return;
+  auto target = std::filesystem::status(p, ec);
+  if (st.type() == std::filesystem::file_type::symlink && !ec &&
+      target.type() == std::filesystem::file_type::not_found)
+    return;
+  if (ec || target.type() != std::filesystem::file_type::regular)
+    throw InputError(p.string() +
+                     ": exists and is not a regular file (a folder, device, FIFO or socket); refusing to "
+                     "replace it");
+}
+
+}  // namespace
+
+namespace {
+std::mutex g_inputs_mutex;
+std::set<std::pair<dev_t, ino_t>> g_inputs;
+}  // namespace
+
+void note_input(const std::filesystem::path& p) {
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) return;
+  std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  g_inputs.insert({st.st_dev, st.st_ino});
+}
+
+void require_not_input(const std::filesystem::path& p) {
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) return;
+  std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  if (g_inputs.count({st.st_dev, st.st_ino}))
+    throw InputError(p.string() +
+                     ": is also an input of this command; refusing to overwrite it (choose "
+                     "another output path)");
+}
+
+void require_output_path(const std::filesystem::path& p) {
+  require_replaceable(p);
+  require_not_input(p);
+  if (!p.has_parent_path()) return;
+  // Walk up to the first existing ancestor: it must be a folder.
+  std::filesystem::path a = p.parent_path();
+  std::error_code ec;
+  while (!a.empty() && !std::filesystem::exists(a, ec)) {
+    if (a == a.parent_path()) break;
+    a = a.parent_path();
+  }
+  if (!a.empty() && std::filesystem::exists(a, ec) && !std::filesystem::is_directory(a, ec))
+    throw InputError(p.string() + ": " + a.string() + " is not a folder, cannot write under it");
+}
+
+namespace {
+// Temporaries "<final>.tmp-<pid>" of writers whose process is gone (killed before its commit) are removed
+// by the next writer of the same file.
+void remove_stale_temps(const std::filesystem::path& final_path) {
+  const std::string prefix = final_path.filename().string() + ".tmp-";
+  const std::filesystem::path dir = final_path.has_parent_path() ? final_path.parent_path() : ".";
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(dir, ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+    const long id = std::stol(pid);
+    std::error_code rc;
+    if (id != ::getpid() && ::kill(static_cast<pid_t>(id), 0) != 0 && errno == ESRCH)
+      std::filesystem::remove(it->path(), rc);
+  }
+}
+}  // namespace
+
+void make_parent_folders(const std::filesystem::path& p) {
+  require_output_path(p);
+  if (!p.has_parent_path()) {
+    remove_stale_temps(p);
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(p.parent_path(), ec);
+  if (ec)
+    throw InputError(p.string() + ": cannot create the folder " + p.parent_path().string() + ": " +
+                     ec.message());
+  remove_stale_temps(p);
+}
+
+void commit_file(const std::filesystem::path& temp, const std::filesystem::path& final_path) {
+  std::error_code ec;
+  int fd = ::open(temp.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0) {
+      std::filesystem::remove(temp, ec);
+      throw InputError("cannot write " + final_path.string() + ": " + errno_text(err));
+    }
+  }
+  try {
+    require_replaceable(final_path);
+  } catch (...) {
+    std::filesystem::remove(temp, ec);
+    throw;
+  }
+  std::filesystem::rename(temp, final_path, ec);
+  if (ec) {
+    const std::string msg = ec.message();
+    std::filesystem::remove(temp, ec);
+    throw InputError("cannot rename " + temp.string() + " to " + final_path.string() + ": " + msg);
+  }
+}
+
+void write_text_file(const std::filesystem::path& final_path, const std::string& text) {
+  TextFileWriter w(final_path);
+  w.write(text);
+  w.commit();
+}
+
+TextFileWriter::TextFileWriter(std::filesystem::path final_path) : final_(std::move(final_path)) {
+  make_parent_folders(final_);
+  temp_ = final_;
+  temp_ += ".tmp-" + std::to_string(::getpid());
+  fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    const int err = errno;
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+    throw InputError("cannot create " + final_.string() + " (temporary " + temp_.string() +
+                     "): " + errno_text(err));
+  }
+}
+
+TextFileWriter::~TextFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+  }
+}
+
+void TextFileWriter::write(std::string_view text) {
+  while (!text.empty()) {
+    const ssize_t n = ::write(fd_, text.data(), text.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError("cannot write " + final_.string() + ": " + errno_text(errno));
+    }
+    text.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+void TextFileWriter::commit() {
+  if (committed_) return;
+  const int rc = ::close(fd_);
+  fd_ = -1;
+  if (rc != 0) throw InputError("cannot write " + final_.string() + ": " + errno_text(errno));
+  commit_file(temp_, final_);
+  committed_ = true;
+}
+
 struct H5Writer::Impl {
-  H5::H5File file;
+  // Held by pointer: after a failed close (a full disk) the HDF5 handle is abandoned rather than closed a
+  // second time, which the library does not survive.
+  std::unique_ptr<H5::H5File> file;
+  H5::H5File& f() {
+    if (!file) throw InputError("H5Writer: the file is already closed");
+    return *file;
+  }
 };
 
 H5Writer::H5Writer(std::filesystem::path final_path)
     : impl_(std::make_unique<Impl>()), final_(std::move(final_path)) {
-  if (final_.has_parent_path()) {
-    std::error_code ec;
-    std::filesystem::create_directories(final_.parent_path(), ec);
-  }
+  make_parent_folders(final_);
   temp_ = final_;
   temp_ += ".tmp-" + std::to_string(::getpid());
   try {
-    impl_->file = H5::H5File(temp_.string(), H5F_ACC_TRUNC);
+    impl_->file = std::make_unique<H5::H5File>(temp_.string(), H5F_ACC_TRUNC);
   } catch (const H5::Exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
     throw InputError("cannot create " + final_.string() + " (temporary " + temp_.string() +
                      "): " + e.getDetailMsg());
   }
@@ -100,12 +288,25 @@ H5Writer::H5Writer(std::filesystem::path final_path)
 
 H5Writer::~H5Writer() {
   if (committed_) return;
-  try {
-    impl_->file.close();
-  } catch (...) {
+  if (impl_->file) {
+    try {
+      impl_->file->close();
+      impl_->file.reset();
+    } catch (...) {
+      (void)impl_->file.release();
+    }
   }
   std::error_code ec;
   std::filesystem::remove(temp_, ec);
+}
+
+template <class F>
+void H5Writer::guard(const std::string& what, F&& f) {
+  try {
+    f();
+  } catch (const H5::Exception& e) {
+    rethrow_hdf5(final_.string(), "cannot write " + what, e);
+  }
 }
 
 void H5Writer::provenance(const Provenance& p) {
@@ -143,41 +344,49 @@ void write_impl(H5::H5File& file, const std::string& path, std::span<const T> da
 
 void H5Writer::write(const std::string& path, std::span<const double> data, std::string_view units,
                      std::string_view description, std::vector<std::size_t> dims) {
-  write_impl(impl_->file, path, data, H5::PredType::NATIVE_DOUBLE, units, description, std::move(dims));
+  guard(path, [&] {
+    write_impl(impl_->f(), path, data, H5::PredType::NATIVE_DOUBLE, units, description, std::move(dims));
+  });
 }
 void H5Writer::write(const std::string& path, std::span<const std::int64_t> data, std::string_view units,
                      std::string_view description, std::vector<std::size_t> dims) {
-  write_impl(impl_->file, path, data, H5::PredType::NATIVE_INT64, units, description, std::move(dims));
+  guard(path, [&] {
+    write_impl(impl_->f(), path, data, H5::PredType::NATIVE_INT64, units, description, std::move(dims));
+  });
 }
 void H5Writer::write_scalar(const std::string& path, double value, std::string_view units,
                             std::string_view description) {
   if (units.empty()) throw std::logic_error("H5Writer: dataset " + path + " written without units");
-  auto [parent, name] = split_path(path);
-  H5::Group g = ensure_group(impl_->file, parent);
-  if (H5Lexists(g.getId(), name.c_str(), H5P_DEFAULT) > 0) g.unlink(name);
-  H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
-  ds.write(&value, H5::PredType::NATIVE_DOUBLE);
-  put_attr(ds, "units", std::string(units));
-  if (!description.empty()) put_attr(ds, "description", std::string(description));
+  guard(path, [&] {
+    auto [parent, name] = split_path(path);
+    H5::Group g = ensure_group(impl_->f(), parent);
+    if (H5Lexists(g.getId(), name.c_str(), H5P_DEFAULT) > 0) g.unlink(name);
+    H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+    ds.write(&value, H5::PredType::NATIVE_DOUBLE);
+    put_attr(ds, "units", std::string(units));
+    if (!description.empty()) put_attr(ds, "description", std::string(description));
+  });
 }
 void H5Writer::write_string(const std::string& path, const std::string& value, std::string_view description) {
   write_strings(path, {value}, description);
 }
 void H5Writer::write_strings(const std::string& path, const std::vector<std::string>& values,
                              std::string_view description) {
-  auto [parent, name] = split_path(path);
-  H5::Group g = ensure_group(impl_->file, parent);
-  if (H5Lexists(g.getId(), name.c_str(), H5P_DEFAULT) > 0) g.unlink(name);
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  t.setCset(H5T_CSET_UTF8);
-  hsize_t n = values.size();
-  H5::DataSpace space(1, &n);
-  H5::DataSet ds = g.createDataSet(name, t, space);
-  std::vector<const char*> ptrs;
-  for (const auto& v : values) ptrs.push_back(v.c_str());
-  if (n) ds.write(ptrs.data(), t);
-  put_attr(ds, "units", "text");
-  if (!description.empty()) put_attr(ds, "description", std::string(description));
+  guard(path, [&] {
+    auto [parent, name] = split_path(path);
+    H5::Group g = ensure_group(impl_->f(), parent);
+    if (H5Lexists(g.getId(), name.c_str(), H5P_DEFAULT) > 0) g.unlink(name);
+    H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+    t.setCset(H5T_CSET_UTF8);
+    hsize_t n = values.size();
+    H5::DataSpace space(1, &n);
+    H5::DataSet ds = g.createDataSet(name, t, space);
+    std::vector<const char*> ptrs;
+    for (const auto& v : values) ptrs.push_back(v.c_str());
+    if (n) ds.write(ptrs.data(), t);
+    put_attr(ds, "units", "text");
+    if (!description.empty()) put_attr(ds, "description", std::string(description));
+  });
 }
 
 namespace {
@@ -209,31 +418,38 @@ void with_object(H5::H5File& file, const std::string& path, F&& f) {
 }  // namespace
 
 void H5Writer::attr(const std::string& path, const std::string& name, const std::string& value) {
-  with_object(impl_->file, path, [&](H5::H5Object& o) { put_attr(o, name, value); });
+  guard(path + " attribute " + name,
+        [&] { with_object(impl_->f(), path, [&](H5::H5Object& o) { put_attr(o, name, value); }); });
 }
 void H5Writer::attr(const std::string& path, const std::string& name, double value) {
-  with_object(impl_->file, path,
-              [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_DOUBLE, value); });
+  guard(path + " attribute " + name, [&] {
+    with_object(impl_->f(), path,
+                [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_DOUBLE, value); });
+  });
 }
 void H5Writer::attr(const std::string& path, const std::string& name, std::int64_t value) {
-  with_object(impl_->file, path,
-              [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_INT64, value); });
+  guard(path + " attribute " + name, [&] {
+    with_object(impl_->f(), path,
+                [&](H5::H5Object& o) { put_num_attr(o, name, H5::PredType::NATIVE_INT64, value); });
+  });
 }
 
 void H5Writer::commit() {
   if (committed_) return;
-  impl_->file.flush(H5F_SCOPE_GLOBAL);
-  impl_->file.close();
-  // fsync so that the rename never exposes an incomplete file after a power loss.
-  int fd = ::open(temp_.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
   std::error_code ec;
-  std::filesystem::rename(temp_, final_, ec);
-  if (ec)
-    throw InputError("cannot rename " + temp_.string() + " to " + final_.string() + ": " + ec.message());
+  try {
+    impl_->f().flush(H5F_SCOPE_GLOBAL);
+    impl_->file->close();
+    impl_->file.reset();
+  } catch (const H5::Exception& e) {
+    // A failed flush or close (typically a full disk): abandon the handle, remove the temporary file and
+    // keep any older file under the final name.
+    (void)impl_->file.release();
+    std::filesystem::remove(temp_, ec);
+    rethrow_hdf5(final_.string(), "cannot write (disk full?)", e);
+  }
+  // fsync so that the rename never exposes an incomplete file after a power loss.
+  commit_file(temp_, final_);
   committed_ = true;
 }
 
@@ -243,9 +459,73 @@ struct H5Reader::Impl {
   H5::H5File file;
 };
 
+namespace {
+
+// RAII for C-API handles.
+struct Hid {
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  Hid(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  ~Hid() {
+    if (id >= 0 && close) close(id);
+  }
+  bool ok() const { return id >= 0; }
+};
+
+const char* class_name(H5T_class_t c) {
+  switch (c) {
+    case H5T_INTEGER:
+      return "integers";
+    case H5T_FLOAT:
+      return "floating-point numbers";
+    case H5T_STRING:
+      return "strings";
+    case H5T_COMPOUND:
+      return "a compound type";
+    case H5T_ENUM:
+      return "an enumeration";
+    case H5T_ARRAY:
+      return "an array type";
+    case H5T_VLEN:
+      return "a variable-length sequence";
+    case H5T_REFERENCE:
+      return "references";
+    case H5T_OPAQUE:
+      return "opaque data";
+    case H5T_BITFIELD:
+      return "a bit field";
+    default:
+      return "an unknown type";
+  }
+}
+
+}  // namespace
+
+std::size_t H5Reader::max_elements() {
+  static const std::size_t v = [] {
+    if (const char* e = std::getenv("STOCKLINE_MAX_READ_ELEMENTS")) {
+      char* end = nullptr;
+      const unsigned long long x = std::strtoull(e, &end, 10);
+      if (end && *end == '\0' && x > 0) return static_cast<std::size_t>(x);
+    }
+    return static_cast<std::size_t>(1) << 28;  // 2 GiB of doubles
+  }();
+  return v;
+}
+
+void H5Reader::fail(const std::string& object, const std::string& message) const {
+  throw InputError(path_.string() + ": " + object + ": " + message);
+}
+
 H5Reader::H5Reader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()), path_(path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string() + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a folder, not a file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string() +
+                     ": not a regular file (a device, FIFO or socket), expected an HDF5 file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(path.string() + ": not an HDF5 file");
   try {
     impl_->file = H5::H5File(path.string(), H5F_ACC_RDONLY);
@@ -257,120 +537,252 @@ H5Reader::~H5Reader() = default;
 
 bool H5Reader::exists(const std::string& path) const {
   if (path == "/" || path.empty()) return true;
-  // Check each prefix: H5Lexists fails on a missing intermediate group.
+  if (path.front() != '/') fail(path, "not an absolute object path");
+  // Check each prefix: H5Lexists fails on a missing intermediate group. Links that do not lead to an object
+  // of this file (external, dangling, user-defined) are refused.
+  const hid_t f = impl_->file.getId();
   std::size_t pos = 1;
   while (true) {
     auto slash = path.find('/', pos);
     std::string prefix = path.substr(0, slash);
-    if (H5Lexists(impl_->file.getId(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (H5Lexists(f, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    H5L_info_t li;
+    if (H5Lget_info(f, prefix.c_str(), &li, H5P_DEFAULT) < 0) fail(prefix, "cannot read the link");
+    if (li.type == H5L_TYPE_EXTERNAL) fail(prefix, "is an external link to another file; not followed");
+    if (li.type != H5L_TYPE_HARD && li.type != H5L_TYPE_SOFT)
+      fail(prefix, "is a user-defined link; not followed");
+    if (li.type == H5L_TYPE_SOFT && H5Oexists_by_name(f, prefix.c_str(), H5P_DEFAULT) <= 0)
+      fail(prefix, "is a dangling soft link");
     if (slash == std::string::npos) return true;
+    if (slash + 1 < path.size()) {
+      // An intermediate object must be a group.
+      Hid o(H5Oopen(f, prefix.c_str(), H5P_DEFAULT), H5Oclose);
+      if (!o.ok()) fail(prefix, "cannot be opened (corrupted file?)");
+      if (H5Iget_type(o.id) != H5I_GROUP) return false;
+    }
     pos = slash + 1;
   }
 }
 
 std::vector<std::string> H5Reader::list(const std::string& group) const {
-  if (!exists(group)) throw InputError(path_.string() + ": missing group " + group);
-  H5::Group g = impl_->file.openGroup(group.empty() ? "/" : group);
+  const std::string g = group.empty() ? "/" : group;
+  if (!exists(g)) fail(g, "missing group");
+  const hid_t f = impl_->file.getId();
+  Hid o(H5Oopen(f, g.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!o.ok()) fail(g, "cannot be opened (corrupted file?)");
+  if (H5Iget_type(o.id) != H5I_GROUP) fail(g, "expected a group, found a dataset");
+  H5G_info_t gi;
+  if (H5Gget_info(o.id, &gi) < 0) fail(g, "cannot read the group (corrupted file?)");
+  if (gi.nlinks > max_elements())
+    fail(g, "declares " + std::to_string(gi.nlinks) + " members, above the limit " +
+                std::to_string(max_elements()) + " (STOCKLINE_MAX_READ_ELEMENTS)");
   std::vector<std::string> out;
-  for (hsize_t i = 0; i < g.getNumObjs(); ++i) out.push_back(g.getObjnameByIdx(i));
+  for (hsize_t i = 0; i < gi.nlinks; ++i) {
+    const ssize_t len = H5Lget_name_by_idx(o.id, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) fail(g, "cannot read member " + std::to_string(i) + " (corrupted file?)");
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    if (H5Lget_name_by_idx(o.id, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT) <
+        0)
+      fail(g, "cannot read member " + std::to_string(i) + " (corrupted file?)");
+    name.resize(static_cast<std::size_t>(len));
+    out.push_back(std::move(name));
+  }
   std::sort(out.begin(), out.end());
   return out;
 }
 
 namespace {
-H5::DataSet open_ds(const H5Reader& r, H5::H5File& f, const std::string& path) {
-  if (!r.exists(path)) throw InputError(r.path().string() + ": missing dataset " + path);
-  return f.openDataSet(path);
-}
+
+// An open dataset with its type class and element count, checked against the reader's limits.
+struct OpenDataset {
+  hid_t ds = -1, type = -1, space = -1;
+  H5T_class_t cls = H5T_NO_CLASS;
+  std::size_t n = 0;
+  std::vector<hsize_t> dims;
+  ~OpenDataset() {
+    if (space >= 0) H5Sclose(space);
+    if (type >= 0) H5Tclose(type);
+    if (ds >= 0) H5Dclose(ds);
+  }
+};
+
 }  // namespace
 
+namespace detail_reader {
+// Opens `path` as a dataset and reads its type and shape; any problem is an InputError through `fail`.
+template <class Fail>
+void open_dataset(hid_t f, const std::string& path, std::size_t limit, OpenDataset& d, Fail&& fail) {
+  Hid o(H5Oopen(f, path.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!o.ok()) fail("cannot be opened (corrupted file?)");
+  if (H5Iget_type(o.id) != H5I_DATASET) fail("expected a dataset, found a group");
+  d.ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  if (d.ds < 0) fail("cannot be opened as a dataset (corrupted file?)");
+  d.type = H5Dget_type(d.ds);
+  if (d.type < 0) fail("cannot read its type (corrupted file?)");
+  d.cls = H5Tget_class(d.type);
+  d.space = H5Dget_space(d.ds);
+  if (d.space < 0) fail("cannot read its dataspace (corrupted file?)");
+  const H5S_class_t sc = H5Sget_simple_extent_type(d.space);
+  if (sc == H5S_NULL) return;
+  if (sc != H5S_SCALAR && sc != H5S_SIMPLE) fail("has an unknown dataspace (corrupted file?)");
+  const int rank = H5Sget_simple_extent_ndims(d.space);
+  if (rank < 0 || rank > 32) fail("has an invalid rank (corrupted file?)");
+  d.dims.assign(static_cast<std::size_t>(rank), 0);
+  if (rank > 0 && H5Sget_simple_extent_dims(d.space, d.dims.data(), nullptr) < 0)
+    fail("cannot read its dimensions (corrupted file?)");
+  long double total = 1;
+  for (auto x : d.dims) total *= static_cast<long double>(x);
+  if (total > static_cast<long double>(limit))
+    fail("declares " + std::to_string(static_cast<double>(total)) + " elements, above the limit " +
+         std::to_string(limit) + " (raise it with STOCKLINE_MAX_READ_ELEMENTS)");
+  d.n = static_cast<std::size_t>(total);
+}
+}  // namespace detail_reader
+
 std::vector<double> H5Reader::doubles(const std::string& path, std::vector<std::size_t>* dims) const {
-  H5::DataSet ds = open_ds(*this, impl_->file, path);
-  H5::DataSpace sp = ds.getSpace();
-  int rank = sp.getSimpleExtentNdims();
-  std::vector<hsize_t> hd(static_cast<std::size_t>(std::max(rank, 0)));
-  if (rank > 0) sp.getSimpleExtentDims(hd.data());
-  std::size_t n = static_cast<std::size_t>(sp.getSimpleExtentNpoints());
-  std::vector<double> out(n);
-  if (n) ds.read(out.data(), H5::PredType::NATIVE_DOUBLE);
-  if (dims) dims->assign(hd.begin(), hd.end());
+  if (!exists(path)) fail(path, "missing dataset");
+  OpenDataset d;
+  auto f = [&](const std::string& m) { fail(path, m); };
+  detail_reader::open_dataset(impl_->file.getId(), path, max_elements(), d, f);
+  if (d.cls != H5T_FLOAT && d.cls != H5T_INTEGER)
+    fail(path, std::string("expected numbers, found ") + class_name(d.cls));
+  std::vector<double> out(d.n);
+  if (d.n && H5Dread(d.ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail(path, "cannot be read as numbers (corrupted file?)");
+  if (dims) dims->assign(d.dims.begin(), d.dims.end());
   return out;
 }
 
 std::vector<std::int64_t> H5Reader::integers(const std::string& path) const {
-  H5::DataSet ds = open_ds(*this, impl_->file, path);
-  std::size_t n = static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints());
-  std::vector<std::int64_t> out(n);
-  if (n) ds.read(out.data(), H5::PredType::NATIVE_INT64);
+  if (!exists(path)) fail(path, "missing dataset");
+  OpenDataset d;
+  auto f = [&](const std::string& m) { fail(path, m); };
+  detail_reader::open_dataset(impl_->file.getId(), path, max_elements(), d, f);
+  if (d.cls != H5T_INTEGER) fail(path, std::string("expected integers, found ") + class_name(d.cls));
+  std::vector<std::int64_t> out(d.n);
+  if (d.n && H5Dread(d.ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail(path, "cannot be read as integers (corrupted file?)");
   return out;
 }
 
 double H5Reader::scalar(const std::string& path) const {
   auto v = doubles(path);
-  if (v.size() != 1) throw InputError(path_.string() + ": " + path + " is not a scalar");
+  if (v.size() != 1) fail(path, "expected a single number, found " + std::to_string(v.size()) + " values");
   return v[0];
 }
 
-std::vector<std::string> H5Reader::strings(const std::string& path) const {
-  H5::DataSet ds = open_ds(*this, impl_->file, path);
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  t.setCset(H5T_CSET_UTF8);
-  std::size_t n = static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints());
-  std::vector<char*> ptrs(n, nullptr);
-  if (n) ds.read(ptrs.data(), t);
+namespace {
+// Strings from a dataset or attribute of string type, variable or fixed length. `read` reads into a
+// buffer with a memory type.
+template <class Read, class Fail>
+std::vector<std::string> read_strings(hid_t ftype, hid_t space, std::size_t n, Read&& read, Fail&& fail) {
   std::vector<std::string> out;
-  for (auto* p : ptrs) out.emplace_back(p ? p : "");
-  if (n) {
-    H5::DataSpace sp = ds.getSpace();
-    H5Dvlen_reclaim(t.getId(), sp.getId(), H5P_DEFAULT, ptrs.data());
+  if (n == 0) return out;
+  const htri_t var = H5Tis_variable_str(ftype);
+  if (var < 0) fail("cannot read its string type (corrupted file?)");
+  Hid mem(H5Tcopy(ftype), H5Tclose);
+  if (!mem.ok()) fail("cannot read its string type (corrupted file?)");
+  if (var > 0) {
+    std::vector<char*> ptrs(n, nullptr);
+    if (read(mem.id, static_cast<void*>(ptrs.data())) < 0)
+      fail("cannot be read as strings (corrupted file?)");
+    for (auto* p : ptrs) out.emplace_back(p ? p : "");
+    H5Dvlen_reclaim(mem.id, space, H5P_DEFAULT, ptrs.data());
+  } else {
+    const std::size_t size = H5Tget_size(ftype);
+    if (size == 0 || size > (std::size_t{1} << 30) / std::max<std::size_t>(n, 1))
+      fail("has an invalid string size (corrupted file?)");
+    std::vector<char> buf(n * size);
+    if (read(mem.id, static_cast<void*>(buf.data())) < 0) fail("cannot be read as strings (corrupted file?)");
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* b = buf.data() + i * size;
+      std::size_t len = 0;
+      while (len < size && b[len] != '\0') ++len;
+      std::string s(b, len);
+      if (H5Tget_strpad(ftype) == H5T_STR_SPACEPAD)
+        while (!s.empty() && s.back() == ' ') s.pop_back();
+      out.push_back(std::move(s));
+    }
   }
   return out;
+}
+}  // namespace
+
+std::vector<std::string> H5Reader::strings(const std::string& path) const {
+  if (!exists(path)) fail(path, "missing dataset");
+  OpenDataset d;
+  auto f = [&](const std::string& m) { fail(path, m); };
+  detail_reader::open_dataset(impl_->file.getId(), path, max_elements(), d, f);
+  if (d.cls != H5T_STRING) fail(path, std::string("expected strings, found ") + class_name(d.cls));
+  return read_strings(
+      d.type, d.space, d.n,
+      [&](hid_t mem, void* buf) { return H5Dread(d.ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf); }, f);
 }
 
 std::string H5Reader::string(const std::string& path) const {
   auto v = strings(path);
+  if (v.size() > 1) fail(path, "expected one string, found " + std::to_string(v.size()));
   return v.empty() ? std::string() : v[0];
 }
 
+bool H5Reader::has_attr(const std::string& path, const std::string& name) const {
+  if (!exists(path)) return false;
+  const std::string p = path.empty() ? "/" : path;
+  const htri_t e = H5Aexists_by_name(impl_->file.getId(), p.c_str(), name.c_str(), H5P_DEFAULT);
+  if (e < 0) fail(p, "cannot read its attributes (corrupted file?)");
+  return e > 0;
+}
+
 namespace {
-template <class F>
-auto with_read_object(H5::H5File& file, const std::string& path, F&& f) {
-  if (path.empty() || path == "/") {
-    H5::Group g = file.openGroup("/");
-    return f(static_cast<H5::H5Object&>(g));
+// An open attribute with one element, checked: scalar or a one-element simple dataspace.
+struct OpenAttr {
+  hid_t a = -1, type = -1, space = -1;
+  H5T_class_t cls = H5T_NO_CLASS;
+  ~OpenAttr() {
+    if (space >= 0) H5Sclose(space);
+    if (type >= 0) H5Tclose(type);
+    if (a >= 0) H5Aclose(a);
   }
-  if (is_dataset(file.getId(), path)) {
-    H5::DataSet d = file.openDataSet(path);
-    return f(static_cast<H5::H5Object&>(d));
-  }
-  H5::Group g = file.openGroup(path);
-  return f(static_cast<H5::H5Object&>(g));
+};
+template <class Fail>
+void open_single_attr(hid_t f, const std::string& path, const std::string& name, OpenAttr& at, Fail&& fail) {
+  at.a = H5Aopen_by_name(f, path.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (at.a < 0) fail("cannot be opened (corrupted file?)");
+  at.type = H5Aget_type(at.a);
+  at.space = H5Aget_space(at.a);
+  if (at.type < 0 || at.space < 0) fail("cannot read its type or shape (corrupted file?)");
+  at.cls = H5Tget_class(at.type);
+  const H5S_class_t sc = H5Sget_simple_extent_type(at.space);
+  const hssize_t n = H5Sget_simple_extent_npoints(at.space);
+  if (sc == H5S_NULL || n != 1)
+    fail("expected a single value, found " +
+         (sc == H5S_NULL ? std::string("no value") : std::to_string(n) + " values (an array)"));
 }
 }  // namespace
 
-bool H5Reader::has_attr(const std::string& path, const std::string& name) const {
-  if (!exists(path)) return false;
-  return with_read_object(impl_->file, path, [&](H5::H5Object& o) { return o.attrExists(name); });
-}
-
 std::string H5Reader::attr_string(const std::string& path, const std::string& name) const {
-  if (!has_attr(path, name)) throw InputError(path_.string() + ": missing attribute " + name + " on " + path);
-  return with_read_object(impl_->file, path, [&](H5::H5Object& o) {
-    H5::Attribute a = o.openAttribute(name);
-    std::string s;
-    a.read(a.getStrType(), s);
-    return s;
-  });
+  const std::string p = path.empty() ? "/" : path;
+  if (!has_attr(p, name)) fail(p, "missing attribute " + name);
+  OpenAttr at;
+  auto f = [&](const std::string& m) { fail(p, "attribute " + name + ": " + m); };
+  open_single_attr(impl_->file.getId(), p, name, at, f);
+  if (at.cls != H5T_STRING) f(std::string("expected a string, found ") + class_name(at.cls));
+  auto v = read_strings(
+      at.type, at.space, 1, [&](hid_t mem, void* buf) { return H5Aread(at.a, mem, buf); }, f);
+  return v.empty() ? std::string() : v[0];
 }
 
 double H5Reader::attr_double(const std::string& path, const std::string& name) const {
-  if (!has_attr(path, name)) throw InputError(path_.string() + ": missing attribute " + name + " on " + path);
-  return with_read_object(impl_->file, path, [&](H5::H5Object& o) {
-    H5::Attribute a = o.openAttribute(name);
-    double v = 0;
-    a.read(H5::PredType::NATIVE_DOUBLE, &v);
-    return v;
-  });
+  const std::string p = path.empty() ? "/" : path;
+  if (!has_attr(p, name)) fail(p, "missing attribute " + name);
+  OpenAttr at;
+  auto f = [&](const std::string& m) { fail(p, "attribute " + name + ": " + m); };
+  open_single_attr(impl_->file.getId(), p, name, at, f);
+  if (at.cls != H5T_FLOAT && at.cls != H5T_INTEGER)
+    f(std::string("expected a number, found ") + class_name(at.cls));
+  double v = 0;
+  if (H5Aread(at.a, H5T_NATIVE_DOUBLE, &v) < 0) f("cannot be read as a number (corrupted file?)");
+  return v;
 }
 
 std::string H5Reader::units(const std::string& path) const { return attr_string(path, "units"); }

@@ -169,11 +169,16 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
   for (std::size_t k = 0; k < s.sources.size(); ++k) {
     const auto& st = s.sources[k].state;
     const std::string g = "/sources/" + std::to_string(k);
-    w.write(g + "/state", std::vector<double>{st.inserted_mass_kg, st.next_attempt_s, st.pending_radius},
-            "SI", "inserted mass (kg), next attempt (s), pending radius (m)");
+    w.write(g + "/state",
+            std::vector<double>{st.inserted_mass_kg, st.next_attempt_s,
+                                st.pending_radii.empty() ? 0.0 : st.pending_radii.front()},
+            "SI", "inserted mass (kg), next attempt (s), first pending radius (m)");
     w.write(g + "/counters",
-            std::vector<std::int64_t>{st.inserted_count, st.deferred, st.pending ? 1 : 0, st.done ? 1 : 0},
-            "1");
+            std::vector<std::int64_t>{st.inserted_count, st.deferred, st.pending_radii.empty() ? 0 : 1,
+                                      st.done ? 1 : 0, st.stalled_attempts},
+            "1", "inserted, deferred, pending, done, stalled attempts");
+    w.write(g + "/pending_radii", st.pending_radii, "m", "drawn radii waiting for room, in retry order");
+    w.write(g + "/class_counts", st.class_counts, "1", "particles inserted per size class");
     std::ostringstream rs;
     rs << st.rng;
     w.write_string(g + "/rng", rs.str(), "std::mt19937_64 state");
@@ -285,13 +290,21 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
     const std::string g = "/sources/" + std::to_string(k);
     const auto sd = r.doubles(g + "/state");
     const auto sc = r.integers(g + "/counters");
-    st.inserted_mass_kg = sd.at(0);
-    st.next_attempt_s = sd.at(1);
-    st.pending_radius = sd.at(2);
-    st.inserted_count = sc.at(0);
-    st.deferred = sc.at(1);
-    st.pending = sc.at(2) != 0;
-    st.done = sc.at(3) != 0;
+    if (sd.size() < 3 || sc.size() < 4)
+      throw core::InputError(file.string() + ": " + g + ": truncated source state");
+    st.inserted_mass_kg = sd[0];
+    st.next_attempt_s = sd[1];
+    st.inserted_count = sc[0];
+    st.deferred = sc[1];
+    st.done = sc[3] != 0;
+    st.stalled_attempts = sc.size() > 4 ? sc[4] : 0;
+    st.pending_radii.clear();
+    if (r.exists(g + "/pending_radii"))
+      st.pending_radii = r.doubles(g + "/pending_radii");
+    else if (sc[2] != 0)
+      st.pending_radii.push_back(sd[2]);
+    st.class_counts.clear();
+    if (r.exists(g + "/class_counts")) st.class_counts = r.integers(g + "/class_counts");
     std::istringstream rs(r.string(g + "/rng"));
     rs >> st.rng;
   }

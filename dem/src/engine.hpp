@@ -252,8 +252,11 @@ struct Simulation::Impl {
   void insert_from_sources();
   std::size_t place(const Region& region, const SizeDistribution& sizes, MaterialId mat, std::size_t count,
                     std::mt19937_64& rng, const Vec3& vel, double jitter, double mass_limit,
-                    double* mass_placed, bool* pending, double* pending_radius, int attempts,
-                    const std::vector<Vec3>* velocity_samples = nullptr);
+                    double* mass_placed, std::vector<double>* pending, int attempts,
+                    const std::vector<Vec3>* velocity_samples = nullptr,
+                    std::vector<std::int64_t>* class_counts = nullptr);
+  // InputError when source `index` cannot keep up with its rate (its region has no room).
+  void check_source_keeps_up(std::size_t index) const;
   // integrator.cpp
   bool do_step();
   double drift();  // first half kick and drift; returns the largest squared displacement since the build

@@ -102,9 +102,9 @@ double draw_radius(const SizeDistribution& d, std::mt19937_64& rng) {
 
 std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution& sizes, MaterialId mat,
                                     std::size_t count, std::mt19937_64& rng, const Vec3& vel, double jitter,
-                                    double mass_limit, double* mass_placed, bool* pending,
-                                    double* pending_radius, int attempts,
-                                    const std::vector<Vec3>* velocity_samples) {
+                                    double mass_limit, double* mass_placed, std::vector<double>* pending,
+                                    int attempts, const std::vector<Vec3>* velocity_samples,
+                                    std::vector<std::int64_t>* class_counts) {
   Vec3 lo, hi;
   region_bounds(region, lo, hi);
   double rmax = sizes.max_radius();
@@ -121,10 +121,15 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
   {
     const double mass_budget = mass_limit > 0.0 ? mass_limit - *mass_placed : 0.0;
     double m_drawn = 0.0;
-    if (pending && *pending) {
-      batch.push_back(*pending_radius);
-      m_drawn += rho * 4.0 / 3.0 * std::numbers::pi * std::pow(*pending_radius, 3);
-      *pending = false;
+    if (pending) {
+      // Particles drawn earlier that found no room come first: none is ever dropped, so the inserted sizes
+      // follow the configured distribution (dropping the failed ones and drawing anew favours the small
+      // classes, which fit where the large ones do not).
+      for (const double r : *pending) {
+        batch.push_back(r);
+        m_drawn += rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+      }
+      pending->clear();
     }
     while (batch.size() < count && (mass_limit <= 0.0 || m_drawn < mass_budget)) {
       const double r = draw_radius(sizes, rng);
@@ -143,11 +148,8 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
       ok = !grid.overlaps(xpos, r);
     }
     if (!ok) {
-      // No room now: a source retries the largest such particle at its next attempt; smaller ones go on.
-      if (pending && !*pending) {
-        *pending = true;
-        *pending_radius = r;
-      }
+      // No room now: a source retries the particle at its next attempt; smaller ones go on.
+      if (pending) pending->push_back(r);
       continue;
     }
     ParticleInit pi;
@@ -167,6 +169,14 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
     grid.add(xpos, r);
     mass += p.mass.back();
     ++placed;
+    if (class_counts) {
+      class_counts->resize(sizes.radii_m.size(), 0);
+      for (std::size_t k = 0; k < sizes.radii_m.size(); ++k)
+        if (sizes.radii_m[k] == r) {
+          ++(*class_counts)[k];
+          break;
+        }
+    }
   }
   if (mass_placed) *mass_placed += mass;
   if (placed) {
@@ -177,7 +187,8 @@ std::size_t Simulation::Impl::place(const Region& region, const SizeDistribution
 }
 
 void Simulation::Impl::insert_from_sources() {
-  for (auto& src : sources) {
+  for (std::size_t index = 0; index < sources.size(); ++index) {
+    auto& src = sources[index];
     SourceState& st = src.state;
     if (st.done || time + 1e-12 < st.next_attempt_s) continue;
     const SourceSpec& sp = src.spec;
@@ -185,19 +196,57 @@ void Simulation::Impl::insert_from_sources() {
         sp.mass_rate_kg_per_s > 0.0
             ? std::min(sp.total_mass_kg, sp.mass_rate_kg_per_s * (time - sp.start_s + sp.interval_s))
             : sp.total_mass_kg;
-    if (st.inserted_mass_kg < due) {
-      const bool was_pending = st.pending;
+    if (st.inserted_mass_kg < due || !st.pending_radii.empty()) {
+      const std::size_t waiting = st.pending_radii.size();
       const std::size_t got =
           place(sp.region, sp.sizes, sp.material, std::numeric_limits<std::size_t>::max(), st.rng,
-                sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending,
-                &st.pending_radius, sp.attempts_per_particle, &sp.velocity_samples);
+                sp.velocity, sp.velocity_jitter_m_per_s, due, &st.inserted_mass_kg, &st.pending_radii,
+                sp.attempts_per_particle, &sp.velocity_samples, &st.class_counts);
       st.inserted_count += static_cast<std::int64_t>(got);
       inserted += static_cast<std::int64_t>(got);
-      if (st.pending && !was_pending) ++st.deferred;
+      if (st.pending_radii.size() > waiting)
+        st.deferred += static_cast<std::int64_t>(st.pending_radii.size() - waiting);
+      st.stalled_attempts = (got == 0 && !st.pending_radii.empty()) ? st.stalled_attempts + 1 : 0;
+      check_source_keeps_up(index);
     }
     st.next_attempt_s += sp.interval_s;
-    if (st.inserted_mass_kg >= sp.total_mass_kg) st.done = true;
+    if (st.inserted_mass_kg >= sp.total_mass_kg && st.pending_radii.empty()) st.done = true;
   }
+}
+
+void Simulation::Impl::check_source_keeps_up(std::size_t index) const {
+  // A region too small for the rate: the waiting particles pile up. The source is refused when it has
+  // placed nothing for kStalled attempts in a row, or when it is still short of its mass long after the
+  // rate says it should have finished (twice the nominal duration plus 0.2 s): it would otherwise
+  // insert far fewer, or other, particles than configured.
+  const auto& src = sources[index];
+  const SourceState& st = src.state;
+  const SourceSpec& sp = src.spec;
+  if (st.pending_radii.empty()) return;
+  constexpr std::int64_t kStalled = 2000;
+  const double nominal = sp.mass_rate_kg_per_s > 0.0 ? sp.total_mass_kg / sp.mass_rate_kg_per_s : 0.0;
+  const bool late = sp.mass_rate_kg_per_s > 0.0 && time - sp.start_s > 2.0 * nominal + 0.2;
+  if (st.stalled_attempts < kStalled && !late) return;
+  Vec3 lo, hi;
+  region_bounds(sp.region, lo, hi);
+  double waiting = 0.0, rmax = 0.0;
+  const double rho = materials.at(sp.material).density_kg_per_m3;
+  for (const double r : st.pending_radii) {
+    waiting += rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    rmax = std::max(rmax, r);
+  }
+  throw core::InputError(
+      "insertion source " + std::to_string(index) + ": the region [" + detail::fmt(1e3 * lo.x) + ", " +
+      detail::fmt(1e3 * hi.x) + "] x [" + detail::fmt(1e3 * lo.y) + ", " + detail::fmt(1e3 * hi.y) + "] x [" +
+      detail::fmt(1e3 * lo.z) + ", " + detail::fmt(1e3 * hi.z) + "] mm has no room for the mass rate " +
+      detail::fmt(sp.mass_rate_kg_per_s) + " kg/s: at t = " + detail::fmt(time) + " s, " +
+      detail::fmt(st.inserted_mass_kg) + " of " + detail::fmt(sp.total_mass_kg) + " kg are placed and " +
+      std::to_string(st.pending_radii.size()) + " drawn particles (" + detail::fmt(waiting) +
+      " kg, the largest " + detail::fmt(1e3 * rmax) + " mm in radius) wait for room" +
+      (st.stalled_attempts >= kStalled
+           ? " after " + std::to_string(st.stalled_attempts) + " attempts in a row"
+           : "") +
+      ". Inserting anyway would change the size distribution; widen the release region or lower the rate");
 }
 
 std::size_t Simulation::add_source(const SourceSpec& s) {
@@ -244,7 +293,7 @@ std::size_t Simulation::fill_region(const Region& region, const SizeDistribution
   std::mt19937_64 rng(splitmix64(seed));
   double m = 0.0;
   const std::size_t got =
-      impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, nullptr, 200);
+      impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, 200);
   impl_->last.valid = false;
   return got;
 }

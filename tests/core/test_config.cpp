@@ -1,9 +1,12 @@
 // The strict config loader: every kind of bad input gives a ConfigError naming file, line and key.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "stockline/core/config.hpp"
 
@@ -200,4 +203,70 @@ TEST(Config, EditDistance) {
   EXPECT_EQ(stockline::core::edit_distance("speed_rpm", "sped_rpm"), 1u);
   EXPECT_EQ(stockline::core::edit_distance("", "abc"), 3u);
   EXPECT_EQ(stockline::core::edit_distance("kitten", "sitting"), 3u);
+}
+
+namespace {
+std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, DeepNestingRefusedBeforeParsing) {
+  // 100 000 dotted components overflowed the parser's stack; they are counted first.
+  std::string key = "a";
+  for (int i = 0; i < 100000; ++i) key += ".a";
+  EXPECT_NE(config_error([&] { Config::parse(key + " = 1\n", "deep.toml"); }).find("levels deep"),
+            std::string::npos);
+  std::string header = "[k";
+  for (int i = 0; i < 50000; ++i) header += ".k";
+  EXPECT_NE(config_error([&] { Config::parse(header + "]\nx = 1\n", "hdr.toml"); }).find("hdr.toml"),
+            std::string::npos);
+  EXPECT_NE(config_error([&] {
+              Config::parse("x = " + std::string(3000, '[') + std::string(3000, ']'), "arr.toml");
+            }).find("levels deep"),
+            std::string::npos);
+  // Dots inside strings and floats do not count.
+  EXPECT_NO_THROW(
+      Config::parse("x = \"" + std::string(500, '.') + "\"\ny = [1.5, 2.5, 3.5]\na.b.c = 1\n", "ok.toml"));
+  Config c = Config::parse("a = 1\n", "set.toml");
+  EXPECT_NE(config_error([&] { c.set(key + "=1"); }).find("levels deep"), std::string::npos);
+}
+
+TEST(Config, OnlyRegularFilesOfBoundedSize) {
+  const auto d = std::filesystem::temp_directory_path() / ("stockline_cfg_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  const auto fifo = d / "fifo.toml";
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
+  EXPECT_NE(config_error([&] { Config::load_file(fifo); }).find("not a regular file"), std::string::npos);
+  EXPECT_NE(config_error([&] { Config::load_file("/dev/zero"); }).find("not a regular file"),
+            std::string::npos);
+  const auto big = d / "big.toml";
+  {
+    std::ofstream o(big);
+    o << "a = 1\n" << std::string(Config::max_bytes(), '#') << "\n";
+  }
+  EXPECT_NE(config_error([&] { Config::load_file(big); }).find("STOCKLINE_MAX_CONFIG_BYTES"),
+            std::string::npos);
+}
+
+TEST(Config, SetNumbersOutOfRangeAreSaidSo) {
+  Config c = Config::parse("a = 1\n", "n.toml");
+  EXPECT_NE(config_error([&] { c.set("a=1e400"); }).find("not a representable number"), std::string::npos);
+  EXPECT_NE(config_error([&] { c.set("a=12345678901234567890123"); }).find("not a representable number"),
+            std::string::npos);
+  EXPECT_NO_THROW(c.set("name=coke"));  // a bare word is still a string
+}
+
+TEST(Config, MissingRequiredKeySuggestsTheMisspeltOne) {
+  Config c = Config::parse("kidn = \"charging\"\n", "k.toml");
+  Section root = c.root();
+  const std::string m = config_error([&] { root.choice("kind", {"charging"}, "scene kind"); });
+  EXPECT_NE(m.find("did you mean 'kind' where the file has 'kidn'"), std::string::npos) << m;
+  EXPECT_NE(m.find("k.toml:1:"), std::string::npos) << m;
 }

@@ -1,11 +1,15 @@
 // The HDF5 store: units on datasets, provenance, and no half-written file under the final name.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <vector>
 
 #include "stockline/core/errors.hpp"
@@ -130,4 +134,112 @@ TEST(Store, ReaderRefusesNonHdf5) {
   std::ofstream(f) << "hello";
   EXPECT_THROW(H5Reader{f}, stockline::core::InputError);
   EXPECT_THROW(H5Reader{temp_dir() / "missing.h5"}, stockline::core::InputError);
+}
+
+namespace {
+// A file with a wrong-shaped or wrong-typed object, written with the C API as another writer might.
+fs::path file_with(const std::string& name, const std::function<void(hid_t)>& make) {
+  const fs::path f = temp_dir() / name;
+  hid_t id = H5Fcreate(f.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  make(id);
+  H5Fclose(id);
+  return f;
+}
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const stockline::core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Store, ReaderChecksShapeAndTypeBeforeReading) {
+  const fs::path f = file_with("shapes.h5", [](hid_t id) {
+    hsize_t two = 2;
+    hid_t sp = H5Screate_simple(1, &two, nullptr);
+    hid_t a = H5Acreate2(id, "phi0_deg", H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    const double v[2] = {30, 31};
+    H5Awrite(a, H5T_NATIVE_DOUBLE, v);
+    H5Aclose(a);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, 6);
+    hid_t sc = H5Screate(H5S_SCALAR);
+    a = H5Acreate2(id, "angle", t, sc, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, t, "thirty");
+    H5Aclose(a);
+    hid_t d = H5Dcreate2(id, "/names", t, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, "thirtyforty");
+    H5Dclose(d);
+    hsize_t huge = 2000000000ULL;
+    hid_t hs = H5Screate_simple(1, &huge, nullptr);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_LATE);
+    d = H5Dcreate2(id, "/huge", H5T_NATIVE_DOUBLE, hs, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(hs);
+    H5Gclose(H5Gcreate2(id, "/circles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Lcreate_soft("/nowhere", id, "/dangling", H5P_DEFAULT, H5P_DEFAULT);
+    H5Lcreate_external("other.h5", "/x", id, "/external", H5P_DEFAULT, H5P_DEFAULT);
+    H5Tclose(t);
+    H5Sclose(sc);
+    H5Sclose(sp);
+  });
+  H5Reader r(f);
+  // An array attribute read as one number: refused with what was found (not read into one double).
+  const std::string m = message_of([&] { r.attr_double("/", "phi0_deg"); });
+  EXPECT_NE(m.find(f.string()), std::string::npos) << m;
+  EXPECT_NE(m.find("phi0_deg"), std::string::npos) << m;
+  EXPECT_NE(m.find("2 values"), std::string::npos) << m;
+  EXPECT_NE(message_of([&] { r.attr_double("/", "angle"); }).find("expected a number, found strings"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { r.attr_string("/", "phi0_deg"); }).find("expected a single value"),
+            std::string::npos);
+  // Fixed-length strings are read (not only the variable-length ones the writer makes).
+  EXPECT_EQ(r.strings("/names"), (std::vector<std::string>{"thirty", "forty"}));
+  EXPECT_NE(message_of([&] { r.doubles("/names"); }).find("expected numbers, found strings"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { r.doubles("/huge"); }).find("above the limit"), std::string::npos);
+  EXPECT_NE(message_of([&] { r.doubles("/circles"); }).find("expected a dataset, found a group"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { r.list("/names"); }).find("expected a group"), std::string::npos);
+  EXPECT_NE(message_of([&] { r.doubles("/dangling"); }).find("dangling"), std::string::npos);
+  EXPECT_NE(message_of([&] { r.exists("/external"); }).find("external link"), std::string::npos);
+  EXPECT_NE(message_of([&] { r.integers("/huge"); }).find("/huge"), std::string::npos);
+}
+
+TEST(Store, WriterRefusesDevicesFoldersAndInputs) {
+  const fs::path d = temp_dir();
+  fs::create_directories(d / "folder");
+  EXPECT_THROW(H5Writer{d / "folder"}, stockline::core::InputError);
+  const fs::path fifo = d / "fifo";
+  fs::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
+  EXPECT_THROW(H5Writer{fifo}, stockline::core::InputError);
+  const fs::path file = d / "plain.txt";
+  std::ofstream(file) << "x";
+  EXPECT_THROW(H5Writer{file / "under.h5"}, stockline::core::InputError);
+  const fs::path input = d / "input.toml";
+  std::ofstream(input) << "a = 1\n";
+  stockline::core::note_input(input);
+  const std::string m = message_of([&] { H5Writer w(d / "." / "input.toml"); });
+  EXPECT_NE(m.find("is also an input"), std::string::npos) << m;
+  std::ifstream in(input);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "a = 1\n");
+  for (auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos);
+}
+
+TEST(Store, StaleTemporariesOfDeadWritersAreRemoved) {
+  const fs::path f = temp_dir() / "stale.h5";
+  // A pid that is not running (above the kernel's pid limit).
+  const fs::path stale = f.string() + ".tmp-999999999";
+  std::ofstream(stale) << "half";
+  H5Writer w(f);
+  w.write_scalar("/x", 1.0, "m");
+  w.commit();
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(f));
 }

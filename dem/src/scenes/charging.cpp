@@ -2,17 +2,144 @@
 #include "stockline/dem/scenes/charging.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 #include "chute_mesh.hpp"
 #include "scene_engine.hpp"
 #include "stockline/core/landing.hpp"
 #include "stockline/core/progress.hpp"
+#include "stockline/core/store.hpp"
+#include "stockline/dem/scenes/scene_common.hpp"
 
 namespace stockline::dem::scenes {
 
 namespace {
+
 constexpr double kEdgeFraction = 0.03;  // the seed's 3 % edges of the landing distribution
+
+namespace fs = std::filesystem;
+using detail::Snapshot;
+
+// What a circle's measurement is computed from: the bed at the end of the circle, the id range of the
+// circle's particles, and its times. Kept per circle in the resume folder, so that a resumed run measures
+// the earlier circles again from the same numbers (same result bit for bit) without storing every field of
+// CircleResult.
+struct CircleRecord {
+  double t0 = 0.0;  // simulated time at the start of the circle, s
+  ParticleId first_id = 0, end_id = 0;
+  double simulated_time_s = 0.0, wall_time_s = 0.0;
+  Snapshot bed;
+};
+
+CircleResult measure_circle(const CircleRecord& rec, const ChargingConfig& cfg,
+                            const monitors::ColumnGrid& grid) {
+  const Snapshot& p = rec.bed;
+  std::vector<std::uint8_t> mask(p.id.size());
+  for (std::size_t q = 0; q < p.id.size(); ++q) mask[q] = p.id[q] >= rec.first_id && p.id[q] < rec.end_id;
+  CircleResult c;
+  c.columns = monitors::sample_columns(p.view(), grid, mask);
+  c.flanks = monitors::fit_flanks(c.columns.r, c.columns.height, grid.base_z, cfg.flanks);
+  // The three landing radii from this circle's radial mass fraction (the seed's reading: maximum and 3 %).
+  const core::LandingEdges e = c.columns.r.size() >= 3
+                                   ? core::landing_edges(c.columns.r, c.columns.mass_fraction, kEdgeFraction,
+                                                         core::LandingMethod::kWalk)
+                                   : core::LandingEdges{std::nan(""), std::nan(""), std::nan(""), false};
+  c.landing.bin_r = c.columns.r;
+  c.landing.mass_fraction = c.columns.mass_fraction;
+  c.landing.r_lower = e.lower;
+  c.landing.r_centroid = e.centroid;
+  c.landing.r_upper = e.upper;
+  for (std::size_t q = 0; q < p.id.size(); ++q)
+    if (mask[q]) c.mass_charged_kg += p.m[q];
+  c.particles = static_cast<std::int64_t>(p.id.size());
+  c.simulated_time_s = rec.simulated_time_s;
+  c.wall_time_s = rec.wall_time_s;
+  return c;
+}
+
+fs::path circle_file(const fs::path& dir, int k) {
+  char b[32];
+  std::snprintf(b, sizeof b, "circle_%03d.h5", k);
+  return dir / b;
+}
+fs::path state_file(const fs::path& dir, int k) {
+  char b[32];
+  std::snprintf(b, sizeof b, "state_%03d.h5", k);
+  return dir / b;
+}
+
+void write_circle_record(const fs::path& file, const CircleRecord& r) {
+  core::H5Writer w(file);
+  w.attr("/", "kind", std::string("charging-resume-circle"));
+  w.attr("/", "resume_key", resume_key());
+  w.write("/times", std::vector<double>{r.t0, r.simulated_time_s, r.wall_time_s}, "s",
+          "circle start, simulated time, wall time");
+  w.write(
+      "/ids",
+      std::vector<std::int64_t>{static_cast<std::int64_t>(r.first_id), static_cast<std::int64_t>(r.end_id)},
+      "1", "first and end particle id of the circle");
+  const Snapshot& b = r.bed;
+  w.write("/bed/x", b.x, "m");
+  w.write("/bed/y", b.y, "m");
+  w.write("/bed/z", b.z, "m");
+  w.write("/bed/r", b.r, "m");
+  w.write("/bed/m", b.m, "kg");
+  w.write("/bed/id", std::vector<std::int64_t>(b.id.begin(), b.id.end()), "1");
+  w.commit();
+}
+
+CircleRecord read_circle_record(const fs::path& file) {
+  core::H5Reader h(file);
+  if (h.attr_string("/", "resume_key") != resume_key())
+    throw core::InputError(file.string() + ": written by another run (resume key differs)");
+  CircleRecord r;
+  const auto t = h.doubles("/times");
+  const auto ids = h.integers("/ids");
+  if (t.size() != 3 || ids.size() != 2) throw core::InputError(file.string() + ": malformed circle record");
+  r.t0 = t[0], r.simulated_time_s = t[1], r.wall_time_s = t[2];
+  r.first_id = static_cast<ParticleId>(ids[0]), r.end_id = static_cast<ParticleId>(ids[1]);
+  r.bed.x = h.doubles("/bed/x");
+  r.bed.y = h.doubles("/bed/y");
+  r.bed.z = h.doubles("/bed/z");
+  r.bed.r = h.doubles("/bed/r");
+  r.bed.m = h.doubles("/bed/m");
+  const auto bid = h.integers("/bed/id");
+  r.bed.id.assign(bid.begin(), bid.end());
+  const std::size_t n = r.bed.x.size();
+  if (r.bed.y.size() != n || r.bed.z.size() != n || r.bed.r.size() != n || r.bed.m.size() != n ||
+      r.bed.id.size() != n)
+    throw core::InputError(file.string() + ": malformed circle record (array lengths differ)");
+  return r;
+}
+
+// The circles a previous run of the same key finished, read from the resume folder (empty when there is
+// nothing to resume; a folder of another config, seed, program or thread count is removed, said on stderr).
+int resumable_circles(const fs::path& dir, int circles, bool snapshots) {
+  std::error_code ec;
+  const fs::path index = dir / "resume.h5";
+  if (dir.empty() || !fs::exists(index, ec)) return 0;
+  auto start_fresh = [&](const std::string& why) {
+    std::fprintf(stderr, "note: %s: %s; starting the run from the beginning\n", dir.c_str(), why.c_str());
+    fs::remove_all(dir, ec);
+    return 0;
+  };
+  try {
+    core::H5Reader h(index);
+    if (h.attr_string("/", "resume_key") != resume_key())
+      return start_fresh(
+          "the checkpoints were written with another config, seed, program version or thread "
+          "count, so they are not resumed");
+    if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
+    const auto k = static_cast<int>(h.attr_double("/", "circles_done"));
+    if (k < 1 || k > circles) return start_fresh("the checkpoint index is out of range");
+    return k;
+  } catch (const core::InputError& e) {
+    return start_fresh(std::string("unreadable checkpoint index (") + e.what() + ")");
+  }
+}
+
 }  // namespace
 
 ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
@@ -129,14 +256,10 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                    });
   }
   core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
-  RunSummary s;
-  for (int k = 0; k < cfg.circles; ++k) {
-    const auto circle_t0 = std::chrono::steady_clock::now();
-    const double t0 = sim.time();
-    const ParticleId first_id = sim.particles().next_id;
-    chute_t0 = t0;
-    snaps.begin_circle(k + 1, first_id);
+  std::size_t n_sources = 0;
+  auto add_circle_sources = [&](int k, double t0) {
     const RingSources& rs = ring_sources[ring_of.at(static_cast<std::size_t>(k))];
+    n_sources += static_cast<std::size_t>(rs.K);
     for (int j = 0; j < rs.K; ++j) {
       double az = (j + 0.5) / rs.K * s_rad;
       if (cfg.sector_deg < 360.0)
@@ -145,6 +268,34 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
                                 rs.sector_mass / rs.K, t0 + j * sweep_s / rs.K, false,
                                 recorded.empty() ? nullptr : &recorded));
     }
+  };
+  // Resume: the circles of an earlier run of the same key are measured again from their records, their
+  // sources added again, and the state after the last of them is read back.
+  const fs::path rdir = resume_dir();
+  const int resumed = resumable_circles(rdir, cfg.circles, snaps.enabled());
+  if (resumed > 0) {
+    for (int k = 1; k <= resumed; ++k) {
+      const CircleRecord rec = read_circle_record(circle_file(rdir, k));
+      add_circle_sources(k - 1, rec.t0);
+      res.circles.push_back(measure_circle(rec, cfg, grid));
+    }
+    sim.read_checkpoint(state_file(rdir, resumed));
+    std::fprintf(stderr, "note: resumed %s after circle %d of %d from %s\n", cfg.case_name.c_str(), resumed,
+                 cfg.circles, rdir.c_str());
+  }
+  // Progress by cost: a circle costs about (particles in the bed) x (steps), and the bed grows circle by
+  // circle, so the later circles cost more than the first ones (a straight line in circles underestimates
+  // what is left).
+  double cost_done = 0.0, steps_sum = 0.0, particles_per_circle = 0.0;
+  RunSummary s;
+  for (int k = resumed; k < cfg.circles; ++k) {
+    const auto circle_t0 = std::chrono::steady_clock::now();
+    const double t0 = sim.time();
+    const std::int64_t steps0 = sim.summary().steps;
+    const ParticleId first_id = sim.particles().next_id;
+    chute_t0 = t0;
+    snaps.begin_circle(k + 1, first_id);
+    add_circle_sources(k, t0);
     s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0, &snaps);
     if (s.ok())
       s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0,
@@ -153,40 +304,55 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
       snaps.write(sim, "failed");
       break;
     }
-    const ParticleId end_id = sim.particles().next_id;
-    Snapshot p = snapshot(sim);
-    std::vector<std::uint8_t> mask(p.id.size());
-    for (std::size_t q = 0; q < p.id.size(); ++q) mask[q] = p.id[q] >= first_id && p.id[q] < end_id;
-    CircleResult c;
-    c.columns = monitors::sample_columns(p.view(), grid, mask);
-    c.flanks = monitors::fit_flanks(c.columns.r, c.columns.height, grid.base_z, cfg.flanks);
-    // The three landing radii from this circle's radial mass fraction (the seed's reading: maximum and 3 %).
-    const core::LandingEdges e = c.columns.r.size() >= 3
-                                     ? core::landing_edges(c.columns.r, c.columns.mass_fraction,
-                                                           kEdgeFraction, core::LandingMethod::kWalk)
-                                     : core::LandingEdges{std::nan(""), std::nan(""), std::nan(""), false};
-    c.landing.bin_r = c.columns.r;
-    c.landing.mass_fraction = c.columns.mass_fraction;
-    c.landing.r_lower = e.lower;
-    c.landing.r_centroid = e.centroid;
-    c.landing.r_upper = e.upper;
-    for (std::size_t q = 0; q < p.id.size(); ++q)
-      if (mask[q]) c.mass_charged_kg += p.m[q];
-    c.particles = static_cast<std::int64_t>(p.id.size());
-    c.simulated_time_s = sim.time() - t0;
-    c.wall_time_s = seconds_since(circle_t0);
-    res.circles.push_back(std::move(c));
+    CircleRecord rec;
+    rec.t0 = t0;
+    rec.first_id = first_id;
+    rec.end_id = sim.particles().next_id;
+    rec.simulated_time_s = sim.time() - t0;
+    rec.wall_time_s = seconds_since(circle_t0);
+    rec.bed = snapshot(sim);
+    res.circles.push_back(measure_circle(rec, cfg, grid));
+    if (!rdir.empty()) {
+      // Record, state, then the index: a kill at any point leaves the previous complete set.
+      fs::create_directories(rdir);
+      write_circle_record(circle_file(rdir, k + 1), rec);
+      sim.write_checkpoint(state_file(rdir, k + 1));
+      core::H5Writer idx(rdir / "resume.h5");
+      idx.attr("/", "kind", std::string("charging-resume"));
+      idx.attr("/", "resume_key", resume_key());
+      idx.attr("/", "circles_done", static_cast<std::int64_t>(k + 1));
+      idx.commit();
+      std::error_code ec;
+      if (k > 0) fs::remove(state_file(rdir, k), ec);
+    }
     const auto& b = res.circles.back();
+    const double steps = static_cast<double>(sim.summary().steps - steps0);
+    const double n_bed = static_cast<double>(b.particles);
+    const int done = k + 1 - resumed;
+    cost_done += n_bed * steps;
+    steps_sum += steps;
+    particles_per_circle = n_bed / (k + 1);
+    double cost_left = 0.0;
+    for (int j = k + 2; j <= cfg.circles; ++j) cost_left += particles_per_circle * j * (steps_sum / done);
     char line[200];
     std::snprintf(line, sizeof line, "h %.1f mm, phi_in %.1f, phi_out %.1f deg, %lld particles",
                   1e3 * b.flanks.packing_height_m, b.flanks.phi_in_deg, b.flanks.phi_out_deg,
                   static_cast<long long>(b.particles));
-    progress.update(k + 1, line);
+    progress.update_by_cost(k + 1, cost_done, cost_done + cost_left, line);
     char label[32];
     std::snprintf(label, sizeof label, "circle_%03d", k + 1);
     snaps.write(sim, label);
   }
   progress.finish();
+  {
+    const SizeDistribution sizes = sizes_of(cfg.material);
+    std::vector<std::int64_t> counts(sizes.radii_m.size(), 0);
+    for (std::size_t i = 0; i < n_sources; ++i) {
+      const auto& c = sim.source_state(i).class_counts;
+      for (std::size_t k = 0; k < c.size() && k < counts.size(); ++k) counts[k] += c[k];
+    }
+    res.insertion = insertion_check(sizes.radii_m, sizes.mass_fractions, counts);
+  }
   res.status = status_of(s);
   res.status_message = s.message;
   if (!res.circles.empty()) {
@@ -289,6 +455,7 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
 void write_charging_result(core::H5Writer& w, const ChargingConfig& c, const ChargingResult& r) {
   core::write_charging(w, charging_record(c, r));
   write_contact_source(w, c.material);
+  write_insertion_check(w, r.insertion);
 }
 
 }  // namespace stockline::dem::scenes

@@ -24,16 +24,26 @@ SceneOutcome run_scene(core::Section& root, const SceneRequest& rq, Parse parse,
   SceneOutcome o;
   o.seed = rq.seed.value_or(c.seed);
   o.snapshots = c.run.wants_snapshots();
-  set_snapshot_base(o.snapshots ? rq.out.parent_path() / (rq.out.stem().string() + "_particles")
-                                : std::filesystem::path());
+  // The scene-wide settings below are cleared however the run ends (one scene at a time).
+  struct Reset {
+    ~Reset() {
+      set_snapshot_base({});
+      set_snapshot_provenance({});
+      set_resume({}, {});
+    }
+  } reset;
+  std::filesystem::path snap_base;
+  if (o.snapshots)
+    snap_base = rq.snapshot_base ? rq.snapshot_base()
+                                 : rq.out.parent_path() / (rq.out.stem().string() + "_particles");
+  set_snapshot_base(snap_base);
   set_snapshot_provenance(rq.provenance(o.seed));
+  if (!rq.resume.empty() && rq.resume_key) set_resume(rq.resume, rq.resume_key(o.seed));
   const Result r = run(c, o.seed);
   core::H5Writer w(rq.out);
   w.provenance(rq.provenance(o.seed));
   write(w, c, r);
   w.commit();
-  set_snapshot_base({});
-  set_snapshot_provenance({});
   o.status = to_string(r.status);
   o.message = r.status_message;
   summary(o.summary, c, r);

@@ -73,6 +73,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
     res.wall_time_s = seconds_since(wall_t0);
     res.dt_s = sim.dt();
     res.particles_inserted = s.inserted;
+    res.insertion = insertion_check(sizes.radii_m, sizes.mass_fractions, sim.source_state(0).class_counts);
     return res;
   };
   SnapshotSeries snaps;
@@ -163,6 +164,7 @@ void write_repose_result(core::H5Writer& w, const ReposeConfig& c, const ReposeR
   w.attr("/", "status_message", r.status_message);
   w.attr("/", "phi0_deg", c.material.phi0_deg);
   w.attr("/", "pour", c.pour);
+  write_insertion_check(w, r.insertion);
   w.write_scalar("/angle", r.angle_deg, "deg", "angle of repose: mean of the sector flank-fit angles");
   w.write("/sector_angles", r.sector_angles_deg, "deg",
           "flank-fit angle of each sector (NaN: too few points)");

@@ -1,7 +1,13 @@
 #include "stockline/dem/scenes/scene_common.hpp"
 
+#include <cmath>
 #include <cstdint>
+#include <iomanip>
 #include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "stockline/dem/scenes/material.hpp"
 
 namespace stockline::dem::scenes {
 
@@ -21,12 +27,23 @@ const char* to_string(RunStatus s) {
   return "unknown";
 }
 
+namespace {
+std::string num(double v) {
+  std::ostringstream o;
+  o << std::setprecision(3) << v;
+  return o.str();
+}
+}  // namespace
+
 RunControl parse_run_control(core::Section& s) {
   using core::Range;
   RunControl r;
-  r.dt_fraction = s.number_or("dt_fraction", r.dt_fraction, Range::open_closed(0.0, 1.0),
+  r.dt_fraction = s.number_or("dt_fraction", r.dt_fraction, Range::closed(1e-4, 1.0),
                               "time step as a fraction of min(Rayleigh time, Hertz collision time at v_max)");
-  r.dt_s = s.number_or("dt_s", 0.0, Range::non_negative(), "explicit time step in s (0: automatic)");
+  r.dt_s = s.number_or("dt_s", 0.0, Range::closed(0.0, 1.0),
+                       "explicit time step in s (0: automatic; else at least 1e-9 s)");
+  if (r.dt_s > 0.0 && r.dt_s < 1e-9)
+    s.fail("dt_s", "expected 0 (automatic) or a step of at least 1e-9 s, found " + num(r.dt_s) + " s");
   r.force_dt = s.boolean_or("force_dt", false, "accept a dt_s above the stable bound (on purpose only)");
   r.v_max_m_per_s = s.number_or("v_max_m_per_s", r.v_max_m_per_s, Range::positive(),
                                 "largest impact speed, for the Hertz collision time (m/s)");
@@ -50,8 +67,93 @@ RunControl parse_run_control(core::Section& s) {
   r.snapshot_every_s = s.number_or("snapshot_every_s", 0.0, Range::non_negative(),
                                    "time series: also a snapshot at the first step at or after every T s of "
                                    "simulated time, in the same .xdmf collection (0: none)");
+  r.max_particles = static_cast<double>(s.integer_or(
+      "max_particles", 2000000, 1, std::int64_t{1} << 40,
+      "refuse the config when its estimated particle count (mass / mean particle mass) is above this "
+      "(simulate --force runs it anyway)"));
+  r.max_steps = static_cast<double>(s.integer_or(
+      "max_steps", 2000000000, 1, std::int64_t{1} << 50,
+      "refuse the config when its estimated step count (simulated time / dt) is above this (simulate "
+      "--force runs it anyway)"));
   s.finish();
   return r;
+}
+
+namespace {
+bool g_force_limits = false;
+}  // namespace
+
+void set_force_limits(bool force) { g_force_limits = force; }
+
+InsertionCheck insertion_check(const std::vector<double>& radii_m, const std::vector<double>& mass_fractions,
+                               const std::vector<std::int64_t>& counts) {
+  InsertionCheck c;
+  c.radius_m = radii_m;
+  const std::size_t n = radii_m.size();
+  double sum = 0.0;
+  c.configured.assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) sum += c.configured[k] = mass_fractions[k] / std::pow(radii_m[k], 3);
+  for (double& p : c.configured) p = sum > 0.0 ? p / sum : 0.0;
+  for (std::size_t k = 0; k < n && k < counts.size(); ++k) c.particles += counts[k];
+  const double N = static_cast<double>(c.particles);
+  c.inserted.assign(n, 0.0);
+  c.tolerance.assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p = c.configured[k];
+    c.inserted[k] = N > 0 && k < counts.size() ? static_cast<double>(counts[k]) / N : 0.0;
+    c.tolerance[k] = N > 0 ? 3.0 * std::sqrt(p * (1.0 - p) / N) + 1.0 / N : 1.0;
+    if (N > 0 && std::abs(c.inserted[k] - p) > c.tolerance[k]) c.within = false;
+  }
+  return c;
+}
+
+void write_insertion_check(core::H5Writer& w, const InsertionCheck& c) {
+  w.write("/insertion/class_radius", c.radius_m, "m", "size classes of the material");
+  w.write("/insertion/configured_number_fraction", c.configured, "1",
+          "number fraction the distribution gives");
+  w.write("/insertion/inserted_number_fraction", c.inserted, "1",
+          "number fraction of the inserted particles");
+  w.write("/insertion/tolerance", c.tolerance, "1", "3 sqrt(p (1 - p) / N) + 1 / N per class");
+  w.attr("/insertion", "particles", c.particles);
+  w.attr("/insertion", "within_tolerance", static_cast<std::int64_t>(c.within ? 1 : 0));
+}
+
+namespace {
+std::filesystem::path g_resume_dir;
+std::string g_resume_key;
+}  // namespace
+void set_resume(const std::filesystem::path& dir, const std::string& key) {
+  g_resume_dir = dir;
+  g_resume_key = key;
+}
+const std::filesystem::path& resume_dir() { return g_resume_dir; }
+const std::string& resume_key() { return g_resume_key; }
+bool force_limits() { return g_force_limits; }
+
+void check_run_size(core::Section& root, const RunControl& run, const MaterialConfig& material,
+                    double mass_kg, double simulated_time_s, const std::string& mass_from) {
+  if (g_force_limits) return;
+  const double m = material.mean_particle_mass();
+  const double particles = m > 0.0 ? mass_kg / m : 0.0;
+  core::Section r = root.table_or_empty("run", "time step, settling and limits");
+  if (!(particles <= run.max_particles))
+    r.fail("max_particles", "the config asks for about " + num(particles) + " particles (" + num(mass_kg) +
+                                " kg from " + mass_from + " at a mean particle mass of " + num(m) +
+                                " kg), above run.max_particles = " + num(run.max_particles) +
+                                "; lower the mass, raise run.max_particles, or pass --force");
+  // Rayleigh time of the smallest particle (Li et al. 2005): pi r sqrt(rho / G) / (0.1631 nu + 0.8766).
+  const double rmin = material.min_radius();
+  const double tr = std::numbers::pi * rmin *
+                    std::sqrt(material.density_kg_per_m3 / material.shear_modulus_pa) /
+                    (0.1631 * material.poisson + 0.8766);
+  const double dt = run.dt_s > 0.0 ? run.dt_s : run.dt_fraction * tr;
+  const double steps = dt > 0.0 ? simulated_time_s / dt : std::numeric_limits<double>::infinity();
+  if (!(steps <= run.max_steps))
+    r.fail(run.dt_s > 0.0 ? "dt_s" : "dt_fraction",
+           "the run may take about " + num(steps) + " steps (" + num(simulated_time_s) +
+               " s of simulated time at dt = " + num(dt) +
+               " s), above run.max_steps = " + num(run.max_steps) +
+               "; raise the step, lower run.max_time_s, raise run.max_steps, or pass --force");
 }
 
 }  // namespace stockline::dem::scenes

@@ -105,6 +105,7 @@ ReposeConfig parse_repose_config(core::Section& root) {
   meas.finish();
   c.run = read_run(root);
   note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
+  check_run_size(root, c.run, c.material, c.mass_kg, c.run.max_time_s, "pour.mass_kg");
   root.finish();
   return c;
 }
@@ -166,7 +167,9 @@ ChuteGeometry parse_chute(core::Section& s, double default_friction) {
                                          "chute inclination from the vertical (deg; seed 0-52)");
   g.omega_rad_per_s =
       2.0 * std::numbers::pi / 60.0 *
-      s.number_or("speed_rpm", 8.0, Range::non_negative(), "chute rotation speed (rpm; seed 8)");
+      s.number_or(
+          "speed_rpm", 8.0, Range::closed(0.0, 60.0),
+          "chute rotation speed (rpm; seed 8; at most 60, faster chutes throw the burden past the wall)");
   g.friction =
       s.number_or("friction", default_friction, Range::non_negative(),
                   "burden-chute friction mu of the chute model (default: particle-wall sliding friction)");
@@ -219,6 +222,7 @@ TrajectoryConfig parse_trajectory_config(core::Section& root) {
   cap.finish();
   c.run = read_run(root);
   note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
+  check_run_size(root, c.run, c.material, c.mass_kg, c.run.max_time_s, "feed.mass_kg");
   root.finish();
   return c;
 }
@@ -359,6 +363,9 @@ ChargingConfig parse_charging_config(core::Section& root) {
   mon.finish();
   c.run = read_run(root);
   note_calibration_fidelity(c.material, c.run.dt_fraction, c.run.dt_s);
+  // Each circle runs until its material has settled or run.max_time_s has passed.
+  check_run_size(root, c.run, c.material, c.sector_mass_kg() * c.circles, c.run.max_time_s * c.circles,
+                 "charge.mass_per_circle_kg x charge.circles x furnace.sector_deg / 360");
   root.finish();
   return c;
 }

@@ -110,6 +110,11 @@ class Config {
   // Parse a TOML file. Missing, unreadable, empty, binary or malformed files raise ConfigError.
   static Config load_file(const std::filesystem::path& file);
   static Config parse(std::string text, std::string source_name);
+  // Limits checked before parsing (a config larger or deeper is refused with a ConfigError): 4 MiB and 64
+  // levels, raised by the environment variables STOCKLINE_MAX_CONFIG_BYTES and STOCKLINE_MAX_CONFIG_DEPTH.
+  // Only regular files are read (no FIFO, device or folder).
+  static std::size_t max_bytes();
+  static std::size_t max_depth();
   Config(Config&&) noexcept;
   Config& operator=(Config&&) noexcept;
   ~Config();

@@ -10,6 +10,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace stockline::core {
@@ -27,6 +28,45 @@ struct Provenance {
 const char* version();
 const char* git_revision();
 std::string utc_now_iso8601();
+
+// Files this process has read as inputs (configs through Config::load_file, and the data files a command
+// notes itself; a file a command resumes from, such as a calibration history, is not an input): every writer
+// refuses to replace one of them (same device and inode, whatever the spelling of the path).
+void note_input(const std::filesystem::path& p);
+// InputError when `p` exists and is one of the noted inputs.
+void require_not_input(const std::filesystem::path& p);
+
+// Output-path checks shared by every writer. An existing path may be replaced only when it is a regular
+// file (never a device, folder, FIFO or socket) and not an input, and its first existing ancestor must be a
+// folder.
+// InputError otherwise.
+void require_output_path(const std::filesystem::path& p);
+// require_output_path, then create the missing parent folders (InputError naming the folder on failure).
+void make_parent_folders(const std::filesystem::path& p);
+// fsync `temp` and rename it onto `final_path`; on failure the temporary is removed and an older file under
+// the final name is kept. InputError on failure.
+void commit_file(const std::filesystem::path& temp, const std::filesystem::path& final_path);
+
+// A text output (CSV, TOML) written with the same discipline as H5Writer: a temporary beside the target,
+// every write checked (a full disk is an InputError), renamed onto the target by commit(); without
+// commit() the temporary is removed.
+class TextFileWriter {
+ public:
+  explicit TextFileWriter(std::filesystem::path final_path);
+  ~TextFileWriter();
+  TextFileWriter(const TextFileWriter&) = delete;
+  TextFileWriter& operator=(const TextFileWriter&) = delete;
+  void write(std::string_view text);
+  void commit();
+  const std::filesystem::path& final_path() const { return final_; }
+
+ private:
+  std::filesystem::path final_, temp_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+// The whole text at once.
+void write_text_file(const std::filesystem::path& final_path, const std::string& text);
 
 class H5Writer {
  public:
@@ -61,6 +101,8 @@ class H5Writer {
   const std::filesystem::path& final_path() const { return final_; }
 
  private:
+  template <class F>
+  void guard(const std::string& what, F&& f);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::filesystem::path final_;
@@ -68,8 +110,14 @@ class H5Writer {
   bool committed_ = false;
 };
 
+// Every read checks the object's kind (group or dataset), its dataspace (a scalar attribute is one value),
+// its type class (numbers, integers, strings) and its declared size (at most max_elements()) before
+// reading; links to other files and dangling links are refused. Any problem, a corrupted file included,
+// is an InputError naming the file, the object and what was expected.
 class H5Reader {
  public:
+  // Largest element count read from one dataset: 2^28, or the environment's STOCKLINE_MAX_READ_ELEMENTS.
+  static std::size_t max_elements();
   explicit H5Reader(const std::filesystem::path& path);  // InputError if missing or not HDF5
   ~H5Reader();
   H5Reader(const H5Reader&) = delete;
@@ -89,6 +137,7 @@ class H5Reader {
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  [[noreturn]] void fail(const std::string& object, const std::string& message) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::filesystem::path path_;

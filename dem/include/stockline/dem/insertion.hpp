@@ -64,8 +64,11 @@ struct SourceState {
   std::int64_t inserted_count = 0;
   std::int64_t deferred = 0;  // particles that could not be placed (room) and were retried later
   double next_attempt_s = 0.0;
-  bool pending = false;  // a particle radius has been drawn but not placed yet
-  double pending_radius = 0.0;
+  // Radii drawn but not placed yet (no room at the last attempt), retried first at the next attempt; a
+  // drawn particle is never dropped, so the inserted sizes follow the distribution.
+  std::vector<double> pending_radii;
+  std::int64_t stalled_attempts = 0;       // attempts in a row that placed nothing while particles waited
+  std::vector<std::int64_t> class_counts;  // particles inserted per size class (SizeDistribution order)
   std::mt19937_64 rng;
   bool done = false;
 };

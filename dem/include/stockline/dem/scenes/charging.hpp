@@ -74,6 +74,7 @@ struct ChargingResult {
   double bulk_density_kg_per_m3 =
       0.0;  // measured: mass in the monitored region / volume under the stock line
   double wall_time_s = 0.0, dt_s = 0.0;
+  InsertionCheck insertion;  // inserted size classes (every circle) against the configured ones
   bool ok() const { return status == RunStatus::kOk; }
 };
 

@@ -21,6 +21,13 @@ struct SceneRequest {
   std::filesystem::path out;                                  // the HDF5 result file
   std::optional<std::uint64_t> seed;                          // overrides the config's `seed`
   std::function<core::Provenance(std::uint64_t)> provenance;  // of the result file, given the seed used
+  // The base name particle snapshots are written under (empty function: <out stem>_particles beside out);
+  // called only when the config asks for snapshots.
+  std::function<std::filesystem::path()> snapshot_base;
+  // The checkpoint folder of a resumable scene (charging: one set per circle; empty: no checkpoints) and
+  // the key a checkpoint must carry to be resumed, given the seed used.
+  std::filesystem::path resume;
+  std::function<std::string(std::uint64_t)> resume_key;
 };
 
 // What a scene run reports: its status and a JSON summary (the scene's headline numbers, units in the keys).

@@ -73,7 +73,8 @@ struct ReposeResult {
   double simulated_time_s = 0.0;
   double wall_time_s = 0.0;
   double dt_s = 0.0;
-  ContactPair particle_particle, particle_wall;  // the coefficients used
+  ContactPair particle_particle, particle_wall;  // the coefficients used (config + overrides)
+  InsertionCheck insertion;                      // inserted size classes against the configured ones
   bool ok() const { return status == RunStatus::kOk; }
 };
 

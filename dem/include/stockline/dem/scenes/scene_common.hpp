@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "stockline/core/config.hpp"
 #include "stockline/core/store.hpp"
@@ -34,7 +35,41 @@ struct RunControl {
   double snapshot_every_s = 0.0;  // snapshot_every_s: also a snapshot every T s of simulated time (0: none)
   // Any snapshot requested (stage snapshots or a time series).
   bool wants_snapshots() const { return snapshots > 0 || snapshot_every_steps > 0 || snapshot_every_s > 0; }
+  double max_particles = 2e6;  // max_particles: refuse a config whose estimated particle count is above
+  double max_steps = 2e9;      // max_steps: refuse a config whose estimated step count is above
 };
+
+// Refuse (Section::fail at run.max_particles / run.max_steps) a scene whose estimated size cannot finish:
+// particles = mass_kg / the material's mean particle mass; steps = simulated_time_s / dt, dt being run.dt_s
+// or dt_fraction times the Rayleigh time of the smallest particle (an upper bound of the engine's step, so
+// the step count is a lower bound). Skipped when force_limits() is set (`stockline simulate --force`).
+struct MaterialConfig;
+void check_run_size(core::Section& root, const RunControl& run, const MaterialConfig& material,
+                    double mass_kg, double simulated_time_s, const std::string& mass_from);
+void set_force_limits(bool force);
+bool force_limits();
+
+// The inserted size classes against the configured distribution, by number: per class the configured
+// fraction p, the inserted fraction f of the N particles, and the tolerance 3 sqrt(p (1 - p) / N) + 1 / N
+// (three standard deviations of a multinomial draw, plus one particle). Written to every scene result
+// (/insertion); `within` is false when a class is outside its tolerance.
+struct InsertionCheck {
+  std::vector<double> radius_m, configured, inserted, tolerance;
+  std::int64_t particles = 0;
+  bool within = true;
+};
+InsertionCheck insertion_check(const std::vector<double>& radii_m, const std::vector<double>& mass_fractions,
+                               const std::vector<std::int64_t>& counts);
+void write_insertion_check(core::H5Writer& w, const InsertionCheck& c);
+
+// Resumable runs: a charging run checkpoints after every circle into `dir` (atomically, H5Writer), tagged
+// with `key` (the config text, seed, program version and thread count: whatever changes the result). A
+// later run with the same dir and key continues from the last checkpoint and ends with the same result bit
+// for bit; with another key the folder is removed and the run starts fresh (said on stderr). Set by
+// `stockline simulate` to <out>.resume; empty (the default): no checkpoints. One scene at a time.
+void set_resume(const std::filesystem::path& dir, const std::string& key);
+const std::filesystem::path& resume_dir();
+const std::string& resume_key();
 
 RunControl parse_run_control(core::Section& run);  // reads `[run]` and calls finish()
 
