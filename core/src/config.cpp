@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -82,9 +81,29 @@ std::string quote(std::string_view s) {
 
 // A value that was meant as a number (so a parse failure is not taken as a bare string).
 bool looks_numeric(const std::string& v) {
-  static const std::regex re(R"(\s*[+-]?(\d[\d_]*)?(\.[\d_]*)?([eE][+-]?\d+)?\s*)");
-  return std::any_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c); }) &&
-         std::regex_match(v, re);
+  // [+-] digits [. digits] [e [+-] digits], underscores allowed between digits, surrounding blanks ignored.
+  std::size_t i = 0, n = v.size();
+  auto blank = [&](std::size_t k) { return k < n && std::isspace(static_cast<unsigned char>(v[k])); };
+  auto digits = [&]() {
+    std::size_t start = i;
+    while (i < n && (std::isdigit(static_cast<unsigned char>(v[i])) || v[i] == '_')) ++i;
+    return i > start;
+  };
+  while (blank(i)) ++i;
+  if (i < n && (v[i] == '+' || v[i] == '-')) ++i;
+  bool any = digits();
+  if (i < n && v[i] == '.') {
+    ++i;
+    any = digits() || any;
+  }
+  if (!any) return false;
+  if (i < n && (v[i] == 'e' || v[i] == 'E')) {
+    ++i;
+    if (i < n && (v[i] == '+' || v[i] == '-')) ++i;
+    if (!digits()) return false;
+  }
+  while (blank(i)) ++i;
+  return i == n;
 }
 
 bool looks_binary(const std::string& text) {

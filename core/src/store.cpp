@@ -262,8 +262,10 @@ void TextFileWriter::commit() {
 }
 
 struct H5Writer::Impl {
-  // Held by pointer: after a failed close (a full disk) the HDF5 handle is abandoned rather than closed a
-  // second time, which the library does not survive.
+  // The file is built in memory (HDF5's core driver without a backing store) and its image written to disk
+  // by commit() with checked POSIX writes: a full disk is then an error of ours, never a failure inside
+  // HDF5's own flush and close, which leave the library in a state it does not survive (a second close, or
+  // the close at exit, segfaults).
   std::unique_ptr<H5::H5File> file;
   H5::H5File& f() {
     if (!file) throw InputError("H5Writer: the file is already closed");
@@ -277,12 +279,12 @@ H5Writer::H5Writer(std::filesystem::path final_path)
   temp_ = final_;
   temp_ += ".tmp-" + std::to_string(::getpid());
   try {
-    impl_->file = std::make_unique<H5::H5File>(temp_.string(), H5F_ACC_TRUNC);
+    H5::FileAccPropList fapl;
+    H5Pset_fapl_core(fapl.getId(), std::size_t{1} << 20, 0);
+    impl_->file =
+        std::make_unique<H5::H5File>(temp_.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
   } catch (const H5::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(temp_, ec);
-    throw InputError("cannot create " + final_.string() + " (temporary " + temp_.string() +
-                     "): " + e.getDetailMsg());
+    throw InputError("cannot create " + final_.string() + " (in memory): " + e.getDetailMsg());
   }
 }
 
@@ -291,10 +293,9 @@ H5Writer::~H5Writer() {
   if (impl_->file) {
     try {
       impl_->file->close();
-      impl_->file.reset();
     } catch (...) {
-      (void)impl_->file.release();
     }
+    impl_->file.reset();
   }
   std::error_code ec;
   std::filesystem::remove(temp_, ec);
@@ -436,19 +437,43 @@ void H5Writer::attr(const std::string& path, const std::string& name, std::int64
 
 void H5Writer::commit() {
   if (committed_) return;
-  std::error_code ec;
+  std::vector<char> image;
   try {
-    impl_->f().flush(H5F_SCOPE_GLOBAL);
-    impl_->file->close();
+    H5::H5File& f = impl_->f();
+    f.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
+    if (size < 0) throw InputError(final_.string() + ": cannot take the HDF5 file image");
+    image.resize(static_cast<std::size_t>(size));
+    if (size > 0 && H5Fget_file_image(f.getId(), image.data(), image.size()) < 0)
+      throw InputError(final_.string() + ": cannot take the HDF5 file image");
+    f.close();
     impl_->file.reset();
   } catch (const H5::Exception& e) {
-    // A failed flush or close (typically a full disk): abandon the handle, remove the temporary file and
-    // keep any older file under the final name.
-    (void)impl_->file.release();
-    std::filesystem::remove(temp_, ec);
-    rethrow_hdf5(final_.string(), "cannot write (disk full?)", e);
+    rethrow_hdf5(final_.string(), "cannot write", e);
   }
-  // fsync so that the rename never exposes an incomplete file after a power loss.
+  // The image goes to the temporary with every write checked, then fsync and rename (commit_file): a
+  // full disk removes the temporary and keeps any older file under the final name.
+  const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError("cannot create " + temp_.string() + ": " + errno_text(errno));
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      std::error_code ec;
+      std::filesystem::remove(temp_, ec);
+      throw InputError("cannot write " + final_.string() + ": " + errno_text(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+    throw InputError("cannot write " + final_.string() + ": " + errno_text(err));
+  }
   commit_file(temp_, final_);
   committed_ = true;
 }

@@ -77,7 +77,9 @@ TEST(Store, UncommittedWriterLeavesNothing) {
     tmp = w.temp_path();
     std::vector<double> v(100, 1.0);
     w.write("/x", v, "m");
-    EXPECT_TRUE(fs::exists(tmp));
+    // The file is built in memory until commit(): nothing on disk yet, under either name.
+    EXPECT_FALSE(fs::exists(tmp));
+    EXPECT_FALSE(fs::exists(f));
   }  // e.g. an exception unwound past the writer
   EXPECT_FALSE(fs::exists(f));
   EXPECT_FALSE(fs::exists(tmp));
