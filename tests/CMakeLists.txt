@@ -15,8 +15,8 @@ function(stockline_test name)
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-foreach(module core cli dem dem_scenes calibrate fit growth design golden format)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND (module STREQUAL "cli" OR module STREQUAL "golden" OR module STREQUAL "format" OR module IN_LIST STOCKLINE_MODULES
+foreach(module core cli dem dem_scenes calibrate fit growth design golden format robustness)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND (module STREQUAL "cli" OR module STREQUAL "golden" OR module STREQUAL "format" OR module STREQUAL "robustness" OR module IN_LIST STOCKLINE_MODULES
      OR (module STREQUAL "dem_scenes" AND "dem" IN_LIST STOCKLINE_MODULES)))
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,19 @@
+# Robustness suite (docs/robustness.md): mutated configs of every shipped kind, malformed HDF5 and CSV inputs
+# for every subcommand that reads files, bad output paths, a full disk, SIGKILL and resume. Label
+# `robustness`; the fast part (a sample of the corpus, the outputs, the full disk and the simulate kill) runs
+# in the default suite, the whole corpus and every kill under `robustness;slow`.
+add_executable(make_bad_h5 make_bad_h5.cpp)
+target_link_libraries(make_bad_h5 PRIVATE stockline::hdf5 stockline::warnings)
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND AND TARGET h5_same)
+  set(_args ${CMAKE_CURRENT_SOURCE_DIR}/robustness.py --stockline $<TARGET_FILE:stockline>
+            --bad-h5 $<TARGET_FILE:make_bad_h5> --h5-same $<TARGET_FILE:h5_same> --src ${PROJECT_SOURCE_DIR})
+  add_test(NAME robustness.fast
+           COMMAND ${Python3_EXECUTABLE} ${_args} --work ${CMAKE_CURRENT_BINARY_DIR}/fast --part configs --part data
+                   --part outputs --part disk --part kill-simulate --limit 60)
+  set_tests_properties(robustness.fast PROPERTIES LABELS robustness TIMEOUT 900)
+  add_test(NAME robustness.corpus
+           COMMAND ${Python3_EXECUTABLE} ${_args} --work ${CMAKE_CURRENT_BINARY_DIR}/corpus --part configs --part data
+                   --part outputs --part disk --part kill --report ${CMAKE_CURRENT_BINARY_DIR}/corpus.json)
+  set_tests_properties(robustness.corpus PROPERTIES LABELS "robustness;slow" TIMEOUT 7200)
+endif()
