@@ -9,6 +9,8 @@
 # Usage: bash docs/data/calibration/run_table78_sweep.sh [build/release/stockline]
 #   NA3_RUN=FILE: take case NA-3 from an existing run of configs/cases/quick/NA-3.toml at its own seed (103)
 #   instead of running it again (the ensemble study's seed-103 run is that run).
+#   ENS_DIR=DIR: also refit every NA-3 run in DIR (s*.h5: the ensemble study's seeds) on its own, for the
+#   seed-to-seed scatter of one case's laws and packing height (table78-quick-NA-3-seed-scatter.csv).
 set -euo pipefail
 src="$(cd "$(dirname "$0")/../../.." && pwd)"
 bin=$(realpath "${1:-$src/build/release/stockline}")
@@ -87,7 +89,7 @@ ps = pub.get("surfaces", {})
 with open(f"{here}/table78-quick-cases.csv", "w") as f:
     cols = ["case", "phi0_deg", "theta_ch_deg", "depth_m", "seed", "status", "cpu_s", "wall_s", "mu_r", "eta_r",
             "bulk_density_kg_per_m3", "circles", "h_last_mm", "h_last_law_m", "phi_in_last_deg",
-            "phi_out_last_deg", "phi_in_max_deg", "phi_out_max_deg", "n_in", "a_in", "se_a_in", "b_in",
+            "phi_out_last_deg", "phi_in_max_deg", "phi_out_max_deg", "circles_to_0.5m_law", "n_in", "a_in", "se_a_in", "b_in",
             "se_b_in", "r2_in", "n_out", "a_out", "se_a_out", "b_out", "se_b_out", "r2_out",
             "paper_source", "paper_a_in", "paper_b_in", "paper_a_out", "paper_b_out", "phi_in_at_0.5m_deg",
             "paper_phi_in_at_0.5m_deg", "phi_out_at_0.5m_deg", "paper_phi_out_at_0.5m_deg"]
@@ -107,6 +109,7 @@ with open(f"{here}/table78-quick-cases.csv", "w") as f:
                1000 * circ[-1]["packing_height"], ls * circ[-1]["packing_height"], circ[-1]["phi_in"],
                circ[-1]["phi_out"], max(c["phi_in"] for c in fin),
                max(c["phi_out"] for c in circ if math.isfinite(c["phi_out"])),
+               next((k + 1 for k, c in enumerate(circ) if ls * c["packing_height"] >= 0.5), None),
                r.get("n_in"), r.get("a_in"), r.get("se_a_in"), r.get("b_in"), r.get("se_b_in"), r.get("r2_in"),
                r.get("n_out"), r.get("a_out"), r.get("se_a_out"), r.get("b_out"), r.get("se_b_out"),
                r.get("r2_out")]
@@ -198,4 +201,43 @@ with open(f"{here}/table78-quick-trends.csv", "w") as f:
             pt = paper_trend(resp, t) if t != "1" and not resp.startswith("h_") else None
             w.writerow([resp, t, fmt(b), fmt(e), n, fmt(sd), fmt(pt)])
 PY
+if [ -n "${ENS_DIR:-}" ]; then
+  mkdir -p "$out/seed-refits"
+  : > "$out/seed-refits/list.txt"
+  for f in "$ENS_DIR"/s*.h5; do
+    b=$(basename "$f" .h5)
+    "$bin" refit "$f" --skip-nonfinite --surfaces off -q --json --out "$out/seed-refits/$b.toml" \
+      --report "$out/seed-refits/$b.h5" > "$out/seed-refits/$b.json"
+    h=$(h5dump -d /circles/012/packing_height "$f" | sed -n 's/^ *(0): //p' | head -1)
+    echo "$b $h" >> "$out/seed-refits/list.txt"
+  done
+  python3 - "$out/seed-refits" "$here" <<'PY'
+import json, math, sys
+d, here = sys.argv[1:3]
+def law(a, b, h):
+    if a < 0 < b:
+        h = min(h, -b / (2 * a))
+    return a * h * h + b * h
+rows = []
+for line in open(f"{d}/list.txt"):
+    name, h = line.split()
+    c = json.load(open(f"{d}/{name}.json"))["cases"][0]
+    rows.append({"seed": name[1:], "h_circle12_mm": 1000 * float(h), "a_in": c["a_in"], "b_in": c["b_in"],
+                 "a_out": c["a_out"], "b_out": c["b_out"], "n_out": c["n_out"],
+                 "phi_in_at_0.5m_deg": law(c["a_in"], c["b_in"], 0.5),
+                 "phi_out_at_0.5m_deg": law(c["a_out"], c["b_out"], 0.5)})
+keys = ["h_circle12_mm", "a_in", "b_in", "a_out", "b_out", "phi_in_at_0.5m_deg", "phi_out_at_0.5m_deg"]
+with open(f"{here}/table78-quick-NA-3-seed-scatter.csv", "w") as f:
+    f.write("seed," + ",".join(keys) + ",n_out\n")
+    for r in rows:
+        f.write(r["seed"] + "," + ",".join(f"{r[k]:.6g}" for k in keys) + f",{r['n_out']}\n")
+    n = len(rows)
+    for stat in ("mean", "sd"):
+        vals = []
+        for k in keys:
+            m = sum(r[k] for r in rows) / n
+            vals.append(m if stat == "mean" else math.sqrt(sum((r[k] - m) ** 2 for r in rows) / (n - 1)))
+        f.write(stat + "," + ",".join(f"{v:.6g}" for v in vals) + ",\n")
+PY
+fi
 echo "sweep written to $out; summaries in $here"
