@@ -92,6 +92,26 @@ TEST(SceneConfig, BadChargingInputIsRefused) {
           {"material.mass_percent"});
 }
 
+// Release regions that would start particles inside a wall (found otherwise only as a diverged run, exit 3)
+// are refused when the config is read, naming the key to change.
+TEST(SceneConfig, ReleaseRegionsMustClearTheWalls) {
+  const std::string thin = "[furnace]\nsector_deg = 10\ninner_radius_mm = 80\n[monitors]\nr_min_mm = 80\n";
+  // At 5 deg the tip stands at r = 22.6 mm, inside the 80 mm inner wall; at 35 deg (148.7 mm) it is clear.
+  refused("kind = \"charging\"\n" + thin + "[chute]\ninclination_deg = 5\n", charging,
+          {"chute.inclination_deg", "inside the inner wall"});
+  EXPECT_NO_THROW(parse("kind = \"charging\"\n" + thin + "[chute]\ninclination_deg = 35\n", charging));
+  // A 3 deg sector is 7.8 mm wide at r = 148.7 mm: the 7.95 mm release region overlaps the side walls.
+  refused("kind = \"charging\"\n[furnace]\nsector_deg = 3\ninner_radius_mm = 80\n[monitors]\nr_min_mm = 80\n",
+          charging, {"furnace.sector_deg", "side walls"});
+  refused("kind = \"charging\"\n[chute]\ninclination_deg = 80\n", charging,
+          {"chute.inclination_deg", "no exit speed"});
+  // In a multi-ring program the ring whose angle is wrong is named.
+  refused("kind = \"charging\"\n" + thin +
+              "[[charge.rings]]\nchute_angle_deg = 35\ncircles = 1\nmass_per_circle_kg = 0.15\n"
+              "[[charge.rings]]\nchute_angle_deg = 5\ncircles = 1\nmass_per_circle_kg = 0.15\n",
+          charging, {"charge.rings[1].chute_angle_deg", "inside the inner wall"});
+}
+
 TEST(SceneConfig, AMultiRingProgramGivesEachRingItsAngleCirclesAndMass) {
   const std::string rings =
       "[[charge.rings]]\nchute_angle_deg = 36.0\ncircles = 3\nmass_per_circle_kg = 0.3\n"
@@ -155,6 +175,11 @@ TEST(SceneConfig, BadReposeInputIsRefused) {
           {"outlet_diameter_mm", "narrower"});
   refused("kind = \"repose\"\n[pour.funnel]\noutlet_diameter_mm = 10\n", repose,
           {"outlet_diameter_mm", "arch"});
+  // A lifted cylinder too narrow or too low for its fill region to hold a largest particle.
+  refused("kind = \"repose\"\n[pour]\nmethod = \"cylinder\"\n[pour.cylinder]\ndiameter_mm = 12\n", repose,
+          {"pour.cylinder.diameter_mm", "fill region"});
+  refused("kind = \"repose\"\n[pour]\nmethod = \"cylinder\"\n[pour.cylinder]\nheight_mm = 6\n", repose,
+          {"pour.cylinder.height_mm", "fill region"});
   refused("kind = \"repose\"\n[pour]\nmethod = \"cylinder\"\n[pour.cylinder]\ndiameter_mm = 250\n", repose,
           {"pour.cylinder.diameter_mm", "inside the base"});
   refused("kind = \"repose\"\n[measure]\nflank_from = 0.8\nflank_to = 0.3\n", repose, {"measure.flank_to"});

@@ -267,7 +267,9 @@ def part_configs(args, t, limit):
     # Values that could never finish, refused before anything runs.
     charging = os.path.join(args.src, "tests", "dem_scenes", "data", "tiny-charging.toml")
     for s in ("run.dt_s=1e-300", "run.dt_fraction=1e-320", "charge.mass_per_circle_kg=1e300", "chute.speed_rpm=100000",
-              "run.dt_s=1e-12"):
+              "run.dt_s=1e-12",
+              # geometry that would start particles inside a wall: refused as bad input, not run into exit 3
+              "chute.inclination_deg=0", "chute.inclination_deg=80", "furnace.sector_deg=1"):
         jobs.append(("simulate --set %s" % s, [args.stockline, "simulate", charging, "--set", s, "--out",
                                                 os.path.join(work, "never.h5")], [s.split("=")[0].split(".")[-1]], None))
 

@@ -59,6 +59,47 @@ CircleResult measure_circle(const CircleRecord& rec, const ChargingConfig& cfg,
   return c;
 }
 
+// The source layout of one ring: the sector is cut into K sub-arcs as wide as the release region (radius
+// src_r around the chute tip), released one after the other as the chute passes.
+struct RingSources {
+  ChuteExit exit;
+  double W = 0.0, src_r = 0.0, margin = 0.0, sector_mass = 0.0;
+  int K = 1;
+};
+
+RingSources ring_layout(const ChargingConfig& cfg, const ChuteExit& ex, double W, double sector_mass) {
+  const double rmax = cfg.material.max_radius(), s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  RingSources r{ex, W, 0.0, 0.0, sector_mass, 1};
+  r.src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * ex.v_c) /
+                                                                cfg.feed.stream_width_m));
+  r.K = std::max(1, static_cast<int>(std::ceil(s_rad * ex.rho_t / (2.0 * r.src_r + 2.0 * rmax))));
+  r.margin = (r.src_r + rmax) / std::max(ex.rho_t, 1e-9);  // keep release regions off the side walls
+  return r;
+}
+
+// The layout of every ring of the program (one ring: the config's chute, mass rate and mass).
+std::vector<RingSources> ring_layouts(const ChargingConfig& cfg) {
+  std::vector<RingSources> out;
+  if (cfg.rings.size() <= 1) {
+    out.push_back(ring_layout(cfg, chute_exit(cfg.chute), cfg.feed.mass_rate_kg_per_s, cfg.sector_mass_kg()));
+    return out;
+  }
+  for (const auto& ring : cfg.rings) {
+    ChuteGeometry g = cfg.chute;
+    g.inclination_rad = ring.inclination_rad;
+    const double m = ring.mass_per_circle_kg;
+    out.push_back(ring_layout(cfg, chute_exit(g), m * cfg.chute.omega_rad_per_s / (2.0 * std::numbers::pi),
+                              m * cfg.sector_deg / 360.0));
+  }
+  return out;
+}
+
+std::string mm(double m) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.4g mm", 1e3 * m);
+  return b;
+}
+
 fs::path circle_file(const fs::path& dir, int k) {
   char b[32];
   std::snprintf(b, sizeof b, "circle_%03d.h5", k);
@@ -142,13 +183,66 @@ int resumable_circles(const fs::path& dir, int circles, bool snapshots) {
 
 }  // namespace
 
+std::optional<ReleaseProblem> release_problem(const ChargingConfig& cfg) {
+  const bool multi = cfg.rings.size() > 1;
+  const std::size_t n = multi ? cfg.rings.size() : 1;
+  const double R = cfg.throat_radius_m, s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  const double rmax = cfg.material.max_radius();
+  const bool side_walls = cfg.sector_deg < 360.0 && !(cfg.side == "periodic");
+  for (std::size_t q = 0; q < n; ++q) {
+    auto problem = [&](const std::string& what) {
+      return ReleaseProblem{multi ? static_cast<int>(q) : -1, multi ? "charge.rings" : "chute",
+                            multi ? "chute_angle_deg" : "inclination_deg", what};
+    };
+    RingSources rs;
+    try {
+      ChargingConfig one = cfg;
+      if (multi) {
+        one.rings = {cfg.rings[q]};
+        one.chute.inclination_rad = cfg.rings[q].inclination_rad;
+        one.mass_per_circle_kg = cfg.rings[q].mass_per_circle_kg;
+        one.feed.mass_rate_kg_per_s =
+            one.mass_per_circle_kg * cfg.chute.omega_rad_per_s / (2.0 * std::numbers::pi);
+      }
+      rs = ring_layouts(one).front();
+    } catch (const core::InputError& e) {
+      return problem(e.what());
+    }
+    const double rho = rs.exit.rho_t, rc = rs.src_r;
+    std::string region = "the release region at the chute tip (radius " + mm(rc) + " around r = " + mm(rho) +
+                         ", z = " + mm(rs.exit.z_t) + ")";
+    if (rc > 2.0 * rmax)
+      region +=
+          " (its radius is half the stream's thickness: mass rate / (feed.stream_bulk_density x v_c x "
+          "feed.stream_width_mm), the rate from the mass per circle and chute.speed_rpm)";
+    if (rho + rc > R)
+      return problem(region + " reaches r = " + mm(rho + rc) +
+                     ", beyond the throat wall (furnace.throat_diameter_mm / 2 = " + mm(R) + ")");
+    if (cfg.inner_radius_m > 0 && rho - rc < cfg.inner_radius_m)
+      return problem(region + " reaches in to r = " + mm(rho - rc) +
+                     ", inside the inner wall (furnace.inner_radius_mm = " + mm(cfg.inner_radius_m) + ")");
+    if (rs.exit.z_t - 2.0 * rmax < 0)
+      return problem(region + " reaches below the bed floor (z = 0): raise furnace.pivot_above_zero_mm");
+    if (side_walls) {
+      const double half = rho * std::sin(std::min(rs.margin, 0.5 * s_rad));
+      if (!(half >= rc)) {
+        ReleaseProblem p =
+            problem(region + " does not fit between the side walls (" + mm(std::max(half, 0.0)) +
+                    " from the nearer one): widen furnace.sector_deg or change the chute angle");
+        if (rho > 0) p.table = "furnace", p.key = "sector_deg", p.ring = -1;
+        return p;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   using namespace detail;
   const auto wall_t0 = std::chrono::steady_clock::now();
   ChargingResult res;
   res.exit = chute_exit(cfg.chute);
   const double R = cfg.throat_radius_m, s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
-  const double rmax = cfg.material.max_radius();
 
   SimulationSettings st = make_settings(cfg.material, cfg.run, seed);
   st.kill_below_z = -0.02;
@@ -192,33 +286,15 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   // one source layout per ring.
   const double sweep_s = s_rad / cfg.chute.omega_rad_per_s;
   const bool tangential = periodic || cfg.sector_deg >= 45.0;  // periodic: the stream may cross a side
-  struct RingSources {
-    ChuteExit exit;
-    double W = 0.0, src_r = 0.0, margin = 0.0, sector_mass = 0.0;
-    int K = 1;
-  };
-  auto layout = [&](const ChuteExit& ex, double W, double sector_mass) {
-    RingSources r{ex, W, 0.0, 0.0, sector_mass, 1};
-    r.src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * ex.v_c) /
-                                                                  cfg.feed.stream_width_m));
-    r.K = std::max(1, static_cast<int>(std::ceil(s_rad * ex.rho_t / (2.0 * r.src_r + 2.0 * rmax))));
-    r.margin = (r.src_r + rmax) / std::max(ex.rho_t, 1e-9);  // keep release regions off the side walls
-    return r;
-  };
-  std::vector<RingSources> ring_sources;
+  if (const auto bad = release_problem(cfg))
+    throw core::InputError(bad->table + "." + bad->key + ": " + bad->message);
+  const std::vector<RingSources> ring_sources = ring_layouts(cfg);
   std::vector<std::size_t> ring_of;  // per circle
   if (cfg.rings.size() <= 1) {
-    ring_sources.push_back(layout(res.exit, cfg.feed.mass_rate_kg_per_s, cfg.sector_mass_kg()));
     ring_of.assign(static_cast<std::size_t>(cfg.circles), 0);
   } else {
-    for (std::size_t q = 0; q < cfg.rings.size(); ++q) {
-      ChuteGeometry g = cfg.chute;
-      g.inclination_rad = cfg.rings[q].inclination_rad;
-      const double m = cfg.rings[q].mass_per_circle_kg;
-      ring_sources.push_back(layout(chute_exit(g), m * cfg.chute.omega_rad_per_s / (2.0 * std::numbers::pi),
-                                    m * cfg.sector_deg / 360.0));
+    for (std::size_t q = 0; q < cfg.rings.size(); ++q)
       ring_of.insert(ring_of.end(), static_cast<std::size_t>(cfg.rings[q].circles), q);
-    }
   }
   const int K = ring_sources.front().K;
   std::vector<Vec3> recorded;

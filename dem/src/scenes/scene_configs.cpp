@@ -86,6 +86,17 @@ ReposeConfig parse_repose_config(core::Section& root) {
   c.cylinder_height_m = 1e-3 * cyl.number_or("height_mm", 120.0, Range::positive(), "cylinder height (mm)");
   c.cylinder_lift_speed_m_per_s =
       1e-3 * cyl.number_or("lift_speed_mm_per_s", 50.0, Range::positive(), "lifting speed (mm/s)");
+  // The fill region stands 2 largest radii inside the cylinder wall, from 0.6 to 0.95 of its height: it must
+  // hold one largest particle, or the particles start inside the wall or the base.
+  if (c.pour == "cylinder" && c.cylinder_diameter_m < 6.0 * c.material.max_radius())
+    cyl.fail("diameter_mm", "the cylinder (" + mm(c.cylinder_diameter_m) +
+                                ") is narrower than three largest particle diameters (" +
+                                mm(6.0 * c.material.max_radius()) +
+                                "): the fill region inside it would be empty");
+  if (c.pour == "cylinder" && 0.35 * c.cylinder_height_m < 2.0 * c.material.max_radius())
+    cyl.fail("height_mm", "the cylinder (" + mm(c.cylinder_height_m) + " high) must be at least " +
+                              mm(2.0 * c.material.max_radius() / 0.35) +
+                              " high: its fill region (0.35 of the height) must hold a largest particle");
   if (c.pour == "cylinder" && !(c.cylinder_diameter_m < c.base_diameter_m))
     cyl.fail("diameter_mm", "the cylinder (" + mm(c.cylinder_diameter_m) + ") must stand inside the base (" +
                                 mm(c.base_diameter_m) + ")");
@@ -366,6 +377,11 @@ ChargingConfig parse_charging_config(core::Section& root) {
   // Each circle runs until its material has settled or run.max_time_s has passed.
   check_run_size(root, c.run, c.material, c.sector_mass_kg() * c.circles, c.run.max_time_s * c.circles,
                  "charge.mass_per_circle_kg x charge.circles x furnace.sector_deg / 360");
+  if (const auto bad = release_problem(c)) {
+    if (bad->ring >= 0) rings.at(static_cast<std::size_t>(bad->ring)).fail(bad->key, bad->message);
+    if (bad->table == "furnace") fur.fail(bad->key, bad->message);
+    ch.fail(bad->key, bad->message);
+  }
   root.finish();
   return c;
 }

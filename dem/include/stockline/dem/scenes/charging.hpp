@@ -12,6 +12,7 @@
 // 0 <= theta < sector_deg: "periodic" side boundaries (thin sector, the quick default) or "particle_walls"
 // (the seed's quarter model: side walls with the particles' own contact properties).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,17 @@ struct ChargingConfig {
   RunControl run;
   double sector_mass_kg() const { return mass_per_circle_kg * sector_deg / 360.0; }
 };
+
+// The release regions of a charging config against its walls, checked when the config is read (so that
+// check-config finds what would otherwise only show as a diverged run): the chute gives an exit speed, and
+// every release region (one per sub-arc of each ring) lies inside the throat wall, outside the inner wall,
+// above the bed floor and, with side walls, clear of both of them. Empty when all hold; otherwise the ring
+// (-1: a single-ring program), the key to blame (table and key) and what is wrong, with the numbers.
+struct ReleaseProblem {
+  int ring = -1;
+  std::string table, key, message;
+};
+std::optional<ReleaseProblem> release_problem(const ChargingConfig& config);
 
 struct CircleResult {
   monitors::ColumnSample columns;  // stock line (r, height) and mass fractions of this circle
