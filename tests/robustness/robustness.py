@@ -675,6 +675,19 @@ def part_kill(args, t, only_simulate=False):
                 t.fail("simulate resume with another seed", "exit %s, not said to start fresh" % code, out)
         else:
             t.skipped.append("simulate seed change: finished before the kill")
+    # simulate: a lifted-cylinder repose run, checkpointed after each stage (poured, settled, lifted).
+    rp_cfg = os.path.join(args.src, "configs", "scenes", "repose-coke-cylinder-quick.toml")
+    for d in ("ref", "killed"):
+        os.makedirs(os.path.join(base, "repose", d))
+    rp = [args.stockline, "simulate", rp_cfg, "--set", "pour.mass_kg=0.01", "--threads", "1", "-q", "--out", "r.h5"]
+    code, out = run(rp, cwd=os.path.join(base, "repose", "ref"), timeout=900)
+    if code != 0:
+        t.fail("simulate repose reference", "exit %s" % code, out)
+    else:
+        kd = os.path.join(base, "repose", "killed")
+        kill_and_rerun(args, t, "simulate repose SIGKILL + resume", rp, kd,
+                       lambda: os.path.exists(os.path.join(kd, "r.h5.resume", "resume.h5")),
+                       lambda: h5_same(args, os.path.join(base, "repose", "ref", "r.h5"), os.path.join(kd, "r.h5")), rng)
     if only_simulate:
         return
     # calibrate (analytic objective): resumed from its history.

@@ -2,13 +2,68 @@
 #include "stockline/dem/scenes/repose.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 
 #include "scene_engine.hpp"
+#include "stockline/core/store.hpp"
 #include "stockline/dem/monitors/surface.hpp"
+#include "stockline/dem/scenes/scene_common.hpp"
 
 namespace stockline::dem::scenes {
+
+namespace {
+namespace fs = std::filesystem;
+
+// Resumable repose runs (`stockline simulate`: resume_dir() is set): the engine state after each finished
+// stage goes into the resume folder, then an index naming the stage (written last, each file atomically).
+// Stages: 1 poured; with a lifted cylinder also 2 settled inside it and 3 cylinder lifted. A run of the same
+// key restores the state after the last finished stage and runs the rest, ending with the same result bit
+// for bit; a folder of another key (config text, seed, program version, thread count) or a run with
+// snapshots starts fresh, said on stderr.
+fs::path stage_state(const fs::path& dir, int stage) {
+  return dir / ("state_" + std::to_string(stage) + ".h5");
+}
+
+int resumable_stage(const fs::path& dir, int stages, bool snapshots) {
+  std::error_code ec;
+  const fs::path index = dir / "resume.h5";
+  if (dir.empty() || !fs::exists(index, ec)) return 0;
+  auto start_fresh = [&](const std::string& why) {
+    std::fprintf(stderr, "note: %s: %s; starting the run from the beginning\n", dir.c_str(), why.c_str());
+    fs::remove_all(dir, ec);
+    return 0;
+  };
+  try {
+    core::H5Reader h(index);
+    if (h.attr_string("/", "kind") != "repose-resume" || h.attr_string("/", "resume_key") != resume_key())
+      return start_fresh(
+          "the checkpoints were written by another scene, config, seed, program version or thread count, so "
+          "they are not resumed");
+    if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
+    const auto k = static_cast<int>(h.attr_double("/", "stages_done"));
+    if (k < 1 || k > stages) return start_fresh("the checkpoint index is out of range");
+    return k;
+  } catch (const core::InputError& e) {
+    return start_fresh(std::string("unreadable checkpoint index (") + e.what() + ")");
+  }
+}
+
+void checkpoint_stage(const fs::path& dir, const Simulation& sim, int stage) {
+  if (dir.empty()) return;
+  fs::create_directories(dir);
+  sim.write_checkpoint(stage_state(dir, stage));
+  core::H5Writer idx(dir / "resume.h5");
+  idx.attr("/", "kind", std::string("repose-resume"));
+  idx.attr("/", "resume_key", resume_key());
+  idx.attr("/", "stages_done", static_cast<std::int64_t>(stage));
+  idx.commit();
+  std::error_code ec;
+  if (stage > 1) fs::remove(stage_state(dir, stage - 1), ec);
+}
+}  // namespace
 
 ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
   using namespace detail;
@@ -86,12 +141,26 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
   } catch (const core::InputError&) {
     throw;
   }
-  RunSummary s = run_sources(sim, cfg.run, cfg.run.max_time_s, wall_t0, &snaps);
-  if (!s.ok()) return finish(s);
-  snaps.write(sim, "poured");
-  if (cylinder) {
+  const fs::path rdir = resume_dir();
+  const int done = resumable_stage(rdir, cylinder ? 3 : 1, snaps.enabled());
+  if (done > 0) {
+    sim.read_checkpoint(stage_state(rdir, done));
+    std::fprintf(stderr, "note: resumed %s after stage %d of %d from %s\n", cfg.name.c_str(), done,
+                 cylinder ? 3 : 1, rdir.c_str());
+  }
+  RunSummary s;
+  if (done < 1) {
+    s = run_sources(sim, cfg.run, cfg.run.max_time_s, wall_t0, &snaps);
+    if (!s.ok()) return finish(s);
+    snaps.write(sim, "poured");
+    checkpoint_stage(rdir, sim, 1);
+  }
+  if (cylinder && done < 2) {
     s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0, &snaps);
     if (!s.ok()) return finish(s);
+    checkpoint_stage(rdir, sim, 2);
+  }
+  if (cylinder && done < 3) {
     sim.set_wall_motion(*cylinder, Motion::translation({0, 0, cfg.cylinder_lift_speed_m_per_s}, sim.time()));
     const double lift_time = (cfg.pour_height_m + cfg.cylinder_height_m) / cfg.cylinder_lift_speed_m_per_s;
     s = run_observed(
@@ -99,6 +168,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
         cfg.run.max_wall_s > 0 ? std::max(1e-3, cfg.run.max_wall_s - seconds_since(wall_t0)) : 0.0, &snaps);
     if (!s.ok()) return finish(s);
     sim.set_wall_enabled(*cylinder, false);
+    checkpoint_stage(rdir, sim, 3);
   }
   s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, cfg.run.max_time_s, wall_t0, &snaps);
   finish(s);
