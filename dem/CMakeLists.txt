@@ -5,7 +5,7 @@ file(GLOB STOCKLINE_DEM_SCENE_SOURCES CONFIGURE_DEPENDS
 stockline_module(dem
   SOURCES src/material.cpp src/particles.cpp src/walls.cpp src/insertion.cpp src/simulation.cpp
           src/neighbour_list.cpp src/force_kernel.cpp src/wall_runtime.cpp src/periodic.cpp src/placement.cpp
-          src/integrator.cpp src/checkpoint.cpp src/heap_benchmark.cpp ${STOCKLINE_DEM_SCENE_SOURCES}
+          src/integrator.cpp src/active_set.cpp src/checkpoint.cpp src/heap_benchmark.cpp ${STOCKLINE_DEM_SCENE_SOURCES}
   DEPS stockline::core Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_include_directories(stockline_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The force kernel's contact batch loop (force_kernel.cpp, the only file with flags of its own) vectorises only when GCC may compute both sides of a select: the

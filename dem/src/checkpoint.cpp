@@ -129,6 +129,14 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
               st.insert(st.end(), b, b + S);
             }
           }
+          // Active set: the contacts between frozen particles, which the list does not hold.
+          for (const auto& [k, v] : L.frozen_carried) {
+            keys.push_back(static_cast<std::int64_t>(k.a));
+            keys.push_back(static_cast<std::int64_t>(k.b));
+            double b[S];
+            Law::pack(v, b);
+            st.insert(st.end(), b, b + S);
+          }
           const std::size_t nc = keys.size() / 2;
           w.write("/history/pair_keys", keys, "1", "stable ids (i, j); state of i relative to j", {nc, 2});
           w.write("/history/pair_state", st, "SI", "tangential spring (m), rolling spring torque (N m)",
@@ -145,6 +153,13 @@ void Simulation::write_checkpoint(const std::filesystem::path& file) const {
         }
       },
       s.law);
+  if (s.active.on) {
+    std::vector<double> rest = s.active.rest_s;
+    rest.resize(n, 0.0);
+    w.write("/active_set/rest_s", rest, "s", "per particle: time at rest so far (frozen: flags bit 4)");
+    w.write("/active_set/counters", std::vector<std::int64_t>{s.active.freezes, s.active.wakes}, "1",
+            "freeze events, wake events");
+  }
   for (std::size_t k = 0; k < s.walls.size(); ++k) {
     const auto& wr = s.walls[k];
     const std::string g = "/walls/" + std::to_string(k);
@@ -220,6 +235,19 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
   p.flags.assign(flg.begin(), flg.end());
   p.id.assign(ids.begin(), ids.end());
   const std::size_t n = p.size();
+  // Active set: the frozen flags are in p.flags; the rest timers and counters beside them. Without the active
+  // set every particle is active.
+  s.active.rest_s.assign(s.active.on ? n : 0, 0.0);
+  s.active.freezes = s.active.wakes = 0;
+  if (s.active.on && r.exists("/active_set/rest_s")) {
+    s.active.rest_s = r.doubles("/active_set/rest_s");
+    s.active.rest_s.resize(n, 0.0);
+    const auto ac = r.integers("/active_set/counters");
+    s.active.freezes = ac.at(0);
+    s.active.wakes = ac.at(1);
+  }
+  if (!s.active.on)
+    for (auto& fl : p.flags) fl &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
   s.nl.x_ref = unflat(r.doubles("/neighbour/x_ref"));
   const auto d = r.doubles("/state/doubles");
   s.time = d.at(0);
@@ -250,6 +278,7 @@ void Simulation::read_checkpoint(const std::filesystem::path& file) {
           const auto keys = r.integers("/history/pair_keys");
           const auto st = r.doubles("/history/pair_state");
           L.carried.clear();
+          L.frozen_carried.clear();
           for (std::size_t c = 0; c < keys.size() / 2; ++c) {
             typename LD::State x{};
             Law::unpack(&st[c * S], x);

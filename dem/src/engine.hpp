@@ -8,6 +8,7 @@
 //   periodic.cpp       the periodic sector: image pairs and wrapping;
 //   placement.cpp      overlap-free placement, sources, fill_region;
 //   integrator.cpp     the time step (velocity Verlet, kill plane, domain) and the health checks;
+//   active_set.cpp     the active set: freezing particles at rest, waking them;
 //   checkpoint.cpp     checkpoint and restart.
 #include <array>
 #include <cmath>
@@ -50,6 +51,8 @@ struct LawData {
   using Carried = std::pair<PairKey, State>;
   std::vector<Carried>
       carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
+  // Active set: the history of contacts between two frozen particles (not listed), kept until one wakes.
+  std::vector<Carried> frozen_carried;
 };
 
 // One alternative per law of STOCKLINE_DEM_CONTACT_LAWS, in its order (alternative k is ContactModel k).
@@ -188,6 +191,18 @@ struct HealthState {
   bool have_last_energy = false;
 };
 
+// The active set (active_set.cpp; SimulationSettings::active_set). The frozen flag is ParticleStore::kFrozen;
+// what else it keeps per particle follows the store's order (reorder()). Empty when off.
+struct ActiveSet {
+  bool on = false;
+  std::vector<double> rest_s;  // per particle: time at rest so far, s
+  std::size_t frozen = 0;      // particles frozen now
+  double wake_force2 = 0.0;    // (wake force, N)^2 for the pass-2 test, set at each rebuild
+  std::int64_t freezes = 0, wakes = 0;
+  bool wake_pending = false;            // pass 2 marked particles to wake (wake_mark)
+  std::vector<std::uint8_t> wake_mark;  // per particle, scratch of pass 2
+};
+
 // Small helpers shared by the rooms.
 std::string fmt(double v);  // 4 significant digits
 std::uint64_t splitmix64(std::uint64_t x);
@@ -225,6 +240,7 @@ struct Simulation::Impl {
   detail::ThreadPartition part;
   detail::ForceStats last;
   detail::HealthState health;
+  detail::ActiveSet active;
   RunSummary summary;
 
   // simulation.cpp
@@ -257,6 +273,11 @@ struct Simulation::Impl {
                     std::vector<std::int64_t>* class_counts = nullptr);
   // InputError when source `index` cannot keep up with its rate (its region has no room).
   void check_source_keeps_up(std::size_t index) const;
+  // active_set.cpp
+  void update_active_set();    // every step with the active set on, before the rebuild check
+  void apply_wakes();          // after the force pass, when pass 2 marked particles to wake
+  void sort_frozen_history();  // at a rebuild: history of frozen-frozen pairs aside, woken ones back
+  void set_wake_force();       // at a rebuild: the pass-2 threshold from the heaviest particle
   // integrator.cpp
   bool do_step();
   double drift();  // first half kick and drift; returns the largest squared displacement since the build

@@ -58,6 +58,7 @@ struct PassInput {
   State* __restrict pst = nullptr;
   const std::int8_t* __restrict img;
   detail::Periodic per;
+  const std::uint8_t* __restrict frozen = nullptr;  // p.flags with the active set on, else null
   std::size_t nwalls;
   const WallRuntime* walls;
   std::uint64_t* wkey = nullptr;
@@ -276,7 +277,10 @@ struct ThreadPass {
       const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
       const double ri = in.rad[i], mi = in.mass[i];
       const MaterialId ma = in.mat[i];
-      if (in.nwalls) collect_walls(i, xi, vi, wi, ri, mi, ma);
+      // A frozen particle does not move: its wall contacts are not evaluated and their history stays as
+      // it is (a moving wall wakes it, active_set.cpp).
+      if (in.nwalls && !(in.frozen && (in.frozen[i] & ParticleStore::kFrozen)))
+        collect_walls(i, xi, vi, wi, ri, mi, ma);
       collect_row(i, xi, vi, wi, ri, mi, ma);
     }
     flush();
@@ -304,6 +308,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   }
   in.img = kPeriodic ? s.nl.pair_image.data() : nullptr;
   in.per = s.periodic;
+  if (s.active.on) in.frozen = p.flags.data();
   in.nwalls = s.walls.size();
   in.walls = s.walls.data();
 
@@ -352,19 +357,55 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   Vec3* __restrict wo = p.w.data();
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
-#pragma omp parallel for schedule(static) num_threads(team) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 F = fo[i] + g * mass[i], T = to[i];
-    if (gather)
-      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-        F -= pf[xsl[k]];
-        T += ptj[xsl[k]];
+  if (s.active.on) {
+    // Active set: a frozen particle gets no kick; the force of its active partners (gravity left out)
+    // above the threshold marks it to wake (apply_wakes, after this pass).
+    const std::uint8_t* __restrict fl = p.flags.data();
+    std::uint8_t* __restrict mark = s.active.wake_mark.data();
+    const double wake2 = s.active.wake_force2;
+    const bool marks = s.active.wake_mark.size() == static_cast<std::size_t>(n);
+    bool any_wake = false;
+#pragma omp parallel for schedule(static) num_threads(team) reduction(|| : any_wake) if (n > kParallelMin)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const bool fz = (fl[i] & ParticleStore::kFrozen) != 0;
+      Vec3 F = fz ? fo[i] : fo[i] + g * mass[i], T = to[i];
+      if (gather)
+        for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+          F -= pf[xsl[k]];
+          T += ptj[xsl[k]];
+        }
+      if (fz) {
+        if (marks && norm2(F) > wake2) {
+          mark[i] = 1;
+          any_wake = true;
+        }
+        fo[i] = F + g * mass[i];
+        to[i] = T;
+        continue;
       }
-    fo[i] = F;
-    to[i] = T;
-    if (kick) {
-      vo[i] += F * (h * im[i]);
-      wo[i] += T * (h * ii[i]);
+      fo[i] = F;
+      to[i] = T;
+      if (kick) {
+        vo[i] += F * (h * im[i]);
+        wo[i] += T * (h * ii[i]);
+      }
+    }
+    s.active.wake_pending = any_wake;
+  } else {
+#pragma omp parallel for schedule(static) num_threads(team) if (n > kParallelMin)
+    for (std::int64_t i = 0; i < n; ++i) {
+      Vec3 F = fo[i] + g * mass[i], T = to[i];
+      if (gather)
+        for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+          F -= pf[xsl[k]];
+          T += ptj[xsl[k]];
+        }
+      fo[i] = F;
+      to[i] = T;
+      if (kick) {
+        vo[i] += F * (h * im[i]);
+        wo[i] += T * (h * ii[i]);
+      }
     }
   }
   s.last.contacts = contacts;
@@ -384,6 +425,7 @@ void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
           force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
       },
       law);
+  if (active.wake_pending) apply_wakes();
 }
 
 // Work partition for the particle loops: one contiguous range per thread, with equal shares of work rather

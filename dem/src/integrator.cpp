@@ -83,6 +83,19 @@ double Simulation::Impl::drift() {
   const double* __restrict ii = p.inv_inertia.data();
   const Vec3* __restrict xr = nl.x_ref.size() == p.size() ? nl.x_ref.data() : nullptr;
   const double step = dt;
+  if (active.on) {
+    // Frozen particles are not integrated (the same arithmetic as below for the others).
+    const std::uint8_t* __restrict fl = p.flags.data();
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (n > kParallelMin)
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (fl[i] & ParticleStore::kFrozen) continue;
+      v[i] += f[i] * (h * im[i]);
+      w[i] += t[i] * (h * ii[i]);
+      x[i] += v[i] * step;
+      if (xr) disp2 = std::max(disp2, norm2(x[i] - xr[i]));
+    }
+    return disp2;
+  }
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     v[i] += f[i] * (h * im[i]);
@@ -131,6 +144,7 @@ bool Simulation::Impl::do_step() {
   if (periodic.on) wrap_periodic();
   if (!sources.empty()) insert_from_sources();
   if (!remove_lost()) return false;
+  if (active.on) update_active_set();
   if (nl.needs_rebuild || !nl.valid || disp2 > 0.25 * skin * skin) rebuild(false);
   update_walls(time);
   evaluate_forces(dt, true);

@@ -75,6 +75,13 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
       b[static_cast<std::size_t>(k)] = nl.x_ref[order[static_cast<std::size_t>(k)]];
     nl.x_ref.swap(b);
   }
+  if (active.on) {
+    std::vector<double>& r = active.rest_s;
+    r.resize(n_old, 0.0);
+    std::vector<double> r2(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) r2[k] = r[order[k]];
+    r.swap(r2);
+  }
   detail::with_history(law, [&](auto& L) {
     if (L.wall_key.size() != n_old * kWallSlots) return;
     auto& k2 = L.wall_key_tmp;
@@ -200,6 +207,10 @@ void Simulation::Impl::rebuild(bool from_ref) {
     nl.col_pair.clear();
   }
   nl.pair_active.assign(nl.row_start[n], 0);
+  if (active.on) {
+    set_wake_force();
+    sort_frozen_history();
+  }
   carry_history();
   partition_work();
   nl.valid = true;
@@ -224,7 +235,11 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
   // or from a checkpoint's reference positions) each cell's items are tested one by one and the row sorted.
   bool contiguous = true;
   for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
+  // Active set: the row of a frozen particle lists its active partners only (frozen-frozen pairs are
+  // neither listed nor evaluated; active_set.cpp keeps their history).
+  const std::uint8_t* const flags = active.on ? p.flags.data() : nullptr;
   auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const std::uint8_t* __restrict frz = flags && (flags[i] & ParticleStore::kFrozen) ? flags : nullptr;
     const Vec3 xi = pos[i];
     const double ri = p.radius[i] + skin;
     const double cut = ri + g.rmax;  // farthest centre a partner can have
@@ -262,10 +277,18 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
           std::size_t m = out.size();
           out.resize(m + (k1 - k0));
           std::uint32_t* __restrict o = out.data();
-          for (std::uint32_t j = k0; j < k1; ++j) {
-            const double rr = ri + rs[j];
-            o[m] = j;
-            m += norm2(xs[j] - xi) < rr * rr;
+          if (frz) {
+            for (std::uint32_t j = k0; j < k1; ++j) {
+              const double rr = ri + rs[j];
+              o[m] = j;
+              m += (norm2(xs[j] - xi) < rr * rr) & ((frz[j] & ParticleStore::kFrozen) == 0);
+            }
+          } else {
+            for (std::uint32_t j = k0; j < k1; ++j) {
+              const double rr = ri + rs[j];
+              o[m] = j;
+              m += norm2(xs[j] - xi) < rr * rr;
+            }
           }
           out.resize(m);
           continue;
@@ -276,7 +299,7 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
           const std::size_t cc = row + x;
           for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
             const std::uint32_t j = cell_items[k];
-            if (j < first) continue;
+            if (j < first || (frz && (frz[j] & ParticleStore::kFrozen))) continue;
             const double rr = ri + rs[j];
             if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
           }

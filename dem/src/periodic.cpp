@@ -69,6 +69,8 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
               const std::uint32_t b = it->second;
               const double rr = p.radius[a] + p.radius[b] + skin;
               if (a == b || norm2(xa - ipos[b]) >= rr * rr) continue;
+              // Active set: frozen-frozen pairs are not listed (their history is kept aside).
+              if (active.on && (p.flags[a] & p.flags[b] & ParticleStore::kFrozen)) continue;
               if (a < b)
                 found.push_back({a, b, 1});
               else

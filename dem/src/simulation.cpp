@@ -75,6 +75,15 @@ void Simulation::Impl::init() {
                              " deg is outside (0, 180] deg");
     periodic.set(a);
   }
+  if (settings.active_set.enabled) {
+    const ActiveSetSettings& a = settings.active_set;
+    if (!(a.every_steps >= 1 && a.rest_speed_m_per_s >= 0.0 && a.rest_time_s >= 0.0 &&
+          a.wake_speed_m_per_s >= a.rest_speed_m_per_s && a.wake_force_ratio > 0.0))
+      throw core::InputError(
+          "simulation: active set needs every_steps >= 1, rest speed and time >= 0, a wake "
+          "speed at least the rest speed and a wake force ratio > 0");
+    active.on = true;
+  }
   detail::emplace_law(law, settings.model);
   detail::with_history(law, [&](auto& L) {
     L.wall_key.assign(p.size() * kWallSlots, 0);
@@ -199,6 +208,9 @@ double Simulation::potential_energy() const { return impl_->potential_energy(); 
 std::size_t Simulation::contact_count() const { return impl_->last.contacts; }
 std::size_t Simulation::wall_contact_count() const { return impl_->last.wall_contacts; }
 double Simulation::max_overlap_ratio() const { return impl_->last.max_overlap; }
+std::size_t Simulation::frozen_count() const { return impl_->active.frozen; }
+std::int64_t Simulation::freeze_events() const { return impl_->active.freezes; }
+std::int64_t Simulation::wake_events() const { return impl_->active.wakes; }
 
 std::size_t Simulation::memory_bytes() const {
   const Impl& s = *impl_;
@@ -214,11 +226,12 @@ std::size_t Simulation::memory_bytes() const {
        b(nl.grid.cell_of) + b(nl.grid.cell_start) + b(nl.grid.cell_items);
   // Scratch kept between rebuilds counts too.
   m += s.p.scratch_bytes() + b(nl.x_ref_tmp) + b(nl.index_of_id);
+  m += b(s.active.rest_s) + b(s.active.wake_mark);
   for (const auto& f : nl.found) m += b(f);
   std::visit(
       [&](const auto& L) {
         m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.wall_key_tmp) + b(L.wall_state_tmp) +
-             b(L.carried);
+             b(L.carried) + b(L.frozen_carried);
       },
       s.law);
   return m;

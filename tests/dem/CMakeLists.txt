@@ -3,3 +3,4 @@ stockline_test(test_dem_stability SOURCES test_stability.cpp LIBS stockline::dem
 stockline_test(test_dem_engine SOURCES test_engine.cpp LIBS stockline::dem LABELS unit)
 stockline_test(test_dem_slow SOURCES test_slow.cpp LIBS stockline::dem LABELS slow)
 stockline_test(test_dem_periodic SOURCES test_periodic.cpp LIBS stockline::dem LABELS physics)
+stockline_test(test_dem_active_set SOURCES test_active_set.cpp LIBS stockline::dem LABELS physics)

@@ -75,6 +75,29 @@ RunControl parse_run_control(core::Section& s) {
       "max_steps", 2000000000, 1, std::int64_t{1} << 50,
       "refuse the config when its estimated step count (simulated time / dt) is above this (simulate "
       "--force runs it anyway)"));
+  auto a = s.table_or_empty("active_set",
+                            "the engine's active set: particles at rest are frozen (not integrated, their "
+                            "mutual contacts not evaluated) until something moving reaches them");
+  r.active_set =
+      a.boolean_or("enabled", false, "freeze particles at rest (off: every particle is simulated)");
+  r.active_rest_speed_m_per_s =
+      1e-3 * a.number_or("rest_speed_mm_per_s", 1e3 * r.active_rest_speed_m_per_s, Range::non_negative(),
+                         "at rest below this speed and spin speed |w| r (mm/s)");
+  r.active_rest_time_s = a.number_or("rest_time_s", r.active_rest_time_s, Range::non_negative(),
+                                     "time at rest, with no moving neighbour, before a particle freezes (s)");
+  r.active_wake_speed_m_per_s =
+      1e-3 * a.number_or("wake_speed_mm_per_s", 1e3 * r.active_wake_speed_m_per_s, Range::positive(),
+                         "a neighbour (within the skin) faster than this wakes a frozen particle (mm/s)");
+  r.active_wake_force_ratio =
+      a.number_or("wake_force_ratio", r.active_wake_force_ratio, Range::positive(),
+                  "a frozen particle pushed by active ones harder than this times the weight of the heaviest "
+                  "particle wakes (1)");
+  r.active_every_steps = static_cast<int>(a.integer_or("every_steps", r.active_every_steps, 1, 1000000,
+                                                       "freeze and wake checks every this many time steps"));
+  if (r.active_wake_speed_m_per_s < r.active_rest_speed_m_per_s)
+    a.fail("wake_speed_mm_per_s", "must be at least rest_speed_mm_per_s (" +
+                                      std::to_string(1e3 * r.active_rest_speed_m_per_s) + " mm/s)");
+  a.finish();
   s.finish();
   return r;
 }

@@ -22,6 +22,12 @@ SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, s
   s.force_dt = r.force_dt;
   s.v_max_m_per_s = r.v_max_m_per_s;
   s.r_min_m = m.min_radius();
+  s.active_set.enabled = r.active_set;
+  s.active_set.rest_speed_m_per_s = r.active_rest_speed_m_per_s;
+  s.active_set.rest_time_s = r.active_rest_time_s;
+  s.active_set.wake_speed_m_per_s = r.active_wake_speed_m_per_s;
+  s.active_set.wake_force_ratio = r.active_wake_force_ratio;
+  s.active_set.every_steps = r.active_every_steps;
   s.seed = seed;
   return s;
 }

@@ -24,7 +24,8 @@ struct ParticleInit {
 
 class ParticleStore {
  public:
-  enum Flag : std::uint8_t { kFixed = 1, kRemove = 2 };
+  // kFrozen: held by the active set (not integrated; SimulationSettings::active_set).
+  enum Flag : std::uint8_t { kFixed = 1, kRemove = 2, kFrozen = 4 };
 
   std::size_t size() const { return id.size(); }
   bool empty() const { return id.empty(); }

@@ -97,6 +97,25 @@ struct Box {
   }
 };
 
+// The active set (docs/dem-engine.md, "Active set"): particles at rest and away from moving ones are frozen:
+// not integrated, their pairs among themselves not listed nor evaluated (their contact history kept), while
+// active particles still touch them as static neighbours. Off (no state, nothing in the time loop) unless
+// `enabled`. Every `every_steps` steps: a particle whose speed and spin speed (|w| r) stay below
+// `rest_speed_m_per_s` for `rest_time_s`, with no listed partner moving faster than that, is frozen (its
+// velocity and spin are set to zero); a frozen particle is woken when a listed active partner moves faster
+// than `wake_speed_m_per_s` or a moving wall touches it. At every step a frozen particle is woken when the
+// force its active partners exert on it exceeds `wake_force_ratio` times the weight of the heaviest
+// particle (an impact: a static load, even under a deep bed, stays far below that). Deterministic;
+// checkpointed.
+struct ActiveSetSettings {
+  bool enabled = false;
+  double rest_speed_m_per_s = 0.005;  // at rest below this speed and spin speed |w| r, m/s
+  double rest_time_s = 0.02;          // dwell time at rest before freezing, s
+  double wake_speed_m_per_s = 0.05;   // a listed active partner faster than this wakes a frozen particle, m/s
+  double wake_force_ratio = 50.0;  // wake when the active partners' force exceeds this x heaviest weight, 1
+  int every_steps = 20;            // freeze and speed/wall wake checks every this many steps
+};
+
 struct SimulationSettings {
   ContactModel model = ContactModel::kHertzMindlinEpsd;
   LawConstants law;               // rolling_f (default 0 as the seed), limit_force (default on)
@@ -118,7 +137,8 @@ struct SimulationSettings {
   // (0, pi]. Off (no state, no code in the time loop) when unset. Every particle must be farther from the
   // axis than the cut-off over sin(angle) (an inner wall does that); the run fails with Diverged otherwise.
   std::optional<double> periodic_sector_rad;
-  std::uint64_t seed = 1;  // seeds the sources' RNGs
+  ActiveSetSettings active_set;  // off by default
+  std::uint64_t seed = 1;        // seeds the sources' RNGs
 };
 
 class Simulation {
@@ -175,6 +195,11 @@ class Simulation {
   std::size_t contact_count() const;  // particle-particle contacts at the last force evaluation
   std::size_t wall_contact_count() const;
   double max_overlap_ratio() const;  // at the last force evaluation, 1
+  // Active set (settings.active_set): particles frozen now (ParticleStore::kFrozen in their flags), and the
+  // freeze and wake events so far.
+  std::size_t frozen_count() const;
+  std::int64_t freeze_events() const;
+  std::int64_t wake_events() const;
   std::size_t memory_bytes() const;  // particles + neighbour list + history
 
   // ---- checkpoint (HDF5, root attribute kind = "checkpoint") ----

@@ -33,6 +33,14 @@ struct RunControl {
                                  // of each stage), written as XDMF + HDF5 beside the result
   std::int64_t snapshot_every_steps = 0;  // snapshot_every_steps: also a snapshot every N steps (0: none)
   double snapshot_every_s = 0.0;  // snapshot_every_s: also a snapshot every T s of simulated time (0: none)
+  // [run.active_set]: the engine's active set (SimulationSettings::active_set, docs/dem-engine.md), off
+  // unless enabled; the keys are in mm/s, s, 1 and steps.
+  bool active_set = false;                   // active_set.enabled
+  double active_rest_speed_m_per_s = 0.005;  // active_set.rest_speed_mm_per_s
+  double active_rest_time_s = 0.02;          // active_set.rest_time_s
+  double active_wake_speed_m_per_s = 0.05;   // active_set.wake_speed_mm_per_s
+  double active_wake_force_ratio = 50.0;     // active_set.wake_force_ratio
+  int active_every_steps = 20;               // active_set.every_steps
   // Any snapshot requested (stage snapshots or a time series).
   bool wants_snapshots() const { return snapshots > 0 || snapshot_every_steps > 0 || snapshot_every_s > 0; }
   double max_particles = 2e6;  // max_particles: refuse a config whose estimated particle count is above

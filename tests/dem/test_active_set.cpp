@@ -1,0 +1,295 @@
+// The active set (SimulationSettings::active_set, docs/dem-engine.md "Active set"): a settled bed freezes and
+// stays put; a ball dropped on it wakes the particles it reaches and no others, against the full simulation
+// of the same drop; energy never rises; checkpoint and restart with a frozen set continue bitwise; with
+// nothing frozen the active-set path computes bitwise what the engine computes without it.
+#include <gtest/gtest.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "dem_test_util.hpp"
+#include "stockline/dem/simulation.hpp"
+
+using namespace stockline::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kHalf = 0.02;   // box half width, m
+constexpr double kR = 0.002;     // bed particle radius (and +-10 %), m
+constexpr double kBall = 0.004;  // ball radius, m
+
+SimulationSettings settings(bool active) {
+  SimulationSettings s;
+  s.seed = 7;
+  s.r_min_m = 0.9 * kR;  // the step of the bed, also for a scene restored from its checkpoint
+  s.active_set.enabled = active;
+  s.active_set.rest_speed_m_per_s = 0.005;
+  s.active_set.rest_time_s = 0.02;
+  s.active_set.wake_speed_m_per_s = 0.05;
+  s.active_set.wake_force_ratio = 50.0;
+  s.active_set.every_steps = 10;
+  return s;
+}
+
+struct Scene {
+  MaterialId coke = 0, steel = 0;
+};
+
+Scene build(Simulation& sim) {
+  Scene sc;
+  sc.coke = sim.add_material({"coke", 5e6, 0.22, 1000});
+  sc.steel = sim.add_material({"steel", 5e6, 0.22, 1000});
+  sim.set_interaction(sc.coke, sc.coke, {0.18, 0.57, 0.35, 0.32});
+  sim.set_interaction(sc.coke, sc.steel, {0.17, 0.50, 0.30, 0.64});
+  test::add_box_walls(sim, kHalf, sc.steel);
+  return sc;
+}
+
+SizeDistribution bed_sizes() {
+  SizeDistribution d;
+  d.radii_m = {0.9 * kR, kR, 1.1 * kR};
+  d.mass_fractions = {1, 1, 1};
+  return d;
+}
+
+// The settled, frozen bed: poured once into the box and settled with the active set until every particle
+// is frozen, written to a checkpoint that each test restores into a freshly built scene.
+struct Bed {
+  fs::path file;
+  std::size_t particles = 0, frozen = 0;
+  double settle_s = 0.0, top_z = 0.0;
+};
+
+fs::path bed_path() {
+  return fs::temp_directory_path() / ("stockline_active_bed_" + std::to_string(getpid()) + ".h5");
+}
+
+struct RemoveBed : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove(bed_path(), ec);
+  }
+};
+const auto* const kRemoveBed = ::testing::AddGlobalTestEnvironment(new RemoveBed);
+
+const Bed& bed() {
+  static const Bed b = [] {
+    Bed r;
+    r.file = bed_path();
+    Simulation sim(settings(true));
+    const Scene sc = build(sim);
+    sim.fill_region(BoxRegion{{-kHalf + kR, -kHalf + kR, kR}, {kHalf - kR, kHalf - kR, 0.12}}, bed_sizes(),
+                    sc.coke, 400, 3);
+    for (int k = 0; k < 40 && sim.frozen_count() < sim.particles().size(); ++k) sim.run(sim.time() + 0.05);
+    r.particles = sim.particles().size();
+    r.frozen = sim.frozen_count();
+    r.settle_s = sim.time();
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      r.top_z = std::max(r.top_z, sim.particles().x[i].z + sim.particles().radius[i]);
+    sim.write_checkpoint(r.file);
+    return r;
+  }();
+  return b;
+}
+
+// The bed restored into a new scene (with or without the active set), plus the ball above its centre.
+void restore(Simulation& sim, bool ball) {
+  const Scene sc = build(sim);
+  sim.read_checkpoint(bed().file);
+  if (ball) {
+    ParticleInit b;
+    b.x = {0.001, -0.0005, bed().top_z + kBall + 0.004};
+    b.v = {0, 0, -0.5};
+    b.radius = kBall;
+    b.material = sc.coke;
+    sim.add_particle(b);
+  }
+}
+
+bool frozen(const ParticleStore& p, std::size_t i) { return (p.flags[i] & ParticleStore::kFrozen) != 0; }
+
+double total_energy(const Simulation& s) { return s.kinetic_energy() + s.potential_energy(); }
+
+}  // namespace
+
+TEST(DemActiveSet, SettledBedFreezesAndStaysFrozenUnderGravity) {
+  omp_set_num_threads(1);
+  const Bed& b = bed();
+  ASSERT_EQ(b.particles, 400u);
+  // All but a few freeze: a particle spinning about its contact normal (EPSD does not resist twisting, so
+  // that spin never decays; docs/dem-engine.md) is not at rest by the spin criterion. Measured: 396 of 400.
+  EXPECT_GE(b.frozen, 392u) << "settled for " << b.settle_s << " s";
+  Simulation sim(settings(true));
+  restore(sim, false);
+  ASSERT_EQ(sim.frozen_count(), b.frozen);
+  const std::int64_t wakes0 = sim.wake_events();
+  const ParticleStore before = sim.particles();
+  sim.run(sim.time() + 0.2);
+  ASSERT_TRUE(sim.summary().ok()) << sim.summary().message;
+  EXPECT_EQ(sim.frozen_count(), b.frozen);
+  EXPECT_EQ(sim.wake_events(), wakes0);
+  const ParticleStore& after = sim.particles();
+  ASSERT_EQ(after.size(), before.size());
+  double sink = 0.0;  // the bed's mass centre, m
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    const std::int64_t k = before.index_of(after.id[i]);
+    ASSERT_GE(k, 0);
+    const auto kk = static_cast<std::size_t>(k);
+    sink += after.mass[i] * (before.x[kk].z - after.x[i].z);
+    if (!frozen(before, kk)) continue;
+    EXPECT_TRUE(frozen(after, i)) << after.id[i];
+    EXPECT_TRUE(after.x[i] == before.x[kk]) << "frozen particle id " << after.id[i] << " moved";
+    EXPECT_TRUE(after.v[i] == Vec3{} && after.w[i] == Vec3{}) << after.id[i];
+  }
+  EXPECT_LT(std::abs(sink) / after.total_mass(), 1e-9);
+  // Frozen-frozen pairs cost nothing: the only contacts evaluated are those of the few active particles.
+  EXPECT_LE(sim.contact_count(), 12 * (after.size() - sim.frozen_count()));
+}
+
+// The drop with and without the active set, stepped so that every particle ever active is recorded.
+struct Drop {
+  std::set<ParticleId> ever_active;
+  std::map<ParticleId, Vec3> x_end;
+  double max_rise_j = -1e300, e0 = 0.0, ball_e = 0.0;
+  std::int64_t wakes = 0;
+  std::size_t frozen_end = 0;
+};
+
+Drop drop(bool active, double t_run) {
+  Simulation sim(settings(active));
+  restore(sim, true);
+  Drop d;
+  d.e0 = total_energy(sim);
+  const ParticleStore& p = sim.particles();
+  const std::size_t ball = p.size() - 1;
+  d.ball_e = 0.5 * p.mass[ball] * norm2(p.v[ball]) + p.mass[ball] * 9.81 * 0.004;
+  const double t_end = sim.time() + t_run;
+  while (sim.time() < t_end) {
+    if (!sim.step()) break;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!frozen(p, i)) d.ever_active.insert(p.id[i]);
+    d.max_rise_j = std::max(d.max_rise_j, total_energy(sim) - d.e0);
+  }
+  EXPECT_TRUE(sim.summary().ok()) << sim.summary().message;
+  for (std::size_t i = 0; i < p.size(); ++i) d.x_end[p.id[i]] = p.x[i];
+  d.wakes = sim.wake_events();
+  d.frozen_end = sim.frozen_count();
+  return d;
+}
+
+TEST(DemActiveSet, BallOnFrozenBedWakesTheParticlesItReaches) {
+  omp_set_num_threads(1);
+  const Bed& b = bed();
+  // The impact (the ball touches the bed after about 7 ms), compared before the two runs part ways (a drop
+  // is chaotic: the ball then rolls off to different places).
+  constexpr double kImpact = 0.03;
+  const Drop act = drop(true, kImpact), full = drop(false, kImpact);
+  Drop still;  // the full run without the ball: what the bed does on its own once restored
+  {
+    Simulation sim(settings(false));
+    restore(sim, false);
+    sim.run(sim.time() + kImpact);
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      still.x_end[sim.particles().id[i]] = sim.particles().x[i];
+  }
+  Simulation ref(settings(false));
+  restore(ref, true);
+  const ParticleStore& p0 = ref.particles();
+  const ParticleId ball_id = p0.id.back();
+  // The full run moves the particles under the ball: each one it moves by more than 20 % of its
+  // radius must have been woken in the active run (measured: 1 of the 29 moved by 10 % was not, at 0.12
+  // radii, near the side wall: a wave through the soft bed that a frozen bed does not carry).
+  std::size_t moved = 0, moved_not_woken = 0;
+  for (std::size_t i = 0; i + 1 < p0.size(); ++i) {
+    const double d = norm(full.x_end.at(p0.id[i]) - still.x_end.at(p0.id[i]));
+    if (d > 0.2 * p0.radius[i]) {
+      ++moved;
+      moved_not_woken += act.ever_active.count(p0.id[i]) == 0;
+    }
+  }
+  EXPECT_GT(moved, 5u);
+  EXPECT_EQ(moved_not_woken, 0u) << "of " << moved << " particles the full run moved";
+  // The wake stays local: most of the bed stays frozen.
+  EXPECT_GT(act.wakes, 0);
+  const Drop act_end = drop(true, 0.15), full_end = drop(false, 0.15);
+  EXPECT_LT(act_end.ever_active.size(), b.particles * 35 / 100) << "woken: " << act_end.ever_active.size();
+  EXPECT_GT(act_end.frozen_end, b.particles * 65 / 100);
+  // The ball comes to rest at the height the full run gives, within a quarter of its radius (it rolls to
+  // a different place: the drop is chaotic; on the frozen bed, which does not give way, it stays higher).
+  EXPECT_LT(std::abs(act_end.x_end.at(ball_id).z - full_end.x_end.at(ball_id).z), 0.25 * kBall)
+      << "ball z " << act_end.x_end.at(ball_id).z << " vs " << full_end.x_end.at(ball_id).z;
+  // Energy (kinetic + gravity) never rises above its value at the release by more than the full run's own
+  // rise (the restored contacts give back some elastic energy: measured 1.3e-4 of the ball's energy in the
+  // full run, 1.1e-6 with the active set; freezing only removes kinetic energy).
+  EXPECT_LT(act_end.max_rise_j, 1e-4 * act_end.ball_e);
+  EXPECT_LT(full_end.max_rise_j, 1e-3 * full_end.ball_e);
+}
+
+TEST(DemActiveSet, CheckpointRestartWithFrozenSetContinuesBitwise) {
+  omp_set_num_threads(1);
+  const fs::path file =
+      fs::temp_directory_path() / ("stockline_active_ckpt_" + std::to_string(getpid()) + ".h5");
+  Simulation full(settings(true));
+  restore(full, true);
+  const double t0 = full.time();
+  Simulation first(settings(true));
+  restore(first, true);
+  first.run(t0 + 0.02);  // the ball in the bed: some particles woken, most frozen
+  ASSERT_GT(first.wake_events(), 0);
+  ASSERT_GT(first.frozen_count(), 0u);
+  ASSERT_LT(first.frozen_count(), first.particles().size());
+  first.write_checkpoint(file);
+  full.run(t0 + 0.1);
+  Simulation second(settings(true));
+  build(second);
+  second.read_checkpoint(file);
+  EXPECT_EQ(second.frozen_count(), first.frozen_count());
+  second.run(t0 + 0.1);
+  ASSERT_EQ(second.step_count(), full.step_count());
+  const ParticleStore &a = full.particles(), &c = second.particles();
+  ASSERT_EQ(a.size(), c.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], c.id[i]);
+    ASSERT_TRUE(a.x[i] == c.x[i] && a.v[i] == c.v[i] && a.w[i] == c.w[i] && a.f[i] == c.f[i]) << i;
+    ASSERT_EQ(a.flags[i], c.flags[i]) << i;
+  }
+  EXPECT_EQ(second.freeze_events(), full.freeze_events());
+  EXPECT_EQ(second.wake_events(), full.wake_events());
+  fs::remove(file);
+}
+
+TEST(DemActiveSet, NothingFrozenComputesWhatTheEngineComputesWithoutIt) {
+  omp_set_num_threads(1);
+  // A pour that is still moving, with the active set on but a rest speed of zero (nothing can freeze): the
+  // active-set path must leave every number as the engine without it.
+  auto run = [](bool active) {
+    SimulationSettings s = settings(active);
+    s.active_set.rest_speed_m_per_s = 0.0;
+    Simulation sim(s);
+    const Scene sc = build(sim);
+    sim.fill_region(BoxRegion{{-kHalf + kR, -kHalf + kR, kR}, {kHalf - kR, kHalf - kR, 0.12}}, bed_sizes(),
+                    sc.coke, 400, 3);
+    sim.run(0.05);
+    EXPECT_EQ(sim.frozen_count(), 0u);
+    return sim.particles();
+  };
+  const ParticleStore a = run(true), b = run(false);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_TRUE(a.x[i] == b.x[i] && a.v[i] == b.v[i] && a.w[i] == b.w[i] && a.id[i] == b.id[i]) << i;
+}
+
+TEST(DemActiveSet, BadSettingsAreRefused) {
+  SimulationSettings s = settings(true);
+  s.active_set.wake_speed_m_per_s = 0.001;  // below the rest speed
+  Simulation sim(s);
+  const Scene sc = build(sim);
+  sim.fill_region(BoxRegion{{-0.005, -0.005, 0.003}, {0.005, 0.005, 0.01}}, bed_sizes(), sc.coke, 5, 1);
+  EXPECT_THROW(sim.initialise(), std::exception);
+}
