@@ -1,5 +1,6 @@
 // stockline demo: the end-to-end job on the embedded default config (configs/demo/*.toml):
-// calibrate -> quick DEM charging -> refit -> growth model -> validation -> figures + report.
+// calibrate -> quick DEM charging (and a replica with the next seed) -> refit on the replica -> growth model
+// -> validation beside the floor -> figures + report.
 // Each step is the subcommand a user would run by hand, run as a child process with its own result file.
 #include <sys/resource.h>
 
@@ -15,6 +16,7 @@
 
 #include "common.hpp"
 #include "demo_configs.hpp"
+#include "stockline/core/config.hpp"
 #include "stockline/core/store.hpp"
 #include "subprocess.hpp"
 
@@ -83,6 +85,13 @@ std::string fixed(double v, int digits) {
   return o.str();
 }
 
+// The charging config's seed after the demo's --set overrides (the replica runs with the next one).
+long charging_seed(const std::string& config, const std::vector<std::string>& sets) {
+  core::Config c = core::Config::load_file(config);
+  for (const auto& s : sets) c.set(s);
+  return static_cast<long>(c.root().integer_or("seed", 1, 0, std::int64_t{1} << 62, "insertion seed"));
+}
+
 const nlohmann::json* find_step(const std::vector<StepResult>& results, const std::string& id) {
   for (const auto& r : results)
     if (r.name.rfind(id, 0) == 0) return &r.summary;
@@ -138,14 +147,28 @@ std::string headline(const std::vector<StepResult>& results, const fs::path& out
          << s.value("case_name", std::string("?")) << " |\n";
     }
   if (const nlohmann::json* v = find_step(results, "validate")) {
-    if (v->contains("mean_er"))
-      for (const auto& [model, er] : v->at("mean_er").items())
-        md << "| mean Er, " << model << " (free run, V of the circle) | "
-           << fixed(100.0 * er.get<double>(), 1) << " % | `validate`, " << v->value("circles", 0)
-           << " circles |\n";
-    if (v->contains("floor"))
-      md << "| Er floor (what the DEM's own scatter allows) | " << v->at("floor").dump()
-         << " | `validate` |\n";
+    // Er per model and mode beside the floor, both readings of V (validate's mean over the circles).
+    const bool floor = v->value("floor_known", false);
+    for (const char* reading : {"circle", "cumulative"}) {
+      const std::string key = std::string("mean_er_") + reading;
+      if (!v->contains(key)) continue;
+      const auto& m = v->at(key);
+      auto pc = [&](const std::string& col) {
+        return m.contains(col) && m.at(col).is_number() ? fixed(100.0 * m.at(col).get<double>(), 1) + " %"
+                                                        : std::string("-");
+      };
+      const std::string what = std::string("`validate`, mean over ") +
+                               std::to_string(v->value("circles", 0)) + " circles, V " +
+                               (std::string(reading) == "circle" ? "of the circle" : "up to the circle");
+      md << "| Er floor, free / one-step (DEM against DEM, V "
+         << (std::string(reading) == "circle" ? "of the circle" : "up to the circle") << ") | "
+         << (floor ? "**" + pc("floor") + "** / " + pc("floor-1step") : std::string("not known (no replica)"))
+         << " | " << what << " |\n";
+      md << "| Er do-nothing (line k - 1 as line k) | " << pc("do-nothing") << " | " << what << " |\n";
+      for (const char* model : {"self-adaption", "one-line", "two-line"})
+        md << "| Er " << model << ", free run / one-step | **" << pc(std::string(model) + " free")
+           << "** / **" << pc(std::string(model) + " 1step") << "** | " << what << " |\n";
+    }
   }
   md << "\n";
   return md.str();
@@ -202,10 +225,20 @@ int run_demo(const DemoOptions& o) {
                    common("charging", charge),
                    {out / "charging.h5"},
                    "charging"});
+  // A replica of the charging run with the next seed: the laws are fitted on it (so the validation is out
+  // of sample), and validate measures the floor (what two DEM realisations of the case differ by) from it.
+  std::vector<std::string> replica = charge;
+  replica[3] = (out / "charging-replica.h5").string();  // {"simulate", config, "--out", file, ...}
+  replica.insert(replica.end(),
+                 {"--seed", std::to_string(charging_seed(cfg("charging"), sets["charging"]) + 1)});
+  steps.push_back({"charge a replica with the next seed (the laws' fit run, and the floor)",
+                   common("charging", replica),
+                   {out / "charging-replica.h5"},
+                   "charging"});
   // --skip-nonfinite: the first circle or two of a quick run may have no measurable outer flank (NaN angle).
   steps.push_back(
-      {"refit the angle laws (Eq. 9)",
-       common("", {"refit", (out / "charging.h5").string(), "--out", (out / "coeffs.toml").string(),
+      {"refit the angle laws (Eq. 9) on the replica",
+       common("", {"refit", (out / "charging-replica.h5").string(), "--out", (out / "coeffs.toml").string(),
                    "--report", (out / "refit.h5").string(), "--skip-nonfinite"}),
        {out / "refit.h5", out / "coeffs.toml"},
        ""});
@@ -216,11 +249,12 @@ int run_demo(const DemoOptions& o) {
                                      (out / "model.h5").string()}),
                    {out / "model.h5"},
                    "growth"});
-  steps.push_back({"validate against the DEM stock lines (Eq. 14-18)",
-                   common("", {"validate", (out / "model.h5").string(), (out / "charging.h5").string(),
-                               "--out", (out / "validation.h5").string()}),
-                   {out / "validation.h5"},
-                   ""});
+  steps.push_back(
+      {"validate against the DEM stock lines (Eq. 14-18), floor from the replica",
+       common("", {"validate", (out / "model.h5").string(), (out / "charging.h5").string(), "--replica",
+                   (out / "charging-replica.h5").string(), "--out", (out / "validation.h5").string()}),
+       {out / "validation.h5"},
+       ""});
 
   std::vector<StepResult> results;
   const auto t0 = std::chrono::steady_clock::now();
@@ -363,9 +397,11 @@ void register_demo(CLI::App& app) {
       "     4 replicates; docs/calibration.md); it writes a contact-parameter file;\n"
       "  2. a quick DEM charging run of the 1/15 scaled furnace (case NA-3: thin 10 deg sector, coarse\n"
       "     particles, 12 circles) that takes that file by reference (contact_from = \"calibration\");\n"
-      "  3. refit the quadratic angle-height laws (Eq. 9) to its angles;\n"
-      "  4. the self-adaption growth model (and the one-line and two-line baselines) with those laws;\n"
-      "  5. the volume-ratio error (Eq. 14-18) of each model against the DEM stock lines;\n"
+      "  3. a replica of that run with the next seed;\n"
+      "  4. refit the quadratic angle-height laws (Eq. 9) to the replica's angles (out of sample);\n"
+      "  5. the self-adaption growth model (and the one-line and two-line baselines) with those laws;\n"
+      "  6. the volume-ratio error (Eq. 14-18) of each model against the first run's stock lines, free run\n"
+      "     and one-step, beside the floor (the first run against the replica) and do-nothing;\n"
       "  then PNG figures, report.md (a headline table first) and summary.json in the output folder.\n"
       "Each step's result is reused when its inputs are the same (its command, the text of its config and "
       "the\n"

@@ -7,8 +7,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "run_cli.hpp"
 #include "stockline/core/store.hpp"
@@ -18,7 +20,9 @@ namespace fs = std::filesystem;
 TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   const fs::path d = fs::temp_directory_path() / ("stockline_demo_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  const auto r = run_stockline("demo -q --out " + d.string());
+  // One thread per step: the default suite runs beside other jobs on 2 cores, where a step's OpenMP threads
+  // wait on each other (a quick charging run took 8x its single-thread CPU time so).
+  const auto r = run_stockline("demo -q --threads 1 --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "report.md"));
   std::ifstream in(d / "summary.json");
@@ -58,19 +62,42 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   std::ifstream rep(d / "report.md");
   const std::string report((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
   EXPECT_LT(report.find("## Headline"), report.find("## Steps"));
+  // The headline gives validate's floor (from the replica run) and the one-step Er beside the free run.
+  const auto& vs = val->at("summary");
+  EXPECT_TRUE(vs.at("floor_known").get<bool>());
+  const double floor = vs.at("mean_er_circle").at("floor").get<double>();
+  const double one_step = vs.at("mean_er_circle").at("self-adaption 1step").get<double>();
+  auto pct = [](double x) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(1) << 100.0 * x << " %";
+    return o.str();
+  };
+  const auto head = report.substr(0, report.find("## Steps"));
+  EXPECT_NE(head.find("| Er floor, free / one-step (DEM against DEM, V of the circle) | **" + pct(floor)),
+            std::string::npos)
+      << head;
+  EXPECT_NE(head.find(pct(one_step)), std::string::npos) << head;
+  EXPECT_EQ(head.find("not known"), std::string::npos) << head;
+  // The laws were fitted on the replica, not on the run they are validated against.
+  EXPECT_NE(steps.at(3).at("name").get<std::string>().find("refit"), std::string::npos);
+  {
+    std::ifstream cf(d / "coeffs.toml");
+    const std::string coeffs((std::istreambuf_iterator<char>(cf)), std::istreambuf_iterator<char>());
+    EXPECT_NE(coeffs.find("from charging-replica.h5"), std::string::npos) << coeffs;
+  }
 
   // A changed --set reruns that step and every step after it; the steps before are reused.
   auto steps_of = [&](const std::string& args) {
-    const auto r2 = run_stockline("demo -q --out " + d.string() + " " + args);
+    const auto r2 = run_stockline("demo -q --threads 1 --out " + d.string() + " " + args);
     std::ifstream in2(d / "summary.json");
     return std::make_pair(r2, nlohmann::json::parse(in2));
   };
   auto [r2, s2] = steps_of("--set growth.stock_line.nodes=400");
   ASSERT_EQ(r2.code, 0) << r2.output;
   const auto& st2 = s2.at("steps");
-  ASSERT_EQ(st2.size(), 5u);
-  for (int i = 0; i < 3; ++i) EXPECT_TRUE(st2.at(i).at("reused").get<bool>()) << i;
-  for (int i = 3; i < 5; ++i) {
+  ASSERT_EQ(st2.size(), 6u);
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(st2.at(i).at("reused").get<bool>()) << i;
+  for (int i = 4; i < 6; ++i) {
     EXPECT_FALSE(st2.at(i).at("reused").get<bool>()) << i;
     EXPECT_EQ(st2.at(i).at("rerun_reason"), "its inputs changed") << i;
   }
@@ -83,6 +110,7 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   auto [r4, s4] = steps_of("--set charging.charge.circles=3");
   EXPECT_TRUE(s4.at("steps").at(0).at("reused").get<bool>());
   EXPECT_FALSE(s4.at("steps").at(1).at("reused").get<bool>());
+  EXPECT_FALSE(s4.at("steps").at(2).at("reused").get<bool>());  // the replica follows its config
   {
     stockline::core::H5Reader h(d / "charging.h5");
     EXPECT_EQ(h.attr_double("/", "circles_done"), 3.0);
