@@ -116,6 +116,11 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
       "dem_edge_method", "walk", {"walk", "cumulative"},
       "edges = dem: the seed's walk from the maximum to the dem_threshold points, or the "
       "dem_threshold and 1 - dem_threshold quantiles of the cumulative mass (core/landing.hpp)"));
+  const std::vector<std::string> edge_files = tr.strings_or(
+      "dem_edge_files", {},
+      "edges = dem: further DEM `charging` runs of the same case (other seeds); each circle's radial mass "
+      "fraction is the mean over dem_file and these before the edges and centroid are taken (program, "
+      "density and initial line stay dem_file's)");
   g.dem_centroid = tr.boolean_or("dem_centroid", true,
                                  "edges = dem: the centroid at the DEM maximum (else the chute model)");
   const std::string drag =
@@ -150,6 +155,13 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   if (!dem_file.empty()) {
     cfg.dem_file = resolve(tr, dem_file);
     if (!fs::exists(cfg.dem_file)) tr.fail("dem_file", "no such file: " + cfg.dem_file.string());
+  }
+  if (!edge_files.empty() && g.edges != EdgeSource::kDem)
+    tr.fail("dem_edge_files", "dem_edge_files needs edges = \"dem\" and trajectory.dem_file");
+  for (const auto& f : edge_files) {
+    cfg.dem_edge_files.push_back(resolve(tr, f));
+    if (!fs::exists(cfg.dem_edge_files.back()))
+      tr.fail("dem_edge_files", "no such file: " + cfg.dem_edge_files.back().string());
   }
 
   // ---- angles ----
@@ -366,13 +378,38 @@ void load_dem_inputs(GrowthConfig& cfg) {
     g.initial = StockLine::resampled(dem.initial_r, dem.initial_z, g.throat_radius_m, g.nodes);
   }
   if (g.edges != EdgeSource::kDem) return;
+  // Further runs for the mean mass fraction: the same radial bins, at least as many circles, each with one.
+  std::vector<core::ChargingResultFile> others;
+  for (const auto& p : cfg.dem_edge_files) {
+    others.push_back(core::read_charging(p));
+    const auto& o = others.back();
+    const std::string of = p.string();
+    if (o.radial_bins_r.size() != dem.radial_bins_r.size() ||
+        !std::equal(o.radial_bins_r.begin(), o.radial_bins_r.end(), dem.radial_bins_r.begin(),
+                    [](double a, double b) { return std::abs(a - b) <= 1e-12; }))
+      throw core::InputError(of + ": /radial_bins_r differs from " + file +
+                             "'s (trajectory.dem_edge_files must be runs of the same case)");
+    if (o.circles.size() < dem.circles.size())
+      throw core::InputError(of + ": " + std::to_string(o.circles.size()) + " circles, " + file + " has " +
+                             std::to_string(dem.circles.size()) + " (trajectory.dem_edge_files)");
+  }
   g.dem_landing.clear();
-  for (const auto& c : dem.circles) {
+  for (std::size_t k = 0; k < dem.circles.size(); ++k) {
+    const auto& c = dem.circles[k];
     const std::string base = "/circles/" + c.name + "/";
     if (!dem.radial_bins_r.empty() && !c.mass_fraction.empty()) {
+      std::vector<double> fraction = c.mass_fraction;
+      for (const auto& o : others) {
+        const auto& f = o.circles[k].mass_fraction;
+        if (f.size() != fraction.size())
+          throw core::InputError(o.file.string() + ": /circles/" + o.circles[k].name +
+                                 "/mass_fraction missing or of another length (trajectory.dem_edge_files)");
+        for (std::size_t i = 0; i < f.size(); ++i) fraction[i] += f[i];
+      }
+      for (double& x : fraction) x /= static_cast<double>(1 + others.size());
       try {
         g.dem_landing.push_back(
-            landing_from_mass_fraction(dem.radial_bins_r, c.mass_fraction, cfg.dem_threshold, cfg.dem_edges));
+            landing_from_mass_fraction(dem.radial_bins_r, fraction, cfg.dem_threshold, cfg.dem_edges));
       } catch (const core::InputError& e) {
         throw core::InputError(file + ": " + base + "mass_fraction: " + e.what());
       }

@@ -11,6 +11,8 @@
 #include "../cli/run_cli.hpp"
 #include "stockline/core/charging_result.hpp"
 #include "stockline/core/store.hpp"
+#include "stockline/growth/growth_config.hpp"
+#include "stockline/growth/growth_model.hpp"
 #include "test_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -213,6 +215,60 @@ TEST(GrowthCli, SetVolumeIsTheDemChargedVolumeAtTheDemDensity) {
                     " --set material.bulk_density_kg_per_m3=500 -q");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("bulk_density_from_dem"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
+// trajectory.dem_edge_files: the edges come from the mean radial mass fraction of dem_file and the further
+// runs, circle by circle (two Gaussian landings 10 mm apart: the mean's centroid lies between them).
+TEST(GrowthCli, DemEdgeFilesTakeTheEdgesFromTheMeanMassFraction) {
+  const fs::path d = growth_test::temp_dir("edgefiles");
+  ASSERT_EQ(run_stockline("growth " + kShipped.string() + " --out " + (d / "model.h5").string() + " -q").code,
+            0);
+  write_synthetic_charging(d / "a.h5", d / "model.h5", 0.0, 0.200);
+  write_synthetic_charging(d / "b.h5", d / "model.h5", 0.0, 0.210);
+  std::string cfg = chain_config(d / "a.h5");
+  const std::string key = "[trajectory]\n";
+  growth_test::write_file(d / "one.toml", cfg);
+  cfg.insert(cfg.find(key) + key.size(), "dem_edge_files = [\"b.h5\"]\n");
+  growth_test::write_file(d / "two.toml", cfg);
+  using namespace stockline;
+  const growth::GrowthConfig one = growth::growth_config_from_file(d / "one.toml", {});
+  const growth::GrowthConfig two = growth::growth_config_from_file(d / "two.toml", {});
+  const auto a = core::read_charging(d / "a.h5"), b = core::read_charging(d / "b.h5");
+  ASSERT_EQ(two.setup.dem_landing.size(), a.circles.size());
+  for (std::size_t k = 0; k < a.circles.size(); ++k) {
+    std::vector<double> mean(a.circles[k].mass_fraction.size());
+    for (std::size_t i = 0; i < mean.size(); ++i)
+      mean[i] = 0.5 * (a.circles[k].mass_fraction[i] + b.circles[k].mass_fraction[i]);
+    const auto want = growth::landing_from_mass_fraction(a.radial_bins_r, mean, 0.03);
+    EXPECT_DOUBLE_EQ(two.setup.dem_landing[k].lower, want.lower) << k;
+    EXPECT_DOUBLE_EQ(two.setup.dem_landing[k].centroid, want.centroid) << k;
+    EXPECT_DOUBLE_EQ(two.setup.dem_landing[k].upper, want.upper) << k;
+    // The mean's centroid lies between the two runs' (200 and 210 mm), a's alone at 200 mm.
+    EXPECT_NEAR(one.setup.dem_landing[k].centroid, 0.200, 1e-3) << k;
+    EXPECT_NEAR(two.setup.dem_landing[k].centroid, 0.205, 1.5e-3) << k;
+  }
+  // Program, density and initial line stay dem_file's.
+  EXPECT_EQ(two.setup.program.size(), one.setup.program.size());
+  EXPECT_EQ(two.setup.bulk_density, one.setup.bulk_density);
+  // A run with fewer circles is refused, naming the file and the key.
+  {
+    core::ChargingResultFile f = core::read_charging(d / "b.h5");
+    f.circles.resize(3);
+    H5Writer w(d / "short.h5");
+    core::write_charging(w, f);
+    w.commit();
+  }
+  std::string bad = chain_config(d / "a.h5");
+  bad.insert(bad.find(key) + key.size(), "dem_edge_files = [\"short.h5\"]\n");
+  growth_test::write_file(d / "bad.toml", bad);
+  try {
+    growth::growth_config_from_file(d / "bad.toml", {});
+    ADD_FAILURE() << "a shorter run was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("short.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dem_edge_files"), std::string::npos) << e.what();
+  }
   fs::remove_all(d);
 }
 

@@ -5,10 +5,11 @@
 # seeds 103-128 in order: `stockline validate` against the ensemble mean with the floor measured on the
 # disjoint replica ensembles of N that the other pool seeds make (--replica) and estimated from the
 # reference's own spread (--split-floor), each model in free run and one-step, both readings of V; and the
-# whole pool (N = 26) with the split floor only (no disjoint replicas are left).
+# whole pool (N = 26) with the split floor only (no disjoint replicas are left). Each N once more with the
+# model's edges from the mean mass fraction of the reference's runs (trajectory.dem_edge_files).
 # Writes the summaries (CSV) next to this script, everything else into $OUT.
 # Usage: bash docs/data/validation/run_ensemble_study.sh [build/release/stockline]
-#   DEM runs missing from $OUT/dem are made one at a time (nice 10, one thread): ~35 s CPU each.
+#   DEM runs missing from $OUT/dem are made one at a time (nice 10, one thread): ~25 s CPU each.
 set -euo pipefail
 src="$(cd "$(dirname "$0")/../../.." && pwd)"
 bin=$(realpath "${1:-$src/build/release/stockline}")
@@ -54,7 +55,7 @@ PY
 "$bin" refit "$out/fit-points.csv" -q --out "$out/laws.toml" --report "$out/refit.h5" > /dev/null
 hmin=$(python3 -c "
 import csv; print(min(float(r['h_m']) for r in csv.DictReader(open('$out/fit-points.csv')) if r['phi_in_deg'] and r['phi_out_deg']))")
-growth_cfg() {  # $1: the DEM run that gives program, edges, density and initial line
+growth_cfg() {  # $1: the DEM run that gives program, edges, density and initial line; $2: further edge runs
   cat <<TOML
 kind = "growth"
 name = "ensemble-study-NA-3"
@@ -73,6 +74,7 @@ entry_speed_m_per_s = 1.0
 normal_load = "floor"
 [trajectory]
 dem_file = "$1"
+dem_edge_files = [${2:-}]
 [angles]
 law_file = "$out/laws.toml"
 coefficients = "case"
@@ -99,6 +101,14 @@ for n in "${sizes[@]}"; do
   [ "${#reps[@]}" -gt 0 ] && reps=(--replica "${reps[@]}")
   "$bin" validate "$out/model.h5" "${ref[@]}" "${reps[@]}" "${split[@]}" \
     --out "$out/v-N$n.h5" --json > "$out/v-N$n.json" 2> "$out/v-N$n.txt"
+  # The model with its edges from the reference's mean mass fraction (trajectory.dem_edge_files: the other
+  # members), everything else as above.
+  others=""
+  for ((i = 1; i < n; i++)); do others+="${others:+, }\"$out/dem/s${pool[i]}.h5\""; done
+  growth_cfg "$out/dem/s${pool[0]}.h5" "$others" > "$out/growth-edges-N$n.toml"
+  "$bin" growth "$out/growth-edges-N$n.toml" -q --out "$out/model-edges-N$n.h5" > /dev/null
+  "$bin" validate "$out/model-edges-N$n.h5" "${ref[@]}" --out "$out/v-edges-N$n.h5" --json \
+    > "$out/v-edges-N$n.json" 2> "$out/v-edges-N$n.txt"
 done
 # Summaries: the floors and model means per N and reading; every circle for every N.
 python3 - "$out" "$here" "${sizes[@]}" <<'PY'
@@ -111,28 +121,35 @@ cols = ["floor", "floor-1step", "floor-split", "floor-split-1step", "do-nothing"
 name = lambda c: c.replace(" ", "_").replace("-", "_") + "_pct"
 with open(f"{here}/quick-NA-3-ensemble-floors.csv", "w") as f:
     f.write("N,reading,replica_groups,reference_cpu_s,floor_cpu_s_replicas,floor_cpu_s_split,"
-            + ",".join(name(c) for c in cols) + ",max_floor_pct,max_floor_split_pct\n")
+            + ",".join(name(c) for c in cols)
+            + ",max_floor_pct,max_floor_split_pct,self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct\n")
     for n in sizes:
         j = json.load(open(f"{out}/v-N{n}.json"))
         for reading in ("circle", "cumulative"):
             m, er = j["mean_er_" + reading], j["er_" + reading]
             mx = max(er["floor"]) if "floor" in er else float("nan")
             mxs = max(er["floor-split"]) if "floor-split" in er else float("nan")
+            me = json.load(open(f"{out}/v-edges-N{n}.json"))["mean_er_" + reading]
             f.write(f"{n},{reading},{j.get('floor_replicas', 0)},{n * cpu_run:.0f},{2 * n * cpu_run:.0f},"
                     f"{n * cpu_run if n >= 2 else float('nan'):.0f},"
                     + ",".join(f"{100 * m[c]:.1f}" if c in m and m[c] is not None else "nan" for c in cols)
-                    + f",{100 * mx:.1f},{100 * mxs:.1f}\n")
+                    + f",{100 * mx:.1f},{100 * mxs:.1f},{100 * me['self-adaption free']:.1f},"
+                    f"{100 * me['self-adaption 1step']:.1f}\n")
 with open(f"{here}/quick-NA-3-ensemble-circles.csv", "w") as f:
     f.write("N,reading,circle," + ",".join(name(c) for c in cols)
-            + ",apparent_volume_ratio,flags_self_adaption_free,flags_self_adaption_1step\n")
+            + ",apparent_volume_ratio,flags_self_adaption_free,flags_self_adaption_1step"
+            + ",self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct\n")
     for n in sizes:
         j = json.load(open(f"{out}/v-N{n}.json"))
+        je = json.load(open(f"{out}/v-edges-N{n}.json"))
         for reading in ("circle", "cumulative"):
             er = j["er_" + reading]
+            ee = je["er_" + reading]
             for k in range(j["circles"]):
                 vals = [er[c][k] if c in er and er[c][k] is not None else float("nan") for c in cols]
                 f.write(f"{n},{reading},{k + 1}," + ",".join(f"{100 * x:.1f}" for x in vals)
                         + f",{j['apparent_volume_ratio'][k]:.3f},{j['flags_free']['self-adaption'][k]},"
-                        f"{j['flags_one_step']['self-adaption'][k]}\n")
+                        f"{j['flags_one_step']['self-adaption'][k]},{100 * ee['self-adaption free'][k]:.1f},"
+                        f"{100 * ee['self-adaption 1step'][k]:.1f}\n")
 PY
 echo "study written to $out; summaries in $here"

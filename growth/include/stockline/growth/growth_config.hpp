@@ -19,6 +19,9 @@ struct GrowthConfig {
   std::string law_origin;          // the law file path, or "<inline [angles.law]>"
   std::string coefficients;        // "surfaces", "case" or "match"
   std::filesystem::path dem_file;  // empty when no DEM input is used
+  // Further DEM runs of the same case whose radial mass fractions are averaged with dem_file's, circle by
+  // circle, before the edges and centroid are taken (edges = dem); empty: dem_file's alone.
+  std::vector<std::filesystem::path> dem_edge_files;
   bool initial_from_dem = false;
   double dem_threshold = 0.03;
   core::LandingMethod dem_edges = core::LandingMethod::kWalk;
