@@ -141,7 +141,8 @@ std::string headline(const std::vector<StepResult>& results, const fs::path& out
   for (const auto& r : results)
     if (r.name.rfind("charge", 0) == 0) {
       const auto& s = r.summary;
-      md << "| charging cost | " << fixed(r.wall_s, 0) << " s wall, " << fixed(r.cpu_s, 0) << " s CPU"
+      md << "| charging cost" << (r.name.find("replica") != std::string::npos ? ", replica" : "") << " | "
+         << fixed(r.wall_s, 0) << " s wall, " << fixed(r.cpu_s, 0) << " s CPU"
          << (r.reused ? " (reused)" : "") << " | "
          << (s.contains("circles_done") ? s["circles_done"].dump() : "?") << " circles, case "
          << s.value("case_name", std::string("?")) << " |\n";
