@@ -121,6 +121,11 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
       "edges = dem: further DEM `charging` runs of the same case (other seeds); each circle's radial mass "
       "fraction is the mean over dem_file and these before the edges and centroid are taken (program, "
       "density and initial line stay dem_file's)");
+  cfg.dem_edge_mean_of_edges =
+      tr.choice_or(
+          "dem_edge_average", "fraction", {"fraction", "edges"},
+          "with dem_edge_files: the edges of the runs' mean mass fraction, or the mean of each run's "
+          "edges and centroid") == "edges";
   g.dem_centroid = tr.boolean_or("dem_centroid", true,
                                  "edges = dem: the centroid at the DEM maximum (else the chute model)");
   const std::string drag =
@@ -399,20 +404,34 @@ void load_dem_inputs(GrowthConfig& cfg) {
     const std::string base = "/circles/" + c.name + "/";
     if (!dem.radial_bins_r.empty() && !c.mass_fraction.empty()) {
       std::vector<double> fraction = c.mass_fraction;
+      LandingRadii sum;
+      const double w = 1.0 / static_cast<double>(1 + others.size());
+      auto landing_of = [&](const std::vector<double>& f, const std::string& where) {
+        try {
+          return landing_from_mass_fraction(dem.radial_bins_r, f, cfg.dem_threshold, cfg.dem_edges);
+        } catch (const core::InputError& e) {
+          throw core::InputError(where + ": " + base + "mass_fraction: " + e.what());
+        }
+      };
+      if (cfg.dem_edge_mean_of_edges) {
+        const LandingRadii l = landing_of(fraction, file);
+        sum = {w * l.lower, w * l.centroid, w * l.upper};
+      }
       for (const auto& o : others) {
         const auto& f = o.circles[k].mass_fraction;
         if (f.size() != fraction.size())
           throw core::InputError(o.file.string() + ": /circles/" + o.circles[k].name +
                                  "/mass_fraction missing or of another length (trajectory.dem_edge_files)");
+        if (cfg.dem_edge_mean_of_edges) {
+          const LandingRadii l = landing_of(f, o.file.string());
+          sum.lower += w * l.lower;
+          sum.centroid += w * l.centroid;
+          sum.upper += w * l.upper;
+        }
         for (std::size_t i = 0; i < f.size(); ++i) fraction[i] += f[i];
       }
-      for (double& x : fraction) x /= static_cast<double>(1 + others.size());
-      try {
-        g.dem_landing.push_back(
-            landing_from_mass_fraction(dem.radial_bins_r, fraction, cfg.dem_threshold, cfg.dem_edges));
-      } catch (const core::InputError& e) {
-        throw core::InputError(file + ": " + base + "mass_fraction: " + e.what());
-      }
+      for (double& x : fraction) x *= w;
+      g.dem_landing.push_back(cfg.dem_edge_mean_of_edges ? sum : landing_of(fraction, file));
     } else if (c.landing_r_centroid_m && c.landing_r_lower_m && c.landing_r_upper_m) {
       g.dem_landing.push_back({*c.landing_r_lower_m, *c.landing_r_centroid_m, *c.landing_r_upper_m});
     } else {

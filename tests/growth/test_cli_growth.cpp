@@ -248,6 +248,21 @@ TEST(GrowthCli, DemEdgeFilesTakeTheEdgesFromTheMeanMassFraction) {
     EXPECT_NEAR(one.setup.dem_landing[k].centroid, 0.200, 1e-3) << k;
     EXPECT_NEAR(two.setup.dem_landing[k].centroid, 0.205, 1.5e-3) << k;
   }
+  // dem_edge_average = "edges": the mean of the two runs' own edges instead.
+  cfg.insert(cfg.find(key) + key.size(), "dem_edge_average = \"edges\"\n");
+  growth_test::write_file(d / "mean-of-edges.toml", cfg);
+  const growth::GrowthConfig moe = growth::growth_config_from_file(d / "mean-of-edges.toml", {});
+  for (std::size_t k = 0; k < a.circles.size(); ++k) {
+    const auto la = growth::landing_from_mass_fraction(a.radial_bins_r, a.circles[k].mass_fraction, 0.03);
+    const auto lb = growth::landing_from_mass_fraction(b.radial_bins_r, b.circles[k].mass_fraction, 0.03);
+    EXPECT_NEAR(moe.setup.dem_landing[k].lower, 0.5 * (la.lower + lb.lower), 1e-15) << k;
+    EXPECT_NEAR(moe.setup.dem_landing[k].centroid, 0.5 * (la.centroid + lb.centroid), 1e-15) << k;
+    EXPECT_NEAR(moe.setup.dem_landing[k].upper, 0.5 * (la.upper + lb.upper), 1e-15) << k;
+    // Two equal shapes 10 mm apart: the mean fraction is wider than either, so its edges are further apart.
+    EXPECT_GT(two.setup.dem_landing[k].upper - two.setup.dem_landing[k].lower,
+              moe.setup.dem_landing[k].upper - moe.setup.dem_landing[k].lower)
+        << k;
+  }
   // Program, density and initial line stay dem_file's.
   EXPECT_EQ(two.setup.program.size(), one.setup.program.size());
   EXPECT_EQ(two.setup.bulk_density, one.setup.bulk_density);

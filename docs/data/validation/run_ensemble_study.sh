@@ -6,7 +6,8 @@
 # disjoint replica ensembles of N that the other pool seeds make (--replica) and estimated from the
 # reference's own spread (--split-floor), each model in free run and one-step, both readings of V; and the
 # whole pool (N = 26) with the split floor only (no disjoint replicas are left). Each N once more with the
-# model's edges from the mean mass fraction of the reference's runs (trajectory.dem_edge_files).
+# model's edges from the mean mass fraction of the reference's runs (trajectory.dem_edge_files), and once with
+# the mean of the runs' edges (dem_edge_average = "edges").
 # Writes the summaries (CSV) next to this script, everything else into $OUT.
 # Usage: bash docs/data/validation/run_ensemble_study.sh [build/release/stockline]
 #   DEM runs missing from $OUT/dem are made one at a time (nice 10, one thread): ~25 s CPU each.
@@ -55,7 +56,8 @@ PY
 "$bin" refit "$out/fit-points.csv" -q --out "$out/laws.toml" --report "$out/refit.h5" > /dev/null
 hmin=$(python3 -c "
 import csv; print(min(float(r['h_m']) for r in csv.DictReader(open('$out/fit-points.csv')) if r['phi_in_deg'] and r['phi_out_deg']))")
-growth_cfg() {  # $1: the DEM run that gives program, edges, density and initial line; $2: further edge runs
+growth_cfg() {  # $1: the DEM run that gives program, edges, density and initial line; $2: further edge runs;
+  # $3: how they are combined (fraction or edges)
   cat <<TOML
 kind = "growth"
 name = "ensemble-study-NA-3"
@@ -75,6 +77,7 @@ normal_load = "floor"
 [trajectory]
 dem_file = "$1"
 dem_edge_files = [${2:-}]
+dem_edge_average = "${3:-fraction}"
 [angles]
 law_file = "$out/laws.toml"
 coefficients = "case"
@@ -109,6 +112,11 @@ for n in "${sizes[@]}"; do
   "$bin" growth "$out/growth-edges-N$n.toml" -q --out "$out/model-edges-N$n.h5" > /dev/null
   "$bin" validate "$out/model-edges-N$n.h5" "${ref[@]}" --out "$out/v-edges-N$n.h5" --json \
     > "$out/v-edges-N$n.json" 2> "$out/v-edges-N$n.txt"
+  # And with the mean of each run's edges (dem_edge_average = "edges").
+  growth_cfg "$out/dem/s${pool[0]}.h5" "$others" edges > "$out/growth-moe-N$n.toml"
+  "$bin" growth "$out/growth-moe-N$n.toml" -q --out "$out/model-moe-N$n.h5" > /dev/null
+  "$bin" validate "$out/model-moe-N$n.h5" "${ref[@]}" --out "$out/v-moe-N$n.h5" --json \
+    > "$out/v-moe-N$n.json" 2> "$out/v-moe-N$n.txt"
 done
 # Summaries: the floors and model means per N and reading; every circle for every N.
 python3 - "$out" "$here" "${sizes[@]}" <<'PY'
@@ -122,7 +130,8 @@ name = lambda c: c.replace(" ", "_").replace("-", "_") + "_pct"
 with open(f"{here}/quick-NA-3-ensemble-floors.csv", "w") as f:
     f.write("N,reading,replica_groups,reference_cpu_s,floor_cpu_s_replicas,floor_cpu_s_split,"
             + ",".join(name(c) for c in cols)
-            + ",max_floor_pct,max_floor_split_pct,self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct\n")
+            + ",max_floor_pct,max_floor_split_pct,self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct"
+            + ",self_adaption_free_mean_of_edges_pct,self_adaption_1step_mean_of_edges_pct\n")
     for n in sizes:
         j = json.load(open(f"{out}/v-N{n}.json"))
         for reading in ("circle", "cumulative"):
@@ -130,26 +139,32 @@ with open(f"{here}/quick-NA-3-ensemble-floors.csv", "w") as f:
             mx = max(er["floor"]) if "floor" in er else float("nan")
             mxs = max(er["floor-split"]) if "floor-split" in er else float("nan")
             me = json.load(open(f"{out}/v-edges-N{n}.json"))["mean_er_" + reading]
+            mo = json.load(open(f"{out}/v-moe-N{n}.json"))["mean_er_" + reading]
             f.write(f"{n},{reading},{j.get('floor_replicas', 0)},{n * cpu_run:.0f},{2 * n * cpu_run:.0f},"
                     f"{n * cpu_run if n >= 2 else float('nan'):.0f},"
                     + ",".join(f"{100 * m[c]:.1f}" if c in m and m[c] is not None else "nan" for c in cols)
                     + f",{100 * mx:.1f},{100 * mxs:.1f},{100 * me['self-adaption free']:.1f},"
-                    f"{100 * me['self-adaption 1step']:.1f}\n")
+                    f"{100 * me['self-adaption 1step']:.1f},{100 * mo['self-adaption free']:.1f},"
+                    f"{100 * mo['self-adaption 1step']:.1f}\n")
 with open(f"{here}/quick-NA-3-ensemble-circles.csv", "w") as f:
     f.write("N,reading,circle," + ",".join(name(c) for c in cols)
             + ",apparent_volume_ratio,flags_self_adaption_free,flags_self_adaption_1step"
-            + ",self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct\n")
+            + ",self_adaption_free_mean_edges_pct,self_adaption_1step_mean_edges_pct"
+            + ",self_adaption_free_mean_of_edges_pct,self_adaption_1step_mean_of_edges_pct\n")
     for n in sizes:
         j = json.load(open(f"{out}/v-N{n}.json"))
         je = json.load(open(f"{out}/v-edges-N{n}.json"))
+        jo = json.load(open(f"{out}/v-moe-N{n}.json"))
         for reading in ("circle", "cumulative"):
             er = j["er_" + reading]
             ee = je["er_" + reading]
+            eo = jo["er_" + reading]
             for k in range(j["circles"]):
                 vals = [er[c][k] if c in er and er[c][k] is not None else float("nan") for c in cols]
                 f.write(f"{n},{reading},{k + 1}," + ",".join(f"{100 * x:.1f}" for x in vals)
                         + f",{j['apparent_volume_ratio'][k]:.3f},{j['flags_free']['self-adaption'][k]},"
                         f"{j['flags_one_step']['self-adaption'][k]},{100 * ee['self-adaption free'][k]:.1f},"
-                        f"{100 * ee['self-adaption 1step'][k]:.1f}\n")
+                        f"{100 * ee['self-adaption 1step'][k]:.1f},{100 * eo['self-adaption free'][k]:.1f},"
+                        f"{100 * eo['self-adaption 1step'][k]:.1f}\n")
 PY
 echo "study written to $out; summaries in $here"

@@ -22,6 +22,8 @@ struct GrowthConfig {
   // Further DEM runs of the same case whose radial mass fractions are averaged with dem_file's, circle by
   // circle, before the edges and centroid are taken (edges = dem); empty: dem_file's alone.
   std::vector<std::filesystem::path> dem_edge_files;
+  // How the runs are combined: the edges of the mean mass fraction (false), or the mean of each run's edges.
+  bool dem_edge_mean_of_edges = false;
   bool initial_from_dem = false;
   double dem_threshold = 0.03;
   core::LandingMethod dem_edges = core::LandingMethod::kWalk;
