@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""The active set's speed-up on a charging run (docs/benchmarks-dem.md, "Active set").
+
+The same case, seed and thread count with and without `[run.active_set] enabled`, one after the other in
+this run: each run's wall time and CPU time (user + system of the child, from getrusage), their ratios,
+the particles at the end. Runs under `nice -n 10` with `--threads 1` (a shared machine: other jobs beside
+stretch the wall time, the CPU time much less).
+
+Usage: bench/dem/bench_active_set.py STOCKLINE OUTDIR [--circles N] [--config FILE] [--sector]
+                                       [--set KEY=VALUE ...]
+  --sector   run the case in a 10 deg periodic sector (furnace.sector_deg = 10, side = "periodic",
+             inner radius and monitors from 60 mm), e.g. the paper's NA-3 with the full size distribution
+  --set      passed to both runs (e.g. run.active_set.rest_time_s=0.05)
+Writes OUTDIR/full.h5, OUTDIR/active.h5 and OUTDIR/timings.csv.
+"""
+import argparse
+import csv
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+
+def run(binary, config, out, sets):
+    cmd = ["nice", "-n", "10", binary, "simulate", config, "--threads", "1", "--quiet", "--json", "--out", out]
+    for s in sets:
+        cmd += ["--set", s]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    res = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if res.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed with exit {res.returncode}")
+    return wall, cpu, json.loads(res.stdout)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("stockline")
+    ap.add_argument("outdir")
+    ap.add_argument("--circles", type=int, default=2)
+    ap.add_argument("--config", default="configs/cases/paper/NA-3.toml")
+    ap.add_argument("--sector", action="store_true")
+    ap.add_argument("--set", action="append", default=[])
+    a = ap.parse_args()
+    os.makedirs(a.outdir, exist_ok=True)
+    sets = [f"charge.circles={a.circles}"] + a.set
+    if a.sector:
+        sets += ["furnace.sector_deg=10", 'furnace.side="periodic"', "furnace.inner_radius_mm=60",
+                 "monitors.r_min_mm=60"]
+    rows = []
+    for name, on in (("full", "false"), ("active", "true")):
+        wall, cpu, js = run(a.stockline, a.config, os.path.join(a.outdir, name + ".h5"),
+                            sets + [f"run.active_set.enabled={on}"])
+        per_circle = [c.get("wall_time_s") for c in js.get("circles", [])]
+        rows.append({"run": name, "circles": js.get("circles_done"), "wall_s": f"{wall:.2f}",
+                     "cpu_s": f"{cpu:.2f}", "status": js.get("status"),
+                     "circle_wall_s": " ".join(f"{x:.2f}" for x in per_circle if x is not None)})
+        print(f"{name}: wall {wall:.1f} s, cpu {cpu:.1f} s, circles {rows[-1]['circle_wall_s']}", flush=True)
+    with open(os.path.join(a.outdir, "timings.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    f, s = rows
+    print(f"speed-up (full / active): wall {float(f['wall_s']) / float(s['wall_s']):.2f}x, "
+          f"cpu {float(f['cpu_s']) / float(s['cpu_s']):.2f}x")
+
+
+if __name__ == "__main__":
+    main()
