@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -697,6 +698,28 @@ double H5Reader::scalar(const std::string& path) const {
 }
 
 namespace {
+// Variable-length strings live in the file's global heap, whose object sizes HDF5 1.10 trusts when it
+// copies them out: a damaged heap makes the read copy past its buffer (a segfault inside the library, not an
+// error it reports; seen on byte-flipped calibration histories and refit reports). So the read is made
+// first in a forked child that only says whether it finished; the caller reads only after it did. Returns
+// false when the child was killed by a signal or did not finish within 60 s.
+template <class Probe>
+bool finishes_in_child(Probe&& probe) {
+  const pid_t pid = ::fork();
+  if (pid < 0) return true;  // no child to spare: read directly
+  if (pid == 0) ::_exit(probe() ? 0 : 1);
+  int status = 0;
+  for (int k = 0; k < 60000; ++k) {
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    if (w == pid) return !WIFSIGNALED(status);
+    if (w < 0 && errno != EINTR) return true;
+    ::usleep(1000);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return false;
+}
+
 // Strings from a dataset or attribute of string type, variable or fixed length. `read` reads into a
 // buffer with a memory type.
 template <class Read, class Fail>
@@ -709,6 +732,12 @@ std::vector<std::string> read_strings(hid_t ftype, hid_t space, std::size_t n, R
   if (!mem.ok()) fail("cannot read its string type (corrupted file?)");
   if (var > 0) {
     std::vector<char*> ptrs(n, nullptr);
+    if (!finishes_in_child([&] {
+          if (read(mem.id, static_cast<void*>(ptrs.data())) < 0) return false;
+          H5Dvlen_reclaim(mem.id, space, H5P_DEFAULT, ptrs.data());
+          return true;
+        }))
+      fail("has damaged variable-length strings: reading them crashes the HDF5 library (corrupted file?)");
     if (read(mem.id, static_cast<void*>(ptrs.data())) < 0)
       fail("cannot be read as strings (corrupted file?)");
     for (auto* p : ptrs) out.emplace_back(p ? p : "");

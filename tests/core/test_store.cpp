@@ -212,6 +212,43 @@ TEST(Store, ReaderChecksShapeAndTypeBeforeReading) {
   EXPECT_NE(message_of([&] { r.integers("/huge"); }).find("/huge"), std::string::npos);
 }
 
+// A variable-length string whose object in the global heap claims a size far beyond the heap: HDF5 1.10
+// copies that many bytes (a segfault in the library); the reader refuses it as a damaged file instead.
+TEST(Store, DamagedVariableLengthStringsAreRefusedNotCrashedOn) {
+  const fs::path f = file_with("vlen.h5", [](hid_t id) {
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    hid_t sc = H5Screate(H5S_SCALAR);
+    hid_t d = H5Dcreate2(id, "/text", t, sc, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char* v = "a variable-length string in the global heap";
+    H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v);
+    H5Dclose(d);
+    H5Sclose(sc);
+    H5Tclose(t);
+  });
+  EXPECT_EQ(H5Reader(f).string("/text"), "a variable-length string in the global heap");
+  // The global heap collection: "GCOL", version, 3 reserved, collection size (8); then object 1: index (2),
+  // reference count (2), reserved (4), size (8). Its size becomes 2^40 bytes.
+  std::string bytes;
+  {
+    std::ifstream in(f, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = bytes.find("GCOL");
+  ASSERT_NE(at, std::string::npos);
+  const std::uint64_t huge = std::uint64_t{1} << 40;
+  for (int k = 0; k < 8; ++k) bytes[at + 24 + k] = static_cast<char>((huge >> (8 * k)) & 0xff);
+  {
+    std::ofstream out(f, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  H5Reader r(f);
+  const std::string m = message_of([&] { r.string("/text"); });
+  EXPECT_NE(m.find(f.string()), std::string::npos) << m;
+  EXPECT_NE(m.find("/text"), std::string::npos) << m;
+  EXPECT_NE(m.find("damaged variable-length strings"), std::string::npos) << m;
+}
+
 TEST(Store, WriterRefusesDevicesFoldersAndInputs) {
   const fs::path d = temp_dir();
   fs::create_directories(d / "folder");

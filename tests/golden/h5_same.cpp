@@ -2,7 +2,8 @@
 // difference) when not, 2 when a file cannot be read. Every group, dataset and attribute is compared by
 // name, datatype class and size, shape and raw bytes (NaN payloads included), in both directions. What is
 // allowed to differ between two runs of the same inputs is skipped: the provenance attributes that name the
-// build, the time and the command line, and wall-clock measurements (kVolatile).
+// build, the time and the command line, and wall-clock measurements and what follows from them alone
+// (kVolatile; the accuracy study's /pareto flags compare the settings' wall times).
 #include <hdf5.h>
 
 #include <cstdio>
@@ -14,10 +15,17 @@
 
 namespace {
 
-const std::set<std::string> kVolatile = {
-    "created_utc",   "git_revision",        "stockline_version", "command",
-    "config_source", "wall_time",           "wall_time_s",       "wall_s",
-    "cpu_time_s",    "particle_steps_per_s"};
+const std::set<std::string> kVolatile = {"created_utc",
+                                         "git_revision",
+                                         "stockline_version",
+                                         "command",
+                                         "config_source",
+                                         "wall_time",
+                                         "wall_time_s",
+                                         "wall_s",
+                                         "cpu_time_s",
+                                         "particle_steps_per_s",
+                                         "pareto"};
 
 struct Blob {
   H5T_class_t cls = H5T_NO_CLASS;

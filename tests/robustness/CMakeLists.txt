@@ -4,10 +4,13 @@
 # in the default suite, the whole corpus and every kill under `robustness;slow`.
 add_executable(make_bad_h5 make_bad_h5.cpp)
 target_link_libraries(make_bad_h5 PRIVATE stockline::hdf5 stockline::warnings)
+# Every object of a damaged file read through core::H5Reader in every way (the data part runs it on each).
+add_executable(read_all_h5 read_all_h5.cpp)
+target_link_libraries(read_all_h5 PRIVATE stockline::core stockline::hdf5 stockline::warnings)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND AND TARGET h5_same)
   set(_args ${CMAKE_CURRENT_SOURCE_DIR}/robustness.py --stockline $<TARGET_FILE:stockline>
-            --bad-h5 $<TARGET_FILE:make_bad_h5> --h5-same $<TARGET_FILE:h5_same> --src ${PROJECT_SOURCE_DIR})
+            --bad-h5 $<TARGET_FILE:make_bad_h5> --read-all $<TARGET_FILE:read_all_h5> --h5-same $<TARGET_FILE:h5_same> --src ${PROJECT_SOURCE_DIR})
   add_test(NAME robustness.fast
            COMMAND ${Python3_EXECUTABLE} ${_args} --work ${CMAKE_CURRENT_BINARY_DIR}/fast --part configs --part data
                    --part outputs --part disk --part kill-simulate --limit 60)

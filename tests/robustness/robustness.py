@@ -394,11 +394,14 @@ def part_data(args, t, limit):
         del srcs["calibration"]
     growth_cfg = os.path.join(args.src, "configs", "demo", "growth.toml")
 
+    # Each command writes into a folder of its own: the commands of one variant run side by side, and what
+    # one of them wrote must not count as left behind by another.
     def commands(kind, x, out_dir):
         if kind == "charging":
-            return [["refit", x, "--out", os.path.join(out_dir, "c.toml")],
-                    ["validate", srcs["growth"], x, "--out", os.path.join(out_dir, "v.h5")],
-                    ["growth", growth_cfg, "--set", "trajectory.dem_file=%s" % x, "--out", os.path.join(out_dir, "g.h5")]]
+            return [["refit", x, "--out", os.path.join(out_dir, "refit", "c.toml")],
+                    ["validate", srcs["growth"], x, "--out", os.path.join(out_dir, "validate", "v.h5")],
+                    ["growth", growth_cfg, "--set", "trajectory.dem_file=%s" % x, "--out",
+                     os.path.join(out_dir, "growth", "g.h5")]]
         if kind == "growth":
             return [["validate", x, srcs["charging"], "--out", os.path.join(out_dir, "v.h5")]]
         if kind == "calibration":
@@ -431,6 +434,23 @@ def part_data(args, t, limit):
     total = len(jobs)
     if limit and limit < total:
         jobs = rng.sample(jobs, limit)
+    # Every damaged HDF5 file of the chosen jobs, read object by object (read_all_h5): each read returns or
+    # is an InputError.
+    h5_files = sorted({j[2] for j in jobs if j[2].endswith(".h5")})
+    if args.read_all:
+        def read_one(f):
+            tt = Tally()
+            tt.inputs += 1
+            code, out = run([args.read_all, f], timeout=120)
+            if code != 0 or any(m in out for m in CRASH_MARKS):
+                if code != 1:
+                    tt.crashes += 1
+                tt.fail("read_all_h5 %s" % os.path.relpath(f, work), "exit %s" % code, out)
+            return tt
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
+            for tt in ex.map(read_one, h5_files):
+                t.merge(tt)
 
     def one(job):
         kind, label, p, cmd = job
@@ -439,6 +459,9 @@ def part_data(args, t, limit):
         os.makedirs(out_dir, exist_ok=True)
         if cmd is None:  # calibration: the history is resumed from a copy
             cmd = commands(kind, p, out_dir)[0]
+        elif cmd[0] != "plot":
+            out_dir = os.path.dirname(cmd[cmd.index("--out") + 1])
+            os.makedirs(out_dir, exist_ok=True)
         inputs = [p] + [c for c in cmd if c in srcs.values()]
         allowed = {0, 2, 3}
         check_case(tt, "%s %s [%s] %s" % (kind, cmd[0], label, os.path.basename(p)), [args.stockline] + cmd, allowed,
@@ -583,22 +606,31 @@ def h5_same(args, a, b):
 
 
 def children_of(tag):
+    """Processes whose command line names `tag` or whose working folder is `tag` or under it (children
+    inherit the folder of the command, and name their outputs relative to it)."""
     pids = []
+    tag = os.path.abspath(tag)
     for d in os.listdir("/proc"):
-        if not d.isdigit():
+        if not d.isdigit() or int(d) == os.getpid():
             continue
         try:
             cmd = open("/proc/%s/cmdline" % d, "rb").read().replace(b"\0", b" ").decode("utf-8", "replace")
+            cwd = os.readlink("/proc/%s/cwd" % d)
         except OSError:
             continue
-        if tag in cmd and "robustness.py" not in cmd:
+        if "robustness.py" in cmd:
+            continue
+        if tag in cmd or cwd == tag or cwd.startswith(tag + os.sep):
             pids.append(int(d))
     return pids
 
 
-def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=3):
-    """Start cmd, kill it with SIGKILL once wait_for() is true plus a random delay, check for orphans and
-    partial files, rerun to the end and compare()."""
+def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=3, max_delay=1.0):
+    """Start cmd, kill it with SIGKILL once wait_for() is true plus a random delay (up to max_delay s), check
+    for orphans and partial files, rerun to the end and compare(). A run that finished before the kill is
+    tried again from a folder holding only the files it held at the start."""
+    keep = {f: open(os.path.join(cwd, f), "rb").read() for f in os.listdir(cwd)
+            if os.path.isfile(os.path.join(cwd, f))}
     for attempt in range(tries):
         t.inputs += 1
         e = dict(os.environ)
@@ -606,10 +638,15 @@ def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=3):
         p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=e)
         t0 = time.time()
         while p.poll() is None and not wait_for() and time.time() - t0 < 600:
-            time.sleep(0.05)
-        time.sleep(rng.uniform(0.0, 1.0))
+            time.sleep(0.01)
+        time.sleep(rng.uniform(0.0, max_delay))
         if p.poll() is not None:
             t.skipped.append("%s: finished before the kill (attempt %d)" % (name, attempt + 1))
+            t.inputs -= 1
+            shutil.rmtree(cwd)
+            os.makedirs(cwd)
+            for f, data in keep.items():
+                open(os.path.join(cwd, f), "wb").write(data)
             continue
         p.send_signal(signal.SIGKILL)
         p.wait()
@@ -703,14 +740,18 @@ def part_kill(args, t, only_simulate=False):
             a, b = json.loads(ref_out), json.loads(out)
         except ValueError:
             return False, out
+        # What a resumed run replays instead of running differs by construction; the rest must not.
         for j in (a, b):
             j.pop("history", None)
             j.pop("wall_s", None)
+            for k in ("replayed", "run_now"):
+                j.get("evaluations", {}).pop(k, None)
         strip = lambda j: json.dumps(j, sort_keys=True)
         return strip(a) == strip(b), strip(a)[:300] + " vs " + strip(b)[:300]
 
     kd = os.path.join(base, "cal", "killed")
-    kill_and_rerun(args, t, "calibrate SIGKILL + resume", cal, kd, lambda: True, cal_same, rng)
+    kill_and_rerun(args, t, "calibrate SIGKILL + resume", cal, kd, lambda: True, cal_same, rng, tries=6,
+                   max_delay=0.25)
     # study accuracy (growth-model study, child processes): no orphan child, same result.
     study_cfg = os.path.join(args.src, "configs", "studies", "growth-nodes.toml")
     for d in ("ref", "killed"):
@@ -718,10 +759,12 @@ def part_kill(args, t, only_simulate=False):
     acc = [args.stockline, "study", "accuracy", study_cfg, "--out", "s.h5", "-q"]
     run(acc, cwd=os.path.join(base, "acc", "ref"), timeout=900)
     kd = os.path.join(base, "acc", "killed")
-    acc_tag = os.path.join(kd, "s.h5.runs")
+    # A child runs once a process other than the study works in the folder (the children inherit it and
+    # name their outputs relative to it); the kill comes while one runs.
     kill_and_rerun(args, t, "study accuracy SIGKILL + resume", acc + ["--json"], kd,
-                   lambda: len(children_of(acc_tag)) > 0,
-                   lambda: h5_same(args, os.path.join(base, "acc", "ref", "s.h5"), os.path.join(kd, "s.h5")), rng)
+                   lambda: len(children_of(kd)) > 1,
+                   lambda: h5_same(args, os.path.join(base, "acc", "ref", "s.h5"), os.path.join(kd, "s.h5")), rng,
+                   max_delay=2.0)
     # study sweep of two tiny charging cases: finished cases skipped, the killed one resumed.
     for d in ("ref", "killed"):
         os.makedirs(os.path.join(base, "sweep", d))
@@ -748,6 +791,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--stockline", required=True)
     ap.add_argument("--bad-h5", required=True)
+    ap.add_argument("--read-all", default=None,
+                    help="read_all_h5: every damaged HDF5 file is also read object by object through H5Reader")
     ap.add_argument("--h5-same", required=True)
     ap.add_argument("--src", required=True)
     ap.add_argument("--work", default=None)
@@ -758,6 +803,7 @@ def main():
     args = ap.parse_args()
     args.stockline = os.path.abspath(args.stockline)
     args.bad_h5 = os.path.abspath(args.bad_h5)
+    args.read_all = os.path.abspath(args.read_all) if args.read_all else None
     args.h5_same = os.path.abspath(args.h5_same)
     args.src = os.path.abspath(args.src)
     args.work = os.path.abspath(args.work or tempfile.mkdtemp(prefix="stockline_robust_"))
