@@ -11,6 +11,19 @@ namespace stockline::dem {
 using detail::fmt;
 using detail::kWallSlots;
 
+namespace {
+
+constexpr double kDegRad = std::numbers::pi / 180.0;
+
+// The radius beyond which no particle is within `cut` of both sides of a sector of `alpha` (rad): at radius
+// r the point farthest from both sides is on the bisector, r sin(alpha/2) from each (for alpha/2 >= 90 deg
+// the nearest point of a side is the axis, r away).
+double periodic_min_radius(double cut, double alpha) {
+  return cut / std::sin(std::min(0.5 * alpha, 0.5 * std::numbers::pi));
+}
+
+}  // namespace
+
 // Pairs across the periodic sides: particles within the largest cut-off of side 1 against the images
 // (rotated by +alpha) of those within it of side 0. Merged into the rows of the half list, each row sorted
 // by (partner, image), with pair_image holding the image of the partner.
@@ -27,12 +40,18 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
   for (std::size_t i = 0; i < n; ++i) {
     const bool in0 = dist0(pos[i]) < cut, in1 = dist1(pos[i]) < cut;
     if (in0 && in1) {
-      const double r_need = cut / std::sin(std::min(periodic.angle, 0.5 * std::numbers::pi));
-      fail(RunStatus::kDiverged, "periodic sector: particle id " + std::to_string(p.id[i]) +
-                                     " at r = " + fmt(1e3 * std::hypot(pos[i].x, pos[i].y)) +
-                                     " mm is within the cut-off (" + fmt(1e3 * cut) +
-                                     " mm) of both sides; keep particles beyond r = " + fmt(1e3 * r_need) +
-                                     " mm from the axis (an inner wall)");
+      const double r = std::hypot(pos[i].x, pos[i].y);
+      std::string msg =
+          "periodic sector: particle id " + std::to_string(p.id[i]) + " at r = " + fmt(1e3 * r) +
+          " mm, theta = " + fmt(std::atan2(pos[i].y, pos[i].x) / kDegRad) +
+          " deg, z = " + fmt(1e3 * pos[i].z) + " mm is within the cut-off (" + fmt(1e3 * cut) +
+          " mm) of both sides (" + fmt(1e3 * dist0(pos[i])) + " and " + fmt(1e3 * dist1(pos[i])) +
+          " mm); keep particles beyond r = " + fmt(1e3 * periodic_min_radius(cut, periodic.angle)) +
+          " mm from the axis (an inner wall at least that far out)";
+      if (cut < r && 2.0 * std::asin(cut / r) <= std::numbers::pi)
+        msg +=
+            " or, at this radius, a sector of at least " + fmt(2.0 * std::asin(cut / r) / kDegRad) + " deg";
+      fail(RunStatus::kDiverged, msg);
       continue;
     }
     if (in0) band0.push_back(static_cast<std::uint32_t>(i));

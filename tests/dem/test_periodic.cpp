@@ -207,3 +207,38 @@ TEST(DemPeriodic, RefusesBadAnglesAndTooNarrowSectors) {
   EXPECT_NE(r.message.find("both sides"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("inner wall"), std::string::npos) << r.message;
 }
+
+// The radius the divergence message advises is the one that suffices: at radius r the point farthest from
+// both sides of a sector of alpha is on the bisector, r sin(alpha/2) from each, so the bound is
+// cut / sin(alpha/2) (19.3 mm for a 5 mm cut-off in 30 deg, where cut / sin(alpha) would be 10 mm). A
+// particle on the bisector inside it fails with that radius, its position and the sector it would need; one
+// just beyond it runs.
+TEST(DemPeriodic, DivergenceAdvisesARadiusThatSuffices) {
+  auto run_at = [](double r) {
+    SimulationSettings s;
+    s.gravity = {0, 0, 0};
+    s.periodic_sector_rad = 30 * kDeg;
+    Simulation sim(s);
+    sim.add_material({"grain", 5e6, 0.22, 1000});
+    sim.add_particle({{0.1, 0.02, 0.0}, {}, {}, 2e-3, 0, false});
+    sim.add_particle({{r * std::cos(15 * kDeg), r * std::sin(15 * kDeg), 0.0}, {}, {}, 2e-3, 0, false});
+    return sim.run(0.001);
+  };
+  auto number_after = [](const std::string& text, const std::string& label) {
+    const auto at = text.find(label);
+    EXPECT_NE(at, std::string::npos) << label << " in " << text;
+    return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + label.size()));
+  };
+  const RunSummary r = run_at(0.015);
+  ASSERT_EQ(r.status, RunStatus::kDiverged) << r.message;
+  const double cut_mm = number_after(r.message, "cut-off (");
+  const double keep_mm = number_after(r.message, "beyond r = ");
+  EXPECT_NEAR(keep_mm, cut_mm / std::sin(15 * kDeg), 0.01 * keep_mm) << r.message;
+  EXPECT_GT(keep_mm, 15.0) << r.message;  // beyond the particle that failed
+  EXPECT_NEAR(number_after(r.message, "at r = "), 15.0, 0.01) << r.message;
+  EXPECT_NEAR(number_after(r.message, "theta = "), 15.0, 0.01) << r.message;
+  EXPECT_NEAR(number_after(r.message, "sector of at least "), 2 * std::asin(cut_mm / 15.0) / kDeg, 0.05)
+      << r.message;
+  const RunSummary ok = run_at(1.01e-3 * keep_mm);
+  EXPECT_EQ(ok.status, RunStatus::kOk) << ok.message;
+}
