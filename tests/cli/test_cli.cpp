@@ -67,7 +67,14 @@ TEST(Cli, EveryShippedConfigIsValid) {
   for (const auto& e : fs::recursive_directory_iterator(root)) {
     if (e.path().extension() != ".toml") continue;
     ++n;
-    auto r = run_stockline("check-config --quiet " + e.path().string() + " > /dev/null");
+    // The demo's growth config takes its bulk density from the DEM run the demo (and the README's chain)
+    // gives it as trajectory.dem_file; any charging result stands in for it here.
+    const std::string dem =
+        e.path() == root / "demo" / "growth.toml"
+            ? " --set trajectory.dem_file=" +
+                  (fs::path(STOCKLINE_SOURCE_DIR) / "tests/golden/data/charging-periodic.h5").string()
+            : "";
+    auto r = run_stockline("check-config --quiet " + e.path().string() + dem + " > /dev/null");
     EXPECT_EQ(r.code, 0) << e.path() << ":\n" << r.output;
   }
   RecordProperty("configs_checked", n);

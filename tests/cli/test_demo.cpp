@@ -33,8 +33,8 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   for (const auto& f : s.at("figures"))
     pngs += fs::exists(f.get<std::string>()) && fs::file_size(f.get<std::string>()) > 1000;
   EXPECT_GE(pngs, 10);
-  // Validation: mean free-run Er of the self-adaption model below both baselines' (measured: 215 % against
-  // 359 % and 493 %, V of the circle).
+  // Validation: mean free-run Er of the self-adaption model below both baselines' (measured: 133 % against
+  // 303 % and 488 %, V of the circle).
   const auto& steps = s.at("steps");
   const nlohmann::json* val = nullptr;
   for (const auto& st : steps)
