@@ -702,7 +702,9 @@ namespace {
 // copies them out: a damaged heap makes the read copy past its buffer (a segfault inside the library, not an
 // error it reports; seen on byte-flipped calibration histories and refit reports). So the read is made
 // first in a forked child that only says whether it finished; the caller reads only after it did. Returns
-// false when the child was killed by a signal or did not finish within 60 s.
+// false when the child did not end with exit 0 within 60 s (killed by a signal, or under a sanitizer
+// ended by its report; a read that HDF5 refuses also ends the child with 1: the caller then reports the
+// damaged strings without reading them).
 template <class Probe>
 bool finishes_in_child(Probe&& probe) {
   const pid_t pid = ::fork();
@@ -711,7 +713,7 @@ bool finishes_in_child(Probe&& probe) {
   int status = 0;
   for (int k = 0; k < 60000; ++k) {
     const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) return !WIFSIGNALED(status);
+    if (w == pid) return WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (w < 0 && errno != EINTR) return true;
     ::usleep(1000);
   }
@@ -737,7 +739,9 @@ std::vector<std::string> read_strings(hid_t ftype, hid_t space, std::size_t n, R
           H5Dvlen_reclaim(mem.id, space, H5P_DEFAULT, ptrs.data());
           return true;
         }))
-      fail("has damaged variable-length strings: reading them crashes the HDF5 library (corrupted file?)");
+      fail(
+          "has damaged variable-length strings: they cannot be read, or reading them crashes the HDF5 "
+          "library (corrupted file?)");
     if (read(mem.id, static_cast<void*>(ptrs.data())) < 0)
       fail("cannot be read as strings (corrupted file?)");
     for (auto* p : ptrs) out.emplace_back(p ? p : "");

@@ -177,8 +177,11 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
             "give the angle laws either as law_file (an angle-law file) or as an inline [angles.law] table, "
             "exactly one of them");
   if (has_file) {
-    const fs::path p = resolve(an, an.string("law_file", "angle-law file (kind = \"angle-law\")"));
+    const std::string name = an.string("law_file", "angle-law file (kind = \"angle-law\")");
+    if (name.empty()) an.fail("law_file", "is empty: expected the path of an angle-law file");
+    const fs::path p = resolve(an, name);
     if (!fs::exists(p)) an.fail("law_file", "no such file: " + p.string());
+    if (fs::is_directory(p)) an.fail("law_file", p.string() + " is a folder, expected an angle-law file");
     cfg.law = read_angle_law_file(p);
     cfg.law_origin = p.string();
   } else {

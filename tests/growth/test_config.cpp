@@ -161,5 +161,21 @@ TEST(GrowthConfig, LawFileIsResolvedBesideTheConfigAndReadStrictly) {
     EXPECT_NE(std::string(e.what()).find("laws.toml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("lenght_scale"), std::string::npos) << e.what();
   }
+  // An empty law_file, or one naming a folder, is refused at the key (not read as the config's folder).
+  for (const std::string& v : {std::string(""), std::string(".")}) {
+    std::string bad = cfg;
+    bad.replace(bad.find("law_file = \"laws.toml\""), 22, "law_file = \"" + v + "\"");
+    growth_test::write_file(d / "g.toml", bad);
+    core::Config c3 = core::Config::load_file(d / "g.toml");
+    core::Section root3 = c3.root();
+    root3.choice("kind", {"growth"}, "kind");
+    try {
+      parse_growth_config(root3);
+      ADD_FAILURE() << "no error for law_file = \"" << v << "\"";
+    } catch (const core::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("g.toml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("angles.law_file"), std::string::npos) << e.what();
+    }
+  }
   std::filesystem::remove_all(d);
 }
