@@ -16,6 +16,7 @@ option(STOCKLINE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(STOCKLINE_NATIVE "Compile dem/ for the building machine's CPU (-march=native: its SIMD width for the contact batch); turn off for a binary that must run on other CPUs" ON)
 
 # ---- dependencies: Debian packages only (scripts/install-deps.sh installs them) ----
+find_package(Boost 1.74 REQUIRED)  # header-only parts: Boost.Math
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED)

@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(
   build-essential cmake ninja-build pkg-config clang-format
-  libeigen3-dev libnlopt-cxx-dev libceres-dev libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev
+  libboost-dev libeigen3-dev libnlopt-cxx-dev libceres-dev libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib python3-h5py python3-numpy

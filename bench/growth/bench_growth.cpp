@@ -3,6 +3,7 @@
 // (chute ODE + intersection with the stock line) and the one-line model over the same 15 circles.
 #include <benchmark/benchmark.h>
 
+#include "stockline/core/units.hpp"
 #include "stockline/growth/growth_config.hpp"
 
 using namespace stockline;
@@ -58,7 +59,7 @@ BENCHMARK(BM_TwoLine15Circles)->Arg(500)->Unit(benchmark::kMillisecond);
 void BM_SingleTrajectory(benchmark::State& st) {
   const GrowthSetup g = setup(500);
   Chute c = g.chute;
-  c.inclination_rad = 35.0 * 3.14159265358979 / 180.0;
+  c.inclination_rad = core::deg_to_rad(35.0);
   c.pivot_z_m = g.stock_line_depth_m + g.pivot_height_m;
   const StockLine bed = StockLine::flat(g.throat_radius_m, 500);
   for (auto _ : st) {

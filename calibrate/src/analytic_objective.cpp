@@ -7,28 +7,22 @@
 #include <sstream>
 #include <thread>
 
+#include "stockline/core/format.hpp"
+#include "stockline/core/random.hpp"
+
 namespace stockline::calibrate {
 
 namespace {
-// splitmix64: a well-mixed hash of the seed and the bits of x, so the independent noise of a point is a
-// pure function of (seed, x) and a replay or a rerun gives the same number.
-std::uint64_t mix(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+// The noise of a point is drawn from the stream keyed by a hash of the seed and the bits of x
+// (core/random.hpp), so a replay or a rerun gives the same number. The deviate comes from <random>'s
+// normal_distribution: the same on one standard library (this is a test stand-in; see core/random.hpp).
+using core::splitmix64;
 double standard_normal(std::uint64_t key) {
-  std::mt19937_64 g(mix(key));
+  std::mt19937_64 g(splitmix64(key));
   std::normal_distribution<double> n(0.0, 1.0);
   return n(g);
 }
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return core::format_g(v, 17); }
 }  // namespace
 
 AnalyticObjective::AnalyticObjective(AnalyticConfig cfg) : cfg_(std::move(cfg)) {
@@ -107,11 +101,11 @@ ReplicateResult AnalyticObjective::run(std::span<const double> values, std::uint
       return r;
     }
   }
-  std::uint64_t key = mix(seed ^ 0xA5A5A5A5ull);
+  std::uint64_t key = splitmix64(seed ^ 0xA5A5A5A5ull);
   for (double v : values) {
     std::uint64_t bits;
     std::memcpy(&bits, &v, sizeof bits);
-    key = mix(key ^ bits);
+    key = splitmix64(key ^ bits);
   }
   r.ok = true;
   r.angle_deg = mean_angle(values) + cfg_.common_noise_deg * standard_normal(seed) +

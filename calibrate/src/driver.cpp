@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::calibrate {
 
@@ -31,16 +32,8 @@ double process_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string fmt(double v, int prec = 3) {
-  std::ostringstream o;
-  o << std::setprecision(prec) << v;
-  return o.str();
-}
-std::string fixed(double v, int digits) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(digits) << v;
-  return o.str();
-}
+std::string fmt(double v, int prec = 3) { return core::format_g(v, prec); }
+std::string fixed(double v, int digits) { return core::format_fixed(v, digits); }
 
 std::string result_name(nlopt::result r) {
   switch (r) {

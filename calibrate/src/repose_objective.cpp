@@ -7,18 +7,14 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::calibrate {
 
 namespace {
 // Round-trip text of a double (17 significant digits): the value the scene parser reads back is the
 // value the optimiser asked for, bit for bit.
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return core::format_g(v, 17); }
 
 struct Known {
   const char* key;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "stockline/core/format.hpp"
 #include "stockline/core/store.hpp"
 
 namespace stockline::core {
@@ -65,13 +66,7 @@ std::string show(const toml::node& n) {
   return os.str();
 }
 
-std::string fmt_double(double v) {
-  std::ostringstream os;
-  os << std::setprecision(15) << v;
-  std::string s = os.str();
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
-  return s;
-}
+std::string fmt_double(double v) { return format_toml_float(v, 15); }
 
 std::string quote(std::string_view s) {
   std::ostringstream os;

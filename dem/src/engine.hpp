@@ -205,7 +205,6 @@ struct ActiveSet {
 
 // Small helpers shared by the rooms.
 std::string fmt(double v);  // 4 significant digits
-std::uint64_t splitmix64(std::uint64_t x);
 // CSR transpose of a list of particle indices: for each particle p < n, the positions k where second[k] == p,
 // in increasing k (start: n + 1 offsets into items).
 void transpose(const std::vector<std::uint32_t>& second, std::size_t n, std::vector<std::uint32_t>& start,

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/roots.hpp"
 #include "stockline/dem/contact_law.hpp"
 #include "stockline/dem/simulation.hpp"
 
@@ -45,13 +46,10 @@ double realised_restitution(double c, bool limit_force) {
 
 double damping_for_restitution(double e, bool limit_force) {
   if (e >= 1.0) return 0.0;
-  double lo = 0.0, hi = 1.0;
+  const double lo = 0.0;
+  double hi = 1.0;
   while (realised_restitution(hi, limit_force) > e) hi *= 2.0;
-  for (int it = 0; it < 50; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (realised_restitution(mid, limit_force) > e ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return core::bisect([&](double c) { return realised_restitution(c, limit_force) > e; }, lo, hi, 50).mid();
 }
 
 PairParams PairTable::combine(const Material& a, const Material& b, const Interaction& ab, DampingMode mode,
@@ -132,6 +130,8 @@ const char* to_string(RunStatus s) {
       return "escaped";
     case RunStatus::kTimeout:
       return "timeout";
+    case RunStatus::kUnmeasurable:
+      return "unmeasurable";
   }
   return "?";
 }

@@ -9,10 +9,9 @@
 
 #include "engine.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/random.hpp"
 
 namespace stockline::dem {
-
-using detail::splitmix64;
 
 namespace {
 
@@ -258,7 +257,7 @@ std::size_t Simulation::add_source(const SourceSpec& s) {
   r.spec = s;
   r.state.next_attempt_s = s.start_s;
   const std::size_t k = impl_->sources.size();
-  r.state.rng.seed(splitmix64(impl_->settings.seed ^ splitmix64(k + 1)));
+  r.state.rng.seed(core::stream_seed(impl_->settings.seed, k));
   impl_->sources.push_back(std::move(r));
   // A mesh accelerator must cover the largest radius a source can insert.
   impl_->cover_radius(s.sizes.max_radius());
@@ -290,7 +289,7 @@ std::size_t Simulation::fill_region(const Region& region, const SizeDistribution
   sizes.validate();
   if (material >= impl_->materials.size()) throw core::InputError("fill_region: unknown material");
   impl_->cover_radius(sizes.max_radius());
-  std::mt19937_64 rng(splitmix64(seed));
+  std::mt19937_64 rng(core::splitmix64(seed));
   double m = 0.0;
   const std::size_t got =
       impl_->place(region, sizes, material, count, rng, velocity, 0.0, 0.0, &m, nullptr, 200);

@@ -12,29 +12,19 @@
 
 #include "engine.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
+#include "stockline/core/random.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::dem {
 
 using detail::fmt;
 using detail::kWallSlots;
 using detail::LawData;
-using detail::splitmix64;
 
 namespace detail {
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
+std::string fmt(double v) { return core::format_g(v, 4); }
 
 }  // namespace detail
 
@@ -71,7 +61,7 @@ void Simulation::Impl::init() {
   if (settings.periodic_sector_rad) {
     const double a = *settings.periodic_sector_rad;
     if (!(a > 0.0 && a <= std::numbers::pi + 1e-12))
-      throw core::InputError("simulation: periodic sector angle " + fmt(a * 180.0 / std::numbers::pi) +
+      throw core::InputError("simulation: periodic sector angle " + fmt(core::rad_to_deg(a)) +
                              " deg is outside (0, 180] deg");
     periodic.set(a);
   }
@@ -91,7 +81,7 @@ void Simulation::Impl::init() {
   });
   for (std::size_t k = 0; k < sources.size(); ++k) {
     auto& s = sources[k];
-    s.state.rng.seed(splitmix64(settings.seed ^ splitmix64(k + 1)));
+    s.state.rng.seed(core::stream_seed(settings.seed, k));
     s.state.next_attempt_s = s.spec.start_s;
   }
   initialised = true;

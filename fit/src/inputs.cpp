@@ -12,6 +12,7 @@
 #include "stockline/core/charging_result.hpp"
 #include "stockline/core/config.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 #include "stockline/core/store.hpp"
 
 namespace stockline::fit {
@@ -78,11 +79,7 @@ std::optional<double> cell_number(const std::string& cell, const std::string& at
   return v;
 }
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string fmt(double v) { return core::format_g(v); }
 
 }  // namespace
 

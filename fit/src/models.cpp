@@ -5,18 +5,14 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::fit {
 
 using core::InputError;
 
 namespace {
-std::string fmtg(double v, int prec = 6) {
-  std::ostringstream os;
-  os.precision(prec);
-  os << v;
-  return os.str();
-}
+std::string fmtg(double v, int prec = 6) { return core::format_g(v, prec); }
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 #include "stockline/fit/stats.hpp"
 
 namespace stockline::fit {
@@ -112,18 +113,12 @@ RefitResult refit(std::vector<CaseData> cases, const RefitOptions& options) {
 
 namespace {
 std::string f(double v, int prec = 3, int width = 0) {
-  char buf[64];
-  if (std::isnan(v))
-    std::snprintf(buf, sizeof buf, "%*s", width, "-");
-  else
-    std::snprintf(buf, sizeof buf, "%*.*f", width, prec, v);
-  return buf;
+  std::string s = std::isnan(v) ? std::string("-") : core::format_fixed(v, prec);
+  if (s.size() < static_cast<std::size_t>(width))
+    s.insert(0, static_cast<std::size_t>(width) - s.size(), ' ');
+  return s;
 }
-std::string g(double v, int prec = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-  return buf;
-}
+std::string g(double v, int prec = 4) { return core::format_g(v, prec); }
 std::string pad(const std::string& s, std::size_t w) {
   return s.size() >= w ? s : s + std::string(w - s.size(), ' ');
 }

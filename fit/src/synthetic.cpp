@@ -1,31 +1,9 @@
 #include "stockline/fit/synthetic.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
 namespace stockline::fit {
-
-std::uint64_t NormalRng::next_u64() {
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-double NormalRng::uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
-
-double NormalRng::normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  const double u1 = uniform(), u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
-  has_spare_ = true;
-  return r * std::cos(2.0 * std::numbers::pi * u2);
-}
 
 std::vector<double> even_heights(int n, double h_min, double h_max) {
   if (n < 2) throw std::invalid_argument("even_heights: n >= 2");

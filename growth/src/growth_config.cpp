@@ -7,7 +7,9 @@
 
 #include "stockline/core/charging_result.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 #include "stockline/core/store.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::growth {
 
@@ -23,11 +25,7 @@ fs::path resolve(const core::Section& s, const std::string& p) {
   return base / f;
 }
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string fmt(double v) { return core::format_g(v); }
 
 }  // namespace
 
@@ -68,8 +66,8 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
   g.chute.floor_offset_m = ch.number_or("floor_offset_mm", 0.0, Range::any(),
                                         "floor offset e below the line through the pivot [mm]") /
                            1000.0;
-  g.chute.speed_rpm =
-      ch.number("speed_rpm", Range::positive(), "rotation speed n [rpm]; one circle takes 60/n s");
+  g.chute.omega_rad_per_s = core::rpm_to_rad_per_s(
+      ch.number("speed_rpm", Range::positive(), "rotation speed n [rpm]; one circle takes 60/n s"));
   g.chute.friction =
       ch.number("friction", Range::non_negative(), "friction coefficient mu between burden and chute");
   const bool has_v0 = ch.has("entry_speed_m_per_s"), has_drop = ch.has("feed_drop_mm");
@@ -285,8 +283,9 @@ GrowthConfig parse_growth_config(core::Section& root) {
              "no mass for this ring: give mass_per_circle_kg here, or charging.batch_mass_kg "
              "or charging.discharge_rate_kg_per_s");
     r.finish();
-    const double tip = g.chute.length_m * std::sin(x.angle * std::numbers::pi / 180.0) -
-                       g.chute.floor_offset_m * std::cos(x.angle * std::numbers::pi / 180.0);
+    core::Chute at_angle = g.chute;
+    at_angle.inclination_rad = core::deg_to_rad(x.angle);
+    const double tip = at_angle.tip_radius_m();
     if (tip >= g.throat_radius_m)
       r.fail("chute_angle_deg", "at " + fmt(x.angle) + " deg the chute tip (r = " + fmt(tip * 1000.0) +
                                     " mm) is outside the throat (R = " + fmt(g.throat_radius_m * 1000.0) +
@@ -294,7 +293,7 @@ GrowthConfig parse_growth_config(core::Section& root) {
     total_circles += x.circles;
     rin.push_back(x);
   }
-  const double period = 60.0 / g.chute.speed_rpm;
+  const double period = g.chute.rotation_period_s();
   // Mass per circle: the ring's own, else rate * period, else batch / total circles. With both batch and
   // rate, circles are charged at rate * period until the batch is used up (the last one may be partial).
   double remaining = batch.value_or(0.0);
@@ -374,8 +373,9 @@ void load_dem_inputs(GrowthConfig& cfg) {
       if (!(mass > 0.0)) throw core::InputError(file + ": " + m + " is not positive");
       g.program.push_back({0, theta, mass});
     }
-    const double a = theta * std::numbers::pi / 180.0;
-    if (g.chute.length_m * std::sin(a) - g.chute.floor_offset_m * std::cos(a) >= g.throat_radius_m)
+    core::Chute at_theta = g.chute;
+    at_theta.inclination_rad = core::deg_to_rad(theta);
+    if (at_theta.tip_radius_m() >= g.throat_radius_m)
       throw core::InputError(file + ": at theta_ch_deg = " + fmt(theta) +
                              " the chute tip is outside the throat of the growth config");
     g.ring_laws = {laws_for(cfg, theta)};

@@ -7,57 +7,14 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/roots.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::growth {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 const char* const kLineNames[3] = {"lower", "centroid", "upper"};
-
-// Brent's method on [a, b] with f(a) f(b) <= 0; stops when |f| <= ftol. Returns x; `iters` counts
-// evaluations.
-template <class F>
-double brent(F&& f, double a, double b, double fa, double fb, double ftol, int max_iter, int& iters,
-             bool& ok) {
-  ok = false;
-  if (std::abs(fa) <= ftol) return ok = true, a;
-  if (std::abs(fb) <= ftol) return ok = true, b;
-  if (std::abs(fa) < std::abs(fb)) std::swap(a, b), std::swap(fa, fb);
-  double c = a, fc = fa, d = b - a;
-  bool mflag = true;
-  for (iters = 0; iters < max_iter; ++iters) {
-    double s;
-    if (fa != fc && fb != fc) {
-      s = a * fb * fc / ((fa - fb) * (fa - fc)) + b * fa * fc / ((fb - fa) * (fb - fc)) +
-          c * fa * fb / ((fc - fa) * (fc - fb));
-    } else {
-      s = b - fb * (b - a) / (fb - fa);
-    }
-    const double lo = std::min((3.0 * a + b) / 4.0, b), hi = std::max((3.0 * a + b) / 4.0, b);
-    const bool bisect = !(s > lo && s < hi) || (mflag && std::abs(s - b) >= std::abs(b - c) / 2.0) ||
-                        (!mflag && std::abs(s - b) >= std::abs(c - d) / 2.0) ||
-                        (mflag && std::abs(b - c) < 1e-15) || (!mflag && std::abs(c - d) < 1e-15);
-    if (bisect) s = 0.5 * (a + b);
-    mflag = bisect;
-    const double fs = f(s);
-    d = c;
-    c = b, fc = fb;
-    if (fa * fs < 0.0) {
-      b = s, fb = fs;
-    } else {
-      a = s, fa = fs;
-    }
-    if (std::abs(fa) < std::abs(fb)) std::swap(a, b), std::swap(fa, fb);
-    if (std::abs(fb) <= ftol) {
-      ok = true;
-      ++iters;
-      return b;
-    }
-    if (std::abs(b - a) < 1e-15) break;
-  }
-  return b;
-}
 
 class SelfAdaption final : public StackingModel {
  public:
@@ -70,8 +27,8 @@ class SelfAdaption final : public StackingModel {
     const double hl = c.law_height(h.packing_height);
     h.phi_in_deg = std::max(0.0, c.laws->inner.angle_deg(hl, c.ceiling_deg));
     h.phi_out_deg = std::max(0.0, c.laws->outer.angle_deg(hl, c.ceiling_deg));
-    h.tan_in = std::tan(h.phi_in_deg * kDeg);
-    h.tan_out = std::tan(h.phi_out_deg * kDeg);
+    h.tan_in = std::tan(core::deg_to_rad(h.phi_in_deg));
+    h.tan_out = std::tan(core::deg_to_rad(h.phi_out_deg));
     return h;
   }
   void check(double s, const CircleState& c) const override {
@@ -104,7 +61,7 @@ class OneLine final : public StackingModel {
     h.top = {apex};
     h.packing_height = c.packing_height_of(h.top, apex);
     h.phi_in_deg = h.phi_out_deg = c.phi0_deg;
-    h.tan_in = h.tan_out = std::tan(c.phi0_deg * kDeg);
+    h.tan_in = h.tan_out = std::tan(core::deg_to_rad(c.phi0_deg));
     return h;
   }
 };
@@ -115,16 +72,13 @@ class TwoLine final : public StackingModel {
   // The apex: on the centroid line, where the outer flank at phi0 rising inwards from the outer toe P_U
   // (the upper line's landing point) meets it; P_C itself when the previous line is already that steep.
   static Point apex(const CircleState& c) {
-    const double t0 = std::tan(c.phi0_deg * kDeg);
+    const double t0 = std::tan(core::deg_to_rad(c.phi0_deg));
     const Point pu = c.landing[2], pc = c.landing[1];
     auto f = [&](double z) { return z - pu.z - (pu.r - c.lines[1]->radius_at_height(z)) * t0; };
     if (f(pc.z) >= 0.0) return pc;
-    double lo = pc.z, hi = c.lines[1]->release_z();
-    if (f(hi) < 0.0) return {c.lines[1]->radius_at_height(hi), hi};
-    for (int k = 0; k < 60; ++k) {
-      const double m = 0.5 * (lo + hi);
-      (f(m) < 0.0 ? lo : hi) = m;
-    }
+    const double top = c.lines[1]->release_z();
+    if (f(top) < 0.0) return {c.lines[1]->radius_at_height(top), top};
+    const double hi = core::bisect([&](double z) { return f(z) < 0.0; }, pc.z, top, 60).hi;
     return {c.lines[1]->radius_at_height(hi), hi};
   }
   // The solved parameter s sets the inner angle: tan(phi_in) = tan(phi0) exp(-s / 1 cm), so that the heap
@@ -135,9 +89,9 @@ class TwoLine final : public StackingModel {
     h.top = {a};
     h.packing_height = c.packing_height_of(h.top, a);
     h.phi_out_deg = c.phi0_deg;
-    h.tan_out = std::tan(c.phi0_deg * kDeg);
-    h.tan_in = std::min(std::tan(c.phi0_deg * kDeg) * std::exp(-s / 0.01), 1e6);
-    h.phi_in_deg = std::atan(h.tan_in) / kDeg;
+    h.tan_out = std::tan(core::deg_to_rad(c.phi0_deg));
+    h.tan_in = std::min(std::tan(core::deg_to_rad(c.phi0_deg)) * std::exp(-s / 0.01), 1e6);
+    h.phi_in_deg = core::rad_to_deg(std::atan(h.tan_in));
     return h;
   }
   const StackingModel* fallback() const override { return &one_line_; }
@@ -213,7 +167,7 @@ namespace {
 
 Chute circle_chute(const GrowthSetup& g, const ProgramCircle& pc) {
   Chute c = g.chute;
-  c.inclination_rad = pc.chute_angle_deg * kDeg;
+  c.inclination_rad = core::deg_to_rad(pc.chute_angle_deg);
   c.pivot_z_m = g.stock_line_depth_m + g.pivot_height_m;
   if (g.feed_drop_m)
     c.entry_speed_m_per_s = std::cos(c.inclination_rad) * std::sqrt(2.0 * c.gravity * *g.feed_drop_m);
@@ -252,12 +206,7 @@ EdgeFit speed_factor_for(const Chute& c, double v_c, double offset, double targe
   };
   if (land(kMinF, 0.0) > target) return shift_to(kMinF);
   if (land(kMaxF, 0.0) < target) return shift_to(kMaxF);
-  double lo = kMinF, hi = kMaxF;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (land(mid, 0.0) < target ? lo : hi) = mid;
-  }
-  return {0.5 * (lo + hi), 0.0};
+  return {core::bisect([&](double f) { return land(f, 0.0) < target; }, kMinF, kMaxF, 60).mid(), 0.0};
 }
 
 }  // namespace
@@ -266,7 +215,7 @@ CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const St
   const ProgramCircle& pc = g.program.at(circle);
   const Chute c = circle_chute(g, pc);
   const double v_c = chute_exit_speed(c);
-  const double period = 60.0 / c.speed_rpm;
+  const double period = c.rotation_period_s();
   const double flow = pc.mass_kg / period;
   const double d = flow / (g.bulk_density * v_c * g.stream.width_m);
   const double z_low = *std::min_element(previous.z.begin(), previous.z.end()) - 0.5;
@@ -388,10 +337,9 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
                                    "): no rise gives a heap as small as the set volume");
     }
   }
-  int iters = 0;
-  bool ok = false;
-  const double s = brent(gfun, s_lo, s_hi, g_lo, g_hi, ftol, g.max_iterations, iters, ok);
-  if (!ok) {
+  const core::Root root = core::brent(gfun, s_lo, s_hi, g_lo, g_hi, ftol, g.max_iterations);
+  const double s = root.x;
+  if (!root.converged) {
     std::ostringstream m;
     m << "circle " << circle + 1 << " (" << model.name() << "): the mass balance did not converge to "
       << g.volume_tolerance << " in " << g.max_iterations
@@ -401,7 +349,7 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   model.check(s, st);
   res.volume = volume_at(s);
   res.line = work;
-  res.iterations = evals + iters;
+  res.iterations = evals + root.iterations;
   res.rise = s;
   const HeapShape h = model.heap(s, st);
   res.phi_in_deg = h.phi_in_deg;

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/roots.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::growth {
 
@@ -22,35 +23,24 @@ const char* normal_load_name(NormalLoad n) {
   return "?";
 }
 
-double Chute::omega() const { return 2.0 * std::numbers::pi * speed_rpm / 60.0; }
-double Chute::tip_radius() const {
-  return length_m * std::sin(inclination_rad) - floor_offset_m * std::cos(inclination_rad);
-}
-double Chute::tip_z() const {
-  return pivot_z_m - length_m * std::cos(inclination_rad) - floor_offset_m * std::sin(inclination_rad);
-}
-
 namespace {
 [[noreturn]] void burden_stops(const Chute& c, double l) {
   std::ostringstream m;
   m << "the burden stops on the chute at l = " << l << " m of L = " << c.length_m << " m (friction "
-    << c.friction << " too high for the inclination " << c.inclination_rad * 180.0 / std::numbers::pi
+    << c.friction << " too high for the inclination " << core::rad_to_deg(c.inclination_rad)
     << " deg from the vertical)";
   throw core::PhysicsFailure(m.str());
 }
 }  // namespace
 
 double chute_exit_speed_closed_form(const Chute& c) {
-  const double a = c.inclination_rad, L = c.length_m, mu = c.friction, w = c.omega(), g = c.gravity;
-  const double v2 = c.entry_speed_m_per_s * c.entry_speed_m_per_s +
-                    2.0 * g * L * (std::cos(a) - mu * std::sin(a)) +
-                    w * w * L * L * std::sin(a) * (std::sin(a) + mu * std::cos(a));
-  if (!(v2 > 0.0)) burden_stops(c, L);
+  const double v2 = c.exit_speed_sq(c.gravity);
+  if (!(v2 > 0.0)) burden_stops(c, c.length_m);
   return std::sqrt(v2);
 }
 
 double chute_exit_speed_ode(const Chute& c, NormalLoad load) {
-  const double a = c.inclination_rad, L = c.length_m, mu = c.friction, w = c.omega(), g = c.gravity;
+  const double a = c.inclination_rad, L = c.length_m, mu = c.friction, w = c.omega_rad_per_s, g = c.gravity;
   const double sa = std::sin(a), ca = std::cos(a);
   // du/dl with u = v^2 / 2 (v du/dl form avoids the 1/v singularity at v0 = 0).
   auto rhs = [&](double l, double u) {
@@ -83,16 +73,8 @@ double chute_exit_speed(const Chute& c) {
 }
 
 Release release_at_tip(const Chute& c, double v_c, double layer_offset_m, double speed_factor) {
-  const double a = c.inclination_rad, sa = std::sin(a), ca = std::cos(a);
-  Release r;
-  // The floor normal (pointing into the burden layer) is (cos a, sin a) in (r, z).
-  r.r0 = c.tip_radius() + layer_offset_m * ca;
-  r.z0 = c.tip_z() + layer_offset_m * sa;
-  const double v = v_c * speed_factor;
-  r.u_r = v * sa;
-  r.u_down = v * ca;
-  r.u_t = c.omega() * r.r0;
-  return r;
+  const core::ChuteRelease r = c.release(v_c * speed_factor, layer_offset_m);
+  return {r.r_m, r.z_m, r.u_r, r.u_down, r.u_t};
 }
 
 FlowLine::FlowLine(const Release& rel, Drag drag, double gravity, double z_lowest)
@@ -183,6 +165,7 @@ double FlowLine::radius_at_height(double z) const {
 
 FlowLine::Hit FlowLine::intersect(const StockLine& s, double wall_radius) const {
   auto f = [&](double t) { return height_at_time(t) - s.height_at(radius_at_time(t)); };
+  auto above_stock = [&](double t) { return f(t) > 0.0; };
   Hit h;
   if (f(0.0) <= 0.0) {
     std::ostringstream m;
@@ -193,18 +176,15 @@ FlowLine::Hit FlowLine::intersect(const StockLine& s, double wall_radius) const 
   const double z_min = *std::min_element(s.z.begin(), s.z.end());
   double t_end = time_at_height(z_min - 1e-6);
   const int n = 512;
-  double t0 = 0.0, f0 = f(0.0);
+  double t0 = 0.0;
   for (int i = 1; i <= n; ++i) {
     const double t1 = t_end * i / n;
     const double r1 = radius_at_time(t1);
     if (r1 > wall_radius) {
       // Reaches the wall between t0 and t1: locate the wall crossing, check whether the stock line is met
       // first.
-      double a = t0, b = t1;
-      for (int k = 0; k < 100; ++k) {
-        const double m = 0.5 * (a + b);
-        (radius_at_time(m) > wall_radius ? b : a) = m;
-      }
+      const double b =
+          core::bisect([&](double t) { return !(radius_at_time(t) > wall_radius); }, t0, t1, 100).hi;
       if (f(b) > 0.0) {
         h.outside = true;
         h.t = b;
@@ -213,27 +193,18 @@ FlowLine::Hit FlowLine::intersect(const StockLine& s, double wall_radius) const 
         return h;
       }
       // Otherwise the crossing lies before the wall: bisect on [t0, b].
-      double lo = t0, hi = b;
-      for (int k = 0; k < 200 && hi - lo > 1e-13; ++k) {
-        const double m = 0.5 * (lo + hi);
-        (f(m) > 0.0 ? lo : hi) = m;
-      }
+      const double hi = core::bisect(above_stock, t0, b, 200, 1e-13).hi;
       h.t = hi, h.r = radius_at_time(hi), h.z = height_at_time(hi);
       return h;
     }
     const double f1 = f(t1);
     if (f1 <= 0.0) {
-      double lo = t0, hi = t1;
-      for (int k = 0; k < 200 && hi - lo > 1e-13; ++k) {
-        const double m = 0.5 * (lo + hi);
-        (f(m) > 0.0 ? lo : hi) = m;
-      }
+      const double hi = core::bisect(above_stock, t0, t1, 200, 1e-13).hi;
       h.t = hi, h.r = radius_at_time(hi), h.z = height_at_time(hi);
       return h;
     }
-    t0 = t1, f0 = f1;
+    t0 = t1;
   }
-  (void)f0;
   throw core::PhysicsFailure("flow line does not meet the stock line (internal search failed)");
 }
 

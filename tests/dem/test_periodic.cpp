@@ -9,13 +9,14 @@
 #include <random>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/dem/simulation.hpp"
 
 using namespace stockline::dem;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using stockline::core::kRadPerDeg;
 
 Vec3 rotz(const Vec3& v, double a) {
   return {std::cos(a) * v.x - std::sin(a) * v.y, std::sin(a) * v.x + std::cos(a) * v.y, v.z};
@@ -28,7 +29,7 @@ Vec3 rotz(const Vec3& v, double a) {
 Simulation raft(bool periodic) {
   SimulationSettings s;
   s.seed = 3;
-  if (periodic) s.periodic_sector_rad = 30 * kDeg;
+  if (periodic) s.periodic_sector_rad = 30 * kRadPerDeg;
   Simulation sim(s);
   const MaterialId m = sim.add_material({"coke", 5e6, 0.22, 1000});
   sim.set_interaction(m, m, {0.3, 0.5, 0.3, 0.3});
@@ -43,7 +44,7 @@ Simulation raft(bool periodic) {
   const double r = 2.02e-3;
   for (int u = 0; u < 2; ++u)
     for (int w = 0; w < 4; ++w) {
-      const double rr = 0.098 + 0.004 * u, a = 24 * kDeg + w * 4.05e-3 / rr;
+      const double rr = 0.098 + 0.004 * u, a = 24 * kRadPerDeg + w * 4.05e-3 / rr;
       ParticleInit p;
       p.radius = r;
       p.x = {rr * std::cos(a), rr * std::sin(a), r * 0.999};
@@ -82,11 +83,11 @@ TEST(DemPeriodic, CrossingASideMatchesFreeSpace) {
     double best = 1e9;
     Vec3 xb, vb;
     for (int n = 0; n <= 2; ++n) {
-      const Vec3 xr = rotz(xp, n * 30 * kDeg);
+      const Vec3 xr = rotz(xp, n * 30 * kRadPerDeg);
       if (norm(xr - pf.x[i]) < best) {
         best = norm(xr - pf.x[i]);
         xb = xr;
-        vb = rotz(pp.v[k], n * 30 * kDeg);
+        vb = rotz(pp.v[k], n * 30 * kRadPerDeg);
         if (n > 0) ++wrapped;
       }
     }
@@ -109,7 +110,7 @@ TEST(DemPeriodic, ConservesAxialAngularMomentumAndRestartsBitwise) {
     s.gravity = {0, 0, 0};
     s.seed = 11;
     s.health.check_energy = false;
-    s.periodic_sector_rad = 40 * kDeg;
+    s.periodic_sector_rad = 40 * kRadPerDeg;
     Simulation sim(s);
     const MaterialId m = sim.add_material({"grain", 5e6, 0.22, 1000});
     const MaterialId w = sim.add_material({"smooth", 5e6, 0.22, 1000});
@@ -127,7 +128,8 @@ TEST(DemPeriodic, ConservesAxialAngularMomentumAndRestartsBitwise) {
     int placed = 0;
     std::vector<Vec3> xs;
     while (placed < 40) {
-      const double r = 0.033 + 0.024 * U(rng), a = (1.0 + 38.0 * U(rng)) * kDeg, z = 0.0025 + 0.009 * U(rng);
+      const double r = 0.033 + 0.024 * U(rng), a = (1.0 + 38.0 * U(rng)) * kRadPerDeg,
+                   z = 0.0025 + 0.009 * U(rng);
       const Vec3 x{r * std::cos(a), r * std::sin(a), z};
       bool ok = true;
       for (const auto& y : xs) ok = ok && norm(x - y) > 4.2e-3;
@@ -170,7 +172,7 @@ TEST(DemPeriodic, ConservesAxialAngularMomentumAndRestartsBitwise) {
     const Vec3 x = a.particles().x[i];
     const double th = std::atan2(x.y, x.x);
     EXPECT_GE(th, 0.0);
-    EXPECT_LT(th, 40 * kDeg);
+    EXPECT_LT(th, 40 * kRadPerDeg);
   }
   // Restart from the checkpoint: bitwise the same.
   Simulation b = build();
@@ -188,7 +190,7 @@ TEST(DemPeriodic, ConservesAxialAngularMomentumAndRestartsBitwise) {
 TEST(DemPeriodic, RefusesBadAnglesAndTooNarrowSectors) {
   for (double deg : {0.0, -10.0, 181.0}) {
     SimulationSettings s;
-    s.periodic_sector_rad = deg * kDeg;
+    s.periodic_sector_rad = deg * kRadPerDeg;
     Simulation sim(s);
     sim.add_material({"grain", 5e6, 0.22, 1000});
     sim.add_particle({{0.1, 0.01, 0.0}, {}, {}, 2e-3, 0, false});
@@ -197,11 +199,12 @@ TEST(DemPeriodic, RefusesBadAnglesAndTooNarrowSectors) {
   // A particle 5 mm from the axis of a 30 deg sector is within the cut-off of both sides.
   SimulationSettings s;
   s.gravity = {0, 0, 0};
-  s.periodic_sector_rad = 30 * kDeg;
+  s.periodic_sector_rad = 30 * kRadPerDeg;
   Simulation sim(s);
   sim.add_material({"grain", 5e6, 0.22, 1000});
   sim.add_particle({{0.1, 0.02, 0.0}, {}, {}, 2e-3, 0, false});
-  sim.add_particle({{0.005 * std::cos(15 * kDeg), 0.005 * std::sin(15 * kDeg), 0.0}, {}, {}, 2e-3, 0, false});
+  sim.add_particle(
+      {{0.005 * std::cos(15 * kRadPerDeg), 0.005 * std::sin(15 * kRadPerDeg), 0.0}, {}, {}, 2e-3, 0, false});
   const RunSummary r = sim.run(0.001);
   EXPECT_EQ(r.status, RunStatus::kDiverged);
   EXPECT_NE(r.message.find("both sides"), std::string::npos) << r.message;
@@ -217,11 +220,12 @@ TEST(DemPeriodic, DivergenceAdvisesARadiusThatSuffices) {
   auto run_at = [](double r) {
     SimulationSettings s;
     s.gravity = {0, 0, 0};
-    s.periodic_sector_rad = 30 * kDeg;
+    s.periodic_sector_rad = 30 * kRadPerDeg;
     Simulation sim(s);
     sim.add_material({"grain", 5e6, 0.22, 1000});
     sim.add_particle({{0.1, 0.02, 0.0}, {}, {}, 2e-3, 0, false});
-    sim.add_particle({{r * std::cos(15 * kDeg), r * std::sin(15 * kDeg), 0.0}, {}, {}, 2e-3, 0, false});
+    sim.add_particle(
+        {{r * std::cos(15 * kRadPerDeg), r * std::sin(15 * kRadPerDeg), 0.0}, {}, {}, 2e-3, 0, false});
     return sim.run(0.001);
   };
   auto number_after = [](const std::string& text, const std::string& label) {
@@ -233,11 +237,11 @@ TEST(DemPeriodic, DivergenceAdvisesARadiusThatSuffices) {
   ASSERT_EQ(r.status, RunStatus::kDiverged) << r.message;
   const double cut_mm = number_after(r.message, "cut-off (");
   const double keep_mm = number_after(r.message, "beyond r = ");
-  EXPECT_NEAR(keep_mm, cut_mm / std::sin(15 * kDeg), 0.01 * keep_mm) << r.message;
+  EXPECT_NEAR(keep_mm, cut_mm / std::sin(15 * kRadPerDeg), 0.01 * keep_mm) << r.message;
   EXPECT_GT(keep_mm, 15.0) << r.message;  // beyond the particle that failed
   EXPECT_NEAR(number_after(r.message, "at r = "), 15.0, 0.01) << r.message;
   EXPECT_NEAR(number_after(r.message, "theta = "), 15.0, 0.01) << r.message;
-  EXPECT_NEAR(number_after(r.message, "sector of at least "), 2 * std::asin(cut_mm / 15.0) / kDeg, 0.05)
+  EXPECT_NEAR(number_after(r.message, "sector of at least "), 2 * std::asin(cut_mm / 15.0) / kRadPerDeg, 0.05)
       << r.message;
   const RunSummary ok = run_at(1.01e-3 * keep_mm);
   EXPECT_EQ(ok.status, RunStatus::kOk) << ok.message;

@@ -1,4 +1,4 @@
-// Hard cases that must stay stable: no NaN, bounded energy, small overlaps (issue 3, "Hard cases").
+// Hard cases that must stay stable: no NaN, bounded energy, small overlaps.
 #include <gtest/gtest.h>
 
 #include <cmath>

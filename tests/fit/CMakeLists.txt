@@ -1,4 +1,4 @@
-# fit/ tests (issue 6). The growth module's reader is used for the round-trip checks when it is built.
+# fit/ tests. The growth module's reader is used for the round-trip checks when it is built.
 set(_fit_libs stockline::fit stockline::core)
 if(TARGET stockline_growth)
   list(APPEND _fit_libs stockline::growth)

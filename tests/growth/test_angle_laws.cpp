@@ -85,9 +85,12 @@ TEST(AngleLaws, ReadsTheDocumentedExample) {
 TEST(AngleLaws, EveryTermEvaluates) {
   const CaseParameters p{30.0, 40.0, 2.0};
   const double expect[] = {1.0, 30.0, 900.0, 40.0, 1600.0, 1200.0, 2.0, 4.0};
-  ASSERT_EQ(surface_term_names().size(), 8u);
-  for (std::size_t i = 0; i < 8; ++i)
-    EXPECT_DOUBLE_EQ(term_value(static_cast<SurfaceTerm>(i), p), expect[i]) << i;
+  const auto& names = core::angle_law_terms();
+  ASSERT_EQ(names.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    const CoefficientSurface one{core::parse_terms({names[i]}), {2.0}, std::nullopt};
+    EXPECT_DOUBLE_EQ(one.evaluate(p), 2.0 * expect[i]) << names[i];
+  }
 }
 
 TEST(AngleLaws, VertexClampAndCeiling) {

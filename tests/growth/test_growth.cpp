@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/growth/growth_config.hpp"
 #include "test_helpers.hpp"
 
@@ -16,7 +17,7 @@ using growth_test::growth_config;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using stockline::core::kRadPerDeg;
 
 GrowthSetup setup_from(const std::string& text) {
   core::Config c = core::Config::parse(text, "test.toml");
@@ -129,7 +130,7 @@ TEST(Growth, OneLineBaselineIsATriangularHeapAtTheNaturalAngle) {
   const CircleResult c = run_model(g, *make_one_line()).circles[0];
   EXPECT_EQ(c.phi_in_deg, 34.5);
   EXPECT_EQ(c.phi_out_deg, 34.5);
-  const double t = std::tan(34.5 * kDeg);
+  const double t = std::tan(34.5 * kRadPerDeg);
   // On a flat bed the heap is a ring with a triangular cross-section of height H and apex at r_a: check the
   // line.
   const double H = c.moved[1].z, ra = c.moved[1].r;
@@ -158,7 +159,7 @@ TEST(Growth, HeapReachingTheWallIsCutThereByTheOuterFlank) {
   const double R = g.throat_radius_m;
   ASSERT_LT(c.moved[2].r, R);
   // Documented: the surface at the wall is the outer flank's height there (the heap rests against the wall).
-  const double flank_at_wall = c.moved[2].z - (R - c.moved[2].r) * std::tan(c.phi_out_deg * kDeg);
+  const double flank_at_wall = c.moved[2].z - (R - c.moved[2].r) * std::tan(c.phi_out_deg * kRadPerDeg);
   EXPECT_GT(flank_at_wall, run.circles[run.circles.size() - 2].line.z.back());  // the flank reaches the wall
   EXPECT_NEAR(c.line.z.back(), flank_at_wall, 1e-12);
 }
@@ -169,7 +170,7 @@ TEST(Growth, HeapReachingTheAxisMeetsItsMirrorImageThere) {
   const ModelRun run = run_model(g, *make_self_adaption());
   expect_mass_balance(g, run);
   const CircleResult& c = run.circles.back();
-  const double flank_at_axis = c.moved[0].z - c.moved[0].r * std::tan(c.phi_in_deg * kDeg);
+  const double flank_at_axis = c.moved[0].z - c.moved[0].r * std::tan(c.phi_in_deg * kRadPerDeg);
   EXPECT_GT(flank_at_axis, run.circles[run.circles.size() - 2].line.z.front());
   EXPECT_NEAR(c.line.z.front(), flank_at_axis, 1e-12);
 }

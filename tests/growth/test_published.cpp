@@ -32,11 +32,12 @@ const Row kTable9[] = {
 
 CoefficientSurfaces published_surfaces() {
   CoefficientSurfaces s;
-  using T = SurfaceTerm;
-  s.a_in = {{T::kPhi0Sq, T::kPhi0, T::kTheta, T::kOne}, {0.27, -18.13, -1.61, 310.36}, 0.956};
-  s.b_in = {{T::kPhi0Sq, T::kPhi0, T::kTheta, T::kOne}, {-0.26, 19.45, 1.23, -323.76}, 0.962};
-  s.a_out = {{T::kPhi0Sq, T::kPhi0, T::kOne}, {0.15, -11.63, 203.28}, 0.941};
-  s.b_out = {{T::kPhi0Sq, T::kPhi0, T::kOne}, {-0.12, 9.4, -143.47}, 0.958};
+  const auto inner = core::parse_terms({"phi0^2", "phi0", "theta_ch", "1"});
+  const auto outer = core::parse_terms({"phi0^2", "phi0", "1"});
+  s.a_in = {inner, {0.27, -18.13, -1.61, 310.36}, 0.956};
+  s.b_in = {inner, {-0.26, 19.45, 1.23, -323.76}, 0.962};
+  s.a_out = {outer, {0.15, -11.63, 203.28}, 0.941};
+  s.b_out = {outer, {-0.12, 9.4, -143.47}, 0.958};
   return s;
 }
 

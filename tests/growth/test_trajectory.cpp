@@ -5,21 +5,21 @@
 #include <numbers>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/growth/trajectory.hpp"
 
 using namespace stockline;
 using namespace stockline::growth;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Chute seed_chute(double alpha_deg) {
   Chute c;
   c.length_m = 0.2593;
-  c.speed_rpm = 8.0;
+  c.omega_rad_per_s = core::rpm_to_rad_per_s(8.0);
   c.friction = 0.5;
   c.entry_speed_m_per_s = 0.4;
-  c.inclination_rad = alpha_deg * kDeg;
+  c.inclination_rad = core::deg_to_rad(alpha_deg);
   c.pivot_z_m = 0.3793;
   c.floor_offset_m = 0.01;
   return c;
@@ -28,7 +28,7 @@ Chute seed_chute(double alpha_deg) {
 
 TEST(Trajectory, NoRotationNoFrictionIsPlainProjectileMotion) {
   Chute c = seed_chute(35.0);
-  c.speed_rpm = 0.0;
+  c.omega_rad_per_s = 0.0;
   c.friction = 0.0;
   const double a = c.inclination_rad, L = c.length_m;
   // Sliding without friction down an incline of length L: v^2 = v0^2 + 2 g L cos(a) (the chute drops L cos
@@ -64,7 +64,7 @@ TEST(Trajectory, ClosedFormEqualsIntegratedOdeForFloorLoad) {
   for (double alpha : {10.0, 25.0, 35.0, 45.0}) {
     for (double rpm : {0.0, 8.0, 30.0}) {
       Chute c = seed_chute(alpha);
-      c.speed_rpm = rpm;
+      c.omega_rad_per_s = core::rpm_to_rad_per_s(rpm);
       c.ode_steps = 400;
       const double cf = chute_exit_speed_closed_form(c);
       EXPECT_NEAR(chute_exit_speed_ode(c, NormalLoad::kFloor), cf, 1e-9 * cf)
@@ -74,7 +74,7 @@ TEST(Trajectory, ClosedFormEqualsIntegratedOdeForFloorLoad) {
   // The Coriolis load adds friction: N_b + N_s >= sqrt(N_b^2 + N_s^2) >= N_b, so the speeds order the other
   // way.
   Chute c = seed_chute(35.0);
-  c.speed_rpm = 30.0;
+  c.omega_rad_per_s = core::rpm_to_rad_per_s(30.0);
   const double vf = chute_exit_speed_ode(c, NormalLoad::kFloor),
                vm = chute_exit_speed_ode(c, NormalLoad::kMagnitude),
                vs = chute_exit_speed_ode(c, NormalLoad::kFloorPlusCoriolis);
@@ -87,7 +87,7 @@ TEST(Trajectory, FroudeScalingLeavesRadiusOverLengthUnchanged) {
   for (NormalLoad n : {NormalLoad::kFloor, NormalLoad::kMagnitude, NormalLoad::kFloorPlusCoriolis}) {
     Chute c = seed_chute(35.0);
     c.normal_load = n;
-    c.speed_rpm = 20.0;
+    c.omega_rad_per_s = core::rpm_to_rad_per_s(20.0);
     const StockLine bed = [] {
       StockLine s = StockLine::flat(0.3, 301);
       for (std::size_t i = 0; i < s.size(); ++i) s.z[i] = 0.04 * std::sin(20.0 * s.r[i]);
@@ -98,7 +98,7 @@ TEST(Trajectory, FroudeScalingLeavesRadiusOverLengthUnchanged) {
     for (double k : {15.0, 0.25}) {
       Chute s = c;
       s.length_m *= k, s.floor_offset_m *= k, s.pivot_z_m *= k;
-      s.speed_rpm /= std::sqrt(k);
+      s.omega_rad_per_s /= std::sqrt(k);
       s.entry_speed_m_per_s *= std::sqrt(k);
       StockLine sbed = bed;
       for (std::size_t i = 0; i < sbed.size(); ++i) sbed.r[i] *= k, sbed.z[i] *= k;
@@ -116,7 +116,7 @@ TEST(Trajectory, RotationAddsTangentialSpeedAndReachesFurther) {
   Chute c = seed_chute(35.0);
   const double v = chute_exit_speed(c);
   const Release rel = release_at_tip(c, v);
-  EXPECT_NEAR(rel.u_t, c.omega() * rel.r0, 1e-15);
+  EXPECT_NEAR(rel.u_t, c.omega_rad_per_s * rel.r0, 1e-15);
   FlowLine rot(rel);
   Release still = rel;
   still.u_t = 0.0;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "stockline/core/units.hpp"
+
 namespace stockline::dem::monitors {
 
 std::vector<double> ColumnGrid::centres() const {
@@ -147,8 +149,8 @@ FlankFit fit_flanks(const std::vector<double>& r, const std::vector<double>& z, 
   cut_at_min(out_idx);
   f.inner = fit_window(r, z, in_idx, z[apex], z_in_low, o);
   f.outer = fit_window(r, z, out_idx, z[apex], z_out_low, o);
-  if (f.inner.valid) f.phi_in_deg = std::atan(std::abs(f.inner.slope)) * 180.0 / std::numbers::pi;
-  if (f.outer.valid) f.phi_out_deg = std::atan(std::abs(f.outer.slope)) * 180.0 / std::numbers::pi;
+  if (f.inner.valid) f.phi_in_deg = core::rad_to_deg(std::atan(std::abs(f.inner.slope)));
+  if (f.outer.valid) f.phi_out_deg = core::rad_to_deg(std::atan(std::abs(f.outer.slope)));
   return f;
 }
 

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "stockline/core/units.hpp"
+
 namespace stockline::dem::monitors {
 
 namespace {
@@ -96,7 +98,7 @@ ReposeMeasurement measure_repose(const FreeSurface& s, double r_from, double r_t
     if (static_cast<int>(r.size()) < min_points) continue;
     const LineFit f = fit_line(r, zs[static_cast<std::size_t>(j)]);
     if (!f.valid) continue;
-    const double a = std::atan(-f.slope) * 180.0 / std::numbers::pi;
+    const double a = core::rad_to_deg(std::atan(-f.slope));
     m.sector_angles_deg[static_cast<std::size_t>(j)] = a;
     valid.push_back(a);
     sum += a;

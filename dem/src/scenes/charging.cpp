@@ -11,6 +11,7 @@
 #include "stockline/core/landing.hpp"
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/dem/scenes/scene_common.hpp"
 
 namespace stockline::dem::scenes {
@@ -68,7 +69,7 @@ struct RingSources {
 };
 
 RingSources ring_layout(const ChargingConfig& cfg, const ChuteExit& ex, double W, double sector_mass) {
-  const double rmax = cfg.material.max_radius(), s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  const double rmax = cfg.material.max_radius(), s_rad = core::deg_to_rad(cfg.sector_deg);
   RingSources r{ex, W, 0.0, 0.0, sector_mass, 1};
   r.src_r = std::max(2.0 * rmax, 0.5 * std::max(2.0 * rmax, W / (cfg.feed.stream_bulk_density * ex.v_c) /
                                                                 cfg.feed.stream_width_m));
@@ -186,7 +187,7 @@ int resumable_circles(const fs::path& dir, int circles, bool snapshots) {
 std::optional<ReleaseProblem> release_problem(const ChargingConfig& cfg) {
   const bool multi = cfg.rings.size() > 1;
   const std::size_t n = multi ? cfg.rings.size() : 1;
-  const double R = cfg.throat_radius_m, s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  const double R = cfg.throat_radius_m, s_rad = core::deg_to_rad(cfg.sector_deg);
   const double rmax = cfg.material.max_radius();
   const bool side_walls = cfg.sector_deg < 360.0 && !(cfg.side == "periodic");
   for (std::size_t q = 0; q < n; ++q) {
@@ -242,7 +243,7 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   const auto wall_t0 = std::chrono::steady_clock::now();
   ChargingResult res;
   res.exit = chute_exit(cfg.chute);
-  const double R = cfg.throat_radius_m, s_rad = cfg.sector_deg * std::numbers::pi / 180.0;
+  const double R = cfg.throat_radius_m, s_rad = core::deg_to_rad(cfg.sector_deg);
 
   SimulationSettings st = make_settings(cfg.material, cfg.run, seed);
   st.kill_below_z = -0.02;
@@ -429,7 +430,7 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     }
     res.insertion = insertion_check(sizes.radii_m, sizes.mass_fractions, counts);
   }
-  res.status = status_of(s);
+  res.status = s.status;
   res.status_message = s.message;
   if (!res.circles.empty()) {
     // Bulk density: mass in the monitored region / volume under the stock line there.
@@ -459,7 +460,7 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
   f.case_name = c.case_name;
   f.fidelity = c.fidelity;
   f.phi0_deg = c.material.phi0_deg;
-  f.theta_ch_deg = c.chute.inclination_rad * 180.0 / std::numbers::pi;
+  f.theta_ch_deg = core::rad_to_deg(c.chute.inclination_rad);
   f.stock_line_depth_m = c.stock_line_depth_m;
   f.throat_radius_m = c.throat_radius_m;
   f.bulk_density_kg_per_m3 = r.bulk_density_kg_per_m3;

@@ -2,7 +2,7 @@
 // The rotating chute as a triangle mesh (feed.mode = "chute"): a flat trough floor of the chute's length and
 // width with two side walls, hanging from the pivot on the furnace axis at inclination a from the vertical
 // (body frame: azimuth 0, i.e. the chute points along +x). The floor lies at offset e below the line from the
-// pivot, so the tip is at radius L sin a - e cos a, as in the chute model (chute_model.hpp).
+// pivot, so the tip is where core::Chute puts it (tip_radius_m, tip_z_m).
 #include <memory>
 
 #include "stockline/dem/scenes/chute_model.hpp"

@@ -4,28 +4,27 @@
 #include <sstream>
 
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::dem::scenes {
 
 ChuteExit chute_exit(const ChuteGeometry& g, double gravity) {
-  const double a = g.inclination_rad, L = g.length_m, mu = g.friction, w = g.omega_rad_per_s;
-  const double sa = std::sin(a), ca = std::cos(a);
-  const double v2 = g.entry_speed_m_per_s * g.entry_speed_m_per_s + 2.0 * gravity * L * (ca - mu * sa) +
-                    w * w * L * L * sa * (sa + mu * ca);
+  const double v2 = g.exit_speed_sq(gravity);
   if (!(v2 > 0)) {
     std::ostringstream m;
     m << "the chute model gives no exit speed (v_c^2 = " << v2 << " m2/s2) at inclination "
-      << a * 180.0 / 3.141592653589793 << " deg with friction " << mu
+      << core::rad_to_deg(g.inclination_rad) << " deg with friction " << g.friction
       << ": the burden would stay on the chute";
     throw core::InputError(m.str());
   }
   ChuteExit e;
   e.v_c = std::sqrt(v2);
-  e.rho_t = L * sa - g.floor_offset_m * ca;
-  e.z_t = g.pivot_z_m - L * ca - g.floor_offset_m * sa;
-  e.u_r = e.v_c * sa;
-  e.w_down = e.v_c * ca;
-  e.u_t = w * e.rho_t;
+  const core::ChuteRelease r = g.release(e.v_c);
+  e.rho_t = r.r_m;
+  e.z_t = r.z_m;
+  e.u_r = r.u_r;
+  e.w_down = r.u_down;
+  e.u_t = r.u_t;
   return e;
 }
 

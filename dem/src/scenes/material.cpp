@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "stockline/core/phi0_table_file.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/dem/contact_law.hpp"
 
 namespace stockline::dem::scenes {
@@ -14,12 +15,11 @@ namespace stockline::dem::scenes {
 Phi0Table Phi0Table::provisional() {
   // Provisional, uncalibrated (docs/scenes.md): the seed's coke point (34 deg -> mu_r 0.35, eta_r 0.32,
   // Table 4) and the other levels placed by scaling mu_r with tan(phi0) / tan(34 deg), eta_r kept.
-  // Replace by the calibration output (issue 5) through `phi0_table_*` in the config.
+  // Replace by the calibration output through `phi0_table_*` in the config.
   Phi0Table t;
   t.phi0_deg = {26.0, 28.5, 31.5, 34.0, 34.5, 37.5, 40.0};
   for (double p : t.phi0_deg) {
-    t.mu_r.push_back(0.35 * std::tan(p * std::numbers::pi / 180.0) /
-                     std::tan(34.0 * std::numbers::pi / 180.0));
+    t.mu_r.push_back(0.35 * std::tan(core::deg_to_rad(p)) / std::tan(core::deg_to_rad(34.0)));
     t.eta_r.push_back(0.32);
   }
   return t;

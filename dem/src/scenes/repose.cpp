@@ -9,6 +9,7 @@
 
 #include "scene_engine.hpp"
 #include "stockline/core/store.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/dem/monitors/surface.hpp"
 #include "stockline/dem/scenes/scene_common.hpp"
 
@@ -122,7 +123,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
   res.particle_particle = pp;
   res.particle_wall = pw;
   auto finish = [&](const RunSummary& s) {
-    res.status = status_of(s);
+    res.status = s.status;
     res.status_message = s.message;
     res.simulated_time_s = sim.time();
     res.wall_time_s = seconds_since(wall_t0);
@@ -136,11 +137,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
     snaps = SnapshotSeries(snapshot_base(), cfg.run);
     for (const auto& [id, w] : walls) snaps.add_wall(id, w, R);
   }
-  try {
-    sim.initialise();
-  } catch (const core::InputError&) {
-    throw;
-  }
+  sim.initialise();
   const fs::path rdir = resume_dir();
   const int done = resumable_stage(rdir, cylinder ? 3 : 1, snaps.enabled());
   if (done > 0) {
@@ -210,7 +207,7 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
     res.surface_sector.push_back(pt.sector);
     res.heap_height_m = std::max(res.heap_height_m, pt.z);
   }
-  res.cone_angle_deg = std::atan2(res.heap_height_m, res.heap_radius_m) * 180.0 / std::numbers::pi;
+  res.cone_angle_deg = core::rad_to_deg(std::atan2(res.heap_height_m, res.heap_radius_m));
   if (res.mass_held_kg > 0.05 * cfg.mass_kg) {
     // A blocked funnel (an arch over the outlet, e.g. at high sliding friction) leaves a small heap whose
     // angle says nothing about the material: not a measurement.

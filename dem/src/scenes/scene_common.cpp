@@ -7,32 +7,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "stockline/core/format.hpp"
 #include "stockline/dem/scenes/material.hpp"
 
 namespace stockline::dem::scenes {
 
-const char* to_string(RunStatus s) {
-  switch (s) {
-    case RunStatus::kOk:
-      return "ok";
-    case RunStatus::kDiverged:
-      return "diverged";
-    case RunStatus::kEscaped:
-      return "escaped";
-    case RunStatus::kTimeout:
-      return "timeout";
-    case RunStatus::kUnmeasurable:
-      return "unmeasurable";
-  }
-  return "unknown";
-}
-
 namespace {
-std::string num(double v) {
-  std::ostringstream o;
-  o << std::setprecision(3) << v;
-  return o.str();
-}
+std::string num(double v) { return core::format_g(v, 3); }
 }  // namespace
 
 RunControl parse_run_control(core::Section& s) {

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "stockline/core/format.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/dem/scenes/charging.hpp"
 #include "stockline/dem/scenes/repose.hpp"
 #include "stockline/dem/scenes/trajectory.hpp"
@@ -14,19 +16,10 @@ namespace stockline::dem::scenes {
 using core::Range;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::string mm(double m) {
-  std::ostringstream o;
-  o << m * 1e3 << " mm";
-  return o.str();
-}
+std::string mm(double m) { return core::format_g(m * 1e3) + " mm"; }
 
-std::string fmt_deg(double d) {
-  std::ostringstream o;
-  o << d << " deg";
-  return o.str();
-}
+std::string fmt_deg(double d) { return core::format_g(d) + " deg"; }
 
 std::uint64_t read_seed(core::Section& root) {
   return static_cast<std::uint64_t>(
@@ -174,13 +167,11 @@ FeedConfig parse_feed(core::Section& s) {
 ChuteGeometry parse_chute(core::Section& s, double default_friction) {
   ChuteGeometry g;
   g.length_m = 1e-3 * s.number_or("length_mm", 259.3, Range::positive(), "chute length (mm; seed Table 1)");
-  g.inclination_rad = kDeg * s.number_or("inclination_deg", 35.0, Range::closed(0.0, 80.0),
-                                         "chute inclination from the vertical (deg; seed 0-52)");
-  g.omega_rad_per_s =
-      2.0 * std::numbers::pi / 60.0 *
-      s.number_or(
-          "speed_rpm", 8.0, Range::closed(0.0, 60.0),
-          "chute rotation speed (rpm; seed 8; at most 60, faster chutes throw the burden past the wall)");
+  g.inclination_rad = core::deg_to_rad(s.number_or("inclination_deg", 35.0, Range::closed(0.0, 80.0),
+                                                   "chute inclination from the vertical (deg; seed 0-52)"));
+  g.omega_rad_per_s = core::rpm_to_rad_per_s(s.number_or(
+      "speed_rpm", 8.0, Range::closed(0.0, 60.0),
+      "chute rotation speed (rpm; seed 8; at most 60, faster chutes throw the burden past the wall)"));
   g.friction =
       s.number_or("friction", default_friction, Range::non_negative(),
                   "burden-chute friction mu of the chute model (default: particle-wall sliding friction)");
@@ -225,8 +216,7 @@ TrajectoryConfig parse_trajectory_config(core::Section& root) {
   c.landing.r_min = 0.0;
   c.landing.r_max = 1e-3 * cap.number_or("r_max_mm", c.throat_radius_m * 1e3, Range::positive(),
                                          "outer radius of the binned range (mm; default: throat radius)");
-  const double tip_z = c.chute.pivot_z_m - c.chute.length_m * std::cos(c.chute.inclination_rad) -
-                       c.chute.floor_offset_m * std::sin(c.chute.inclination_rad);
+  const double tip_z = c.chute.tip_z_m();
   if (!(c.capture_z_m < tip_z))
     cap.fail("plane_z_mm", "the capture plane (z = " + mm(c.capture_z_m) +
                                ") is not below the chute tip (z = " + mm(tip_z) + ")");
@@ -276,7 +266,7 @@ ChargingConfig parse_charging_config(core::Section& root) {
     // Near the axis a thin sector is narrower than a contact: particles there would touch their own images.
     // The engine's cut-off: 2 r_max + skin, the skin being half the smallest radius (its default).
     const double cut = 2.0 * c.material.max_radius() + 0.5 * c.material.min_radius();
-    const double r_need = cut / std::sin(std::min(c.sector_deg, 90.0) * kDeg);
+    const double r_need = cut / std::sin(core::deg_to_rad(std::min(c.sector_deg, 90.0)));
     if (c.inner_radius_m < r_need)
       fur.fail("inner_radius_mm",
                "with side = \"periodic\" and sector_deg = " + fmt_deg(c.sector_deg) +
@@ -290,8 +280,7 @@ ChargingConfig parse_charging_config(core::Section& root) {
   if (!(c.chute.length_m < c.throat_radius_m))
     ch.fail("length_mm", "the chute (" + mm(c.chute.length_m) +
                              ") is longer than the furnace throat radius (" + mm(c.throat_radius_m) + ")");
-  const double tip_z = c.chute.pivot_z_m - c.chute.length_m * std::cos(c.chute.inclination_rad) -
-                       c.chute.floor_offset_m * std::sin(c.chute.inclination_rad);
+  const double tip_z = c.chute.tip_z_m();
   if (!(tip_z > 0))
     ch.fail("inclination_deg",
             "the chute tip (z = " + mm(tip_z) + ") would be below the initial bed surface");
@@ -363,7 +352,7 @@ ChargingConfig parse_charging_config(core::Section& root) {
   if (!(c.columns.r_min < c.columns.r_max))
     mon.fail("r_min_mm", "must be smaller than r_max_mm (" + mm(c.columns.r_max) + ")");
   c.columns.theta0_rad = 0.0;
-  c.columns.span_rad = c.sector_deg * kDeg;
+  c.columns.span_rad = core::deg_to_rad(c.sector_deg);
   c.columns.periodic = c.side == "periodic" && c.sector_deg < 360.0;
   c.flanks.from = mon.number_or("flank_from", 0.15, Range::closed(0.0, 1.0),
                                 "fitted flank window: start, fraction of the flank's drop below the apex");

@@ -54,20 +54,6 @@ SizeDistribution sizes_of(const MaterialConfig& m) {
   return d;
 }
 
-RunStatus status_of(const RunSummary& s) {
-  switch (s.status) {
-    case dem::RunStatus::kOk:
-      return RunStatus::kOk;
-    case dem::RunStatus::kDiverged:
-      return RunStatus::kDiverged;
-    case dem::RunStatus::kEscaped:
-      return RunStatus::kEscaped;
-    case dem::RunStatus::kTimeout:
-      return RunStatus::kTimeout;
-  }
-  return RunStatus::kDiverged;
-}
-
 Snapshot snapshot(const Simulation& sim) {
   const ParticleStore& p = sim.particles();
   Snapshot s;

@@ -23,7 +23,6 @@ struct SceneMaterials {
 SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, std::uint64_t seed);
 SceneMaterials add_materials(Simulation& sim, const MaterialConfig& m);
 SizeDistribution sizes_of(const MaterialConfig& m);
-RunStatus status_of(const RunSummary& s);
 
 // Particle state copied into parallel arrays (monitors take spans).
 struct Snapshot {

@@ -8,6 +8,7 @@
 #include "chute_mesh.hpp"
 #include "scene_engine.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::dem::scenes {
 
@@ -170,7 +171,7 @@ TrajectoryResult run_trajectory_test(const TrajectoryConfig& cfg, std::uint64_t 
     }
   }
   snaps.write(sim, "end");
-  res.status = status_of(s);
+  res.status = s.status;
   res.status_message = s.message;
   res.particles_inserted = s.inserted;
   res.crossing_r_m = plane.radii();
@@ -189,9 +190,9 @@ void write_trajectory_result(core::H5Writer& w, const TrajectoryConfig& c, const
   w.attr("/", "status_message", r.status_message);
   w.attr("/", "feed_mode", c.feed.mode);
   w.attr("/", "phi0_deg", c.material.phi0_deg);
-  w.attr("/", "theta_ch_deg", c.chute.inclination_rad * 180.0 / std::numbers::pi);
+  w.attr("/", "theta_ch_deg", core::rad_to_deg(c.chute.inclination_rad));
   w.attr("/", "chute_length_m", c.chute.length_m);
-  w.attr("/", "chute_speed_rpm", c.chute.omega_rad_per_s * 60.0 / (2.0 * std::numbers::pi));
+  w.attr("/", "chute_speed_rpm", core::rad_per_s_to_rpm(c.chute.omega_rad_per_s));
   w.attr("/", "edge_fraction", c.landing.edge_fraction);
   w.attr("/", "edge_method", c.landing.method);
   w.write_scalar("/capture_z", c.capture_z_m, "m", "height of the capture plane");

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "stockline/core/random.hpp"
 #include "stockline/dem/material.hpp"
 #include "stockline/dem/vec3.hpp"
 
@@ -73,7 +74,7 @@ struct SourceState {
   bool done = false;
 };
 
-// Uniform double in [0, 1) from 53 random bits (portable).
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+// Uniform double in [0, 1) from 53 random bits (core's random-stream policy: portable).
+inline double uniform01(std::mt19937_64& rng) { return core::uniform_from_bits(rng()); }
 
 }  // namespace stockline::dem

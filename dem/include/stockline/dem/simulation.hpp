@@ -68,7 +68,10 @@ struct HealthSettings {
   double energy_floor_j_per_kg = 1e-5;
 };
 
-enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout };
+// Outcome of a run. The engine sets the first four; kUnmeasurable is a scene's verdict: the simulation ran,
+// but its measurement is not valid (no heap to fit, a repose funnel that blocked and still holds the
+// material).
+enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout, kUnmeasurable };
 const char* to_string(RunStatus s);
 
 // Outcome of a run (never an exception for a physical failure).

@@ -1,6 +1,6 @@
 #pragma once
-// Small statistics helpers of the fits: R^2 as stockline defines it, Student-t quantiles for confidence
-// intervals. Pure functions, no Ceres.
+// Small statistics helpers of the fits: R^2 as stockline defines it, Student-t quantiles (Boost.Math) for
+// confidence intervals. Pure functions, no Ceres.
 #include <span>
 
 namespace stockline::fit {
@@ -13,13 +13,10 @@ namespace stockline::fit {
 // Empty `w` means all weights 1. Returns NaN when SS_tot == 0 (all y equal).
 double r_squared(std::span<const double> y, std::span<const double> yhat, std::span<const double> w = {});
 
-// Regularised incomplete beta function I_x(a, b), 0 <= x <= 1 (continued fraction, Lentz).
-double incomplete_beta(double a, double b, double x);
-
-// CDF of Student's t distribution with `dof` degrees of freedom (dof > 0).
+// CDF of Student's t distribution with `dof` degrees of freedom (dof > 0), Boost.Math.
 double student_t_cdf(double t, double dof);
 
-// Quantile: the t with student_t_cdf(t, dof) = p, 0 < p < 1 (bisection to 1e-12).
+// Quantile: the t with student_t_cdf(t, dof) = p, 0 < p < 1 (Boost.Math).
 double student_t_quantile(double p, double dof);
 
 // Half-width factor of a two-sided confidence interval at `level` (e.g. 0.95): t_{(1+level)/2, dof}.

@@ -1,27 +1,18 @@
 #pragma once
 // Synthetic angle-height data for tests, benchmarks and the 16-case demonstration: points sampled from
-// Eq. 9 curves with optional Gaussian noise. The noise generator is our own (splitmix64 + Box-Muller) so that
-// a seed gives the same numbers on every platform and standard library.
+// Eq. 9 curves with optional Gaussian noise, drawn from core's random streams (the same numbers for a seed
+// on every platform and standard library).
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "stockline/core/random.hpp"
 #include "stockline/fit/inputs.hpp"
 
 namespace stockline::fit {
 
-class NormalRng {
- public:
-  explicit NormalRng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next_u64();
-  double uniform();  // (0, 1)
-  double normal();   // standard normal
-
- private:
-  std::uint64_t state_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
+// The noise generator: core's portable SplitMix64 stream (stockline/core/random.hpp).
+using NormalRng = core::SplitMix64;
 
 // n evenly spaced heights from h_min to h_max (inclusive), n >= 2.
 std::vector<double> even_heights(int n, double h_min, double h_max);

@@ -1,6 +1,7 @@
 #pragma once
-// Angle-height laws of the repose angles (Wu et al., Processes 2024, Eq. 9-13) and the strict reader of
-// angle-law files (`kind = "angle-law"`, format in docs/angle-law-format.md).
+// Angle-height laws of the repose angles (Wu et al., Processes 2024, Eq. 9-13) in the form the growth model
+// evaluates them. The file (`kind = "angle-law"`, docs/angle-law-format.md), its reader and the term grammar
+// are core's (stockline/core/angle_law_file.hpp); this header converts what that reader returns.
 //
 //   phi(h) = a h^2 + b h          (Eq. 9; phi in degrees, h = packing height in metres *at the law's scale*)
 //   a, b   = sum_k c_k * term_k   (Eq. 10-13; terms of phi0 [deg], theta_ch [deg], stock-line depth [m])
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "stockline/core/angle_law_file.hpp"
 #include "stockline/core/config.hpp"
 
 namespace stockline::growth {
@@ -25,15 +27,9 @@ struct CaseParameters {
   double stock_line_depth_m = 0.0;  // stock-line depth D_st at the law's scale [m]
 };
 
-// One term of a coefficient surface. The spelling in files is given by term_name().
-enum class SurfaceTerm { kOne, kPhi0, kPhi0Sq, kTheta, kThetaSq, kPhi0Theta, kDepth, kDepthSq };
-const std::vector<std::string>& surface_term_names();  // "1", "phi0", "phi0^2", "theta_ch", ...
-std::string term_name(SurfaceTerm t);
-double term_value(SurfaceTerm t, const CaseParameters& p);
-
-// a or b as a linear combination of terms (Eq. 10-13).
+// a or b as a linear combination of terms (Eq. 10-13; the terms of core's grammar).
 struct CoefficientSurface {
-  std::vector<SurfaceTerm> terms;
+  std::vector<core::LawTerm> terms;
   std::vector<double> coefficients;  // same length as terms
   std::optional<double> r2;          // goodness of fit as published/fitted (informational)
   double evaluate(const CaseParameters& p) const;
@@ -88,12 +84,13 @@ struct AngleLawFile {
   const AngleLawCase* match_case(const CaseParameters& p) const;
 };
 
-// Read an angle-law document from its root section (whose `kind` may already have been read by the caller,
-// e.g. apps/kinds.cpp). Reads every key, calls finish() on every table; ConfigError with file:line:col on
-// any unknown key, wrong type or out-of-range value. At least one of [[cases]] and [surfaces] is required.
+// The laws of a file as core's reader returns it.
+AngleLawFile angle_laws_of(const core::AngleLawFile& file);
+
+// core::parse_angle_law_file (strict: ConfigError with file:line:col), converted.
 AngleLawFile parse_angle_law(core::Section& root);
 
-// Load and strictly parse an angle-law file (checks `kind = "angle-law"`).
+// core::load_angle_law_file (checks `kind = "angle-law"`), converted.
 AngleLawFile read_angle_law_file(const std::filesystem::path& file);
 
 }  // namespace stockline::growth

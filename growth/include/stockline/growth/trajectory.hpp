@@ -1,27 +1,25 @@
 #pragma once
 // Chute and free-fall trajectories (spec growth-model.md section 1; Wu et al. 2024, Section 4.1 and Fig.
-// 12a).
+// 12a). The chute's geometry, tip, closed-form exit speed and release are core's (stockline/core/chute.hpp);
+// this header adds the normal loads integrated along the chute and the flow lines below it.
 //
 // Along the rotating chute (per unit mass, l = distance along the chute from the pivot, alpha = inclination
-// from the vertical, omega = 2 pi n / 60):
+// from the vertical):
 //     v dv/dl = g cos(alpha) + omega^2 l sin^2(alpha) - mu N
 //     N_b = g sin(alpha) - omega^2 l sin(alpha) cos(alpha)     (floor load)
 //     N_s = 2 omega v sin(alpha)                               (Coriolis load on the side wall)
-// NormalLoad chooses N: N_b (closed form below), N_b + N_s, or sqrt(N_b^2 + N_s^2) (both by RK4 on v^2/2).
-// Closed form for N = N_b:
-//     v_c^2 = v0^2 + 2 g L (cos a - mu sin a) + omega^2 L^2 sin a (sin a + mu cos a)
-// Release at the tip: radius rho_t = L sin a - e cos a (e = floor offset from the pivot line), height
-// z_tip = z_pivot - L cos a - e sin a; velocity radial v_c sin a, downward v_c cos a, tangential omega rho.
+// NormalLoad chooses N: N_b (core's closed form), N_b + N_s, or sqrt(N_b^2 + N_s^2) (both by RK4 on v^2/2).
 // Free fall without drag (default): x = rho + u_r t, y = u_t t, drop = w0 t + g t^2 / 2, R(t) = sqrt(x^2 +
 // y^2). Optional quadratic gas drag a = g - k |v| v (k [1/m]) is integrated by RK4 into a dense table.
 #include <limits>
 #include <vector>
 
+#include "stockline/core/chute.hpp"
 #include "stockline/growth/stock_line.hpp"
 
 namespace stockline::growth {
 
-inline constexpr double kGravity = 9.81;  // m/s^2
+using core::kGravity;
 
 enum class NormalLoad {
   kFloor,              // N = N_b (closed form)
@@ -30,21 +28,11 @@ enum class NormalLoad {
 };
 const char* normal_load_name(NormalLoad n);
 
-struct Chute {
-  double length_m = 0.2593;          // L
-  double floor_offset_m = 0.0;       // e: chute floor below the line through the pivot (perpendicular)
-  double speed_rpm = 8.0;            // n
-  double friction = 0.5;             // mu, burden on chute
-  double entry_speed_m_per_s = 0.0;  // v0 at the pivot (l = 0)
-  double inclination_rad = 0.6109;   // alpha from the vertical
-  double pivot_z_m = 0.3793;         // pivot height above the base level (z = 0) [m]
+// core's chute (SI units) with the normal load of the exit-speed integration.
+struct Chute : core::Chute {
   NormalLoad normal_load = NormalLoad::kMagnitude;
   int ode_steps = 400;  // RK4 steps along the chute for the ODE forms
   double gravity = kGravity;
-
-  double omega() const;       // rad/s
-  double tip_radius() const;  // rho_t
-  double tip_z() const;       // z of the floor at the tip
 };
 
 // Exit speed v_c by the closed form (N = N_b). PhysicsFailure if v_c^2 <= 0 (the burden stops on the chute).

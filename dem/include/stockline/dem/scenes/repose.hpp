@@ -6,7 +6,7 @@
 // angle of repose is the mean over sectors of least-squares line fits on the flank
 // (monitors/surface.hpp). Config: `kind = "repose"`, docs/scenes.md.
 //
-// This is also the objective the calibration (issue 5) evaluates: run_repose_test() never throws for a
+// This is also the objective the calibration (calibrate/) evaluates: run_repose_test() never throws for a
 // physically failed run; it returns the status instead (a penalty for the optimiser).
 #include <chrono>
 #include <cstdint>

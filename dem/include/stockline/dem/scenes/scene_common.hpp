@@ -7,15 +7,14 @@
 
 #include "stockline/core/config.hpp"
 #include "stockline/core/store.hpp"
+#include "stockline/dem/simulation.hpp"
 
 namespace stockline::dem::scenes {
 
-// Outcome of a scene run, copied from the engine's RunSummary (architecture.md): a failed physical run is
-// a status, never an exception.
-// kUnmeasurable: the simulation ran, but the scene's measurement is not valid (e.g. no heap to fit, or a
-// repose funnel that blocked and still holds the material).
-enum class RunStatus { kOk, kDiverged, kEscaped, kTimeout, kUnmeasurable };
-const char* to_string(RunStatus s);
+// The outcome of a scene run is the engine's dem::RunStatus (a failed physical run is a status, never an
+// exception), kUnmeasurable when the scene's measurement is not valid.
+using dem::RunStatus;
+using dem::to_string;
 
 // `[run]` table of every scene config.
 struct RunControl {
