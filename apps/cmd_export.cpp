@@ -2,25 +2,21 @@
 // spreadsheets and pandas (docs/cli.md, "export"): one row per circle (angles, heights, apex, landing radii,
 // mass, particles) and the stock lines and radial mass fractions in long form (one row per circle and
 // radial column). Column names carry the units; '#' lines at the top carry the provenance.
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
 #include "common.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::app {
 
 namespace {
 namespace fs = std::filesystem;
 
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back to v
-  return std::string(buf, r.ptr);
-}
+// The shortest text that reads back to v; "nan" for any NaN (to_chars would write "-nan" for some).
+std::string num(double v) { return std::isnan(v) ? "nan" : core::format_shortest(v); }
 
 // Column name with its unit as a suffix ("phi_in" in deg -> "phi_in_deg"; dimensionless: no suffix).
 std::string column(const std::string& name, const std::string& units) {
