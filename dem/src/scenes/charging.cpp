@@ -478,7 +478,7 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
     f.rings = static_cast<std::int64_t>(c.rings.size());
     for (const auto& ring : c.rings)
       circle_angle_deg.insert(circle_angle_deg.end(), static_cast<std::size_t>(ring.circles),
-                              ring.inclination_rad * 180.0 / std::numbers::pi);
+                              core::rad_to_deg(ring.inclination_rad));
   }
   const auto& pp = c.material.particle_particle;
   const auto& pw = c.material.particle_wall;

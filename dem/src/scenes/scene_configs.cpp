@@ -310,13 +310,15 @@ ChargingConfig parse_charging_config(core::Section& root) {
     c.circles = 0;
     for (auto& r : rings) {
       ChargeRing x;
-      x.inclination_rad = kDeg * r.number("chute_angle_deg", Range::closed(0.0, 80.0),
-                                          "chute inclination of this ring from the vertical (deg)");
+      x.inclination_rad =
+          core::deg_to_rad(r.number("chute_angle_deg", Range::closed(0.0, 80.0),
+                                    "chute inclination of this ring from the vertical (deg)"));
       x.circles = static_cast<int>(r.integer("circles", 1, 1000, "circles at this angle"));
       x.mass_per_circle_kg = r.number("mass_per_circle_kg", Range::positive(),
                                       "mass charged per circle over the full 360 deg (kg)");
-      const double z = c.chute.pivot_z_m - c.chute.length_m * std::cos(x.inclination_rad) -
-                       c.chute.floor_offset_m * std::sin(x.inclination_rad);
+      core::Chute at_ring = c.chute;
+      at_ring.inclination_rad = x.inclination_rad;
+      const double z = at_ring.tip_z_m();
       if (!(z > 0))
         r.fail("chute_angle_deg", "the chute tip (z = " + mm(z) + ") would be below the initial bed surface");
       r.finish();
