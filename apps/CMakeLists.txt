@@ -1,4 +1,36 @@
 file(GLOB STOCKLINE_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+# Subcommands that need a module, with the config kinds they run: COMMAND MODULE "KIND,...". When the
+# module is switched off, cmd_COMMAND.cpp is left out and a stand-in generated from missing_command.cpp.in
+# registers the subcommand and its kinds, which say plainly which module is missing. So no subcommand file
+# needs a preprocessor switch for its own module.
+set(STOCKLINE_MODULE_COMMANDS
+  simulate dem "repose,trajectory,charging,sweep"
+  bench dem ""
+  calibrate calibrate "calibration,phi0-calibration"
+  refit fit ""
+  growth growth "growth"
+  validate growth ""
+  design design "design")
+list(LENGTH STOCKLINE_MODULE_COMMANDS _n)
+math(EXPR _last "${_n} - 1")
+foreach(i RANGE 0 ${_last} 3)
+  math(EXPR j "${i} + 1")
+  math(EXPR k "${i} + 2")
+  list(GET STOCKLINE_MODULE_COMMANDS ${i} CMD)
+  list(GET STOCKLINE_MODULE_COMMANDS ${j} MODULE)
+  list(GET STOCKLINE_MODULE_COMMANDS ${k} _kinds)
+  string(REPLACE "," ";" _kinds "${_kinds}")
+  if(NOT TARGET stockline_${MODULE})
+    list(REMOVE_ITEM STOCKLINE_CMD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${CMD}.cpp)
+    set(REGISTER register_${CMD})
+    set(KINDS "")
+    foreach(kind IN LISTS _kinds)
+      string(APPEND KINDS "\"${kind}\", ")
+    endforeach()
+    configure_file(missing_command.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/missing_${CMD}.cpp @ONLY)
+    list(APPEND STOCKLINE_CMD_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/generated/missing_${CMD}.cpp)
+  endif()
+endforeach()
 add_executable(stockline main.cpp common.cpp kinds.cpp subprocess.cpp study_accuracy.cpp ${STOCKLINE_CMD_SOURCES})
 target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::OpenMP_CXX stockline::warnings
   $<$<TARGET_EXISTS:stockline_dem>:stockline::dem>
@@ -7,7 +39,7 @@ target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::Ope
   $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>
   $<$<TARGET_EXISTS:stockline_design>:stockline::design>)
 target_compile_definitions(stockline PRIVATE STOCKLINE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
-# STOCKLINE_HAVE_DEM etc.: a subcommand file compiles its real body only when its module is built.
+# STOCKLINE_HAVE_DEM etc.: for the files that use a module only in part (study sweep, the accuracy study).
 foreach(m dem calibrate fit growth design)
   string(TOUPPER ${m} M)
   if(TARGET stockline_${m})

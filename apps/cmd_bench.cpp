@@ -1,22 +1,19 @@
 // stockline bench: built-in benchmarks. `dem-heap` is the DEM heap scene of the LIGGGHTS comparison
-// (docs/benchmarks-dem.md); the growth-model benchmark belongs to issue 7.
+// (docs/benchmarks-dem.md). The growth model's benchmarks are Google Benchmark programs
+// (build/release/bench/growth/bench_growth).
+#include <omp.h>
+
 #include <cstdio>
 #include <iostream>
 
 #include "common.hpp"
-#if STOCKLINE_HAVE_DEM
-#include <omp.h>
-
 #include "stockline/dem/heap_benchmark.hpp"
-#endif
 
 namespace stockline::app {
 
 void register_bench(CLI::App& app) {
-  auto* sub =
-      app.add_subcommand("bench", "Built-in benchmarks (DEM heap throughput; growth model: issue 7).");
+  auto* sub = app.add_subcommand("bench", "Built-in benchmarks (DEM heap throughput).");
   sub->require_subcommand(1);
-#if STOCKLINE_HAVE_DEM
   struct Opts {
     std::size_t particles = 20000;
     long long steps = 2000;
@@ -72,14 +69,6 @@ void register_bench(CLI::App& app) {
       return r.summary.ok() ? 0 : 3;
     }));
   });
-#else
-  auto* heap = sub->add_subcommand("dem-heap", "DEM heap benchmark [dem module not built]");
-  heap->allow_extras();
-  heap->callback([] { run(guarded([]() -> int { not_built("stockline bench dem-heap", "issue 3"); })); });
-#endif
-  auto* growth = sub->add_subcommand("growth", "Growth-model benchmark [not built yet: issue 7]");
-  growth->allow_extras();
-  growth->callback([] { run(guarded([]() -> int { not_built("stockline bench growth", "issue 7"); })); });
 }
 
 }  // namespace stockline::app

@@ -1,9 +1,6 @@
 // stockline calibrate CONFIG: fit DEM contact parameters (default: the coke-coke rolling viscous damping
 // ratio eta_r) so that the repose test reproduces a measured angle of repose, with NLopt. Resumable: a
 // killed run restarted with the same command answers finished evaluations from its history file.
-#include "common.hpp"
-
-#if STOCKLINE_HAVE_CALIBRATE
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -12,19 +9,17 @@
 #include <optional>
 #include <sstream>
 
+#include "common.hpp"
+#include "kinds.hpp"
 #include "stockline/calibrate/config.hpp"
 #include "stockline/calibrate/driver.hpp"
 #include "stockline/core/contact_file.hpp"
 #include "stockline/core/phi0_table_file.hpp"
 #include "stockline/core/progress.hpp"
-#if STOCKLINE_HAVE_DEM
 #include "stockline/dem/scenes/material.hpp"
-#endif
-#endif
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_CALIBRATE
 namespace {
 std::string default_history(const std::string& config) {
   return std::filesystem::path(config).stem().string() + "-calibration.h5";
@@ -203,10 +198,8 @@ int calibrate_phi0_table(const std::string& file, const CommonOptions& common,
           std::filesystem::relative(contact, std::filesystem::path(pc.table).parent_path()).string();
       row.note = f.note;
     } else {
-#if STOCKLINE_HAVE_DEM
       const auto [mu_r, eta_r] = dem::scenes::Phi0Table::provisional().lookup(level);
       row.mu_r = mu_r, row.eta_r = eta_r;
-#endif
       row.source = "provisional";
       row.note = "not calibrated yet: the built-in provisional values";
     }
@@ -223,7 +216,6 @@ int calibrate_phi0_table(const std::string& file, const CommonOptions& common,
   return code;
 }
 }  // namespace
-#endif
 
 void register_calibrate(CLI::App& app) {
   struct Opts {
@@ -257,7 +249,6 @@ void register_calibrate(CLI::App& app) {
   add_common(
       sub, o->common,
       "History file (HDF5, kind calibration; default: <config name>-calibration.h5); resumed if it exists");
-#if STOCKLINE_HAVE_CALIBRATE
   sub->callback([o] {
     run(guarded([&]() -> int {
       apply_runtime(o->common);
@@ -279,10 +270,13 @@ void register_calibrate(CLI::App& app) {
       return r.exit_code;
     }));
   });
-#else
-  sub->callback(
-      [] { run(guarded([]() -> int { not_built("stockline calibrate", "calibrate/, issue 5"); })); });
-#endif
 }
+
+namespace {
+[[maybe_unused]] const bool kKinds = register_kinds({
+    {"calibration", [](core::Section& r) { calibrate::parse_calibration(r); }},
+    {"phi0-calibration", [](core::Section& r) { calibrate::parse_phi0_calibration(r); }},
+});
+}  // namespace
 
 }  // namespace stockline::app

@@ -2,9 +2,6 @@
 // predicted by the growth model, matches a target profile (docs/design.md). Writes the design HDF5 file
 // (history, result, candidates, identifiability, predicted lines), the program as [[charging.rings]] and a
 // growth config that charges it.
-#include "common.hpp"
-
-#if STOCKLINE_HAVE_DESIGN
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -14,15 +11,15 @@
 #include <memory>
 #include <sstream>
 
+#include "common.hpp"
+#include "kinds.hpp"
 #include "stockline/core/progress.hpp"
 #include "stockline/design/config.hpp"
 #include "stockline/design/designer.hpp"
 #include "stockline/design/results_io.hpp"
-#endif
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_DESIGN
 namespace {
 
 namespace fs = std::filesystem;
@@ -53,10 +50,8 @@ void write_text(const fs::path& f, const std::string& text) {
 }
 
 }  // namespace
-#endif
 
 void register_design(CLI::App& app) {
-#if STOCKLINE_HAVE_DESIGN
   struct Opts {
     std::string file;
     std::string program;
@@ -182,11 +177,11 @@ void register_design(CLI::App& app) {
       return 0;
     }));
   });
-#else
-  auto* sub = app.add_subcommand("design", "Design a charging program for a target profile. [not built]");
-  sub->allow_extras();
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline design", "design/, issue 16"); })); });
-#endif
 }
+
+namespace {
+[[maybe_unused]] const bool kKinds =
+    register_kinds({{"design", [](core::Section& r) { design::parse_design_config(r); }}});
+}  // namespace
 
 }  // namespace stockline::app

@@ -1,8 +1,5 @@
 // stockline growth CONFIG: the self-adaption stock-line growth model and its baselines for a charging program
 // (Wu et al. 2024, Section 4.1), into a `growth` HDF5 file; optional CSV export of the stock lines.
-#include "common.hpp"
-
-#if STOCKLINE_HAVE_GROWTH
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,14 +9,14 @@
 #include <memory>
 #include <sstream>
 
+#include "common.hpp"
+#include "kinds.hpp"
 #include "stockline/core/progress.hpp"
 #include "stockline/growth/growth_config.hpp"
 #include "stockline/growth/results_io.hpp"
-#endif
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_GROWTH
 namespace {
 
 namespace fs = std::filesystem;
@@ -52,10 +49,8 @@ std::vector<std::unique_ptr<core::TextFileWriter>> write_csv(const fs::path& dir
 }
 
 }  // namespace
-#endif
 
 void register_growth(CLI::App& app) {
-#if STOCKLINE_HAVE_GROWTH
   struct Opts {
     std::string file;
     std::string csv;
@@ -152,13 +147,11 @@ void register_growth(CLI::App& app) {
       return 0;
     }));
   });
-#else
-  auto* sub = app.add_subcommand("growth",
-                                 "Run the self-adaption stock-line growth model (and its baselines) for a "
-                                 "charging program. [not built]");
-  sub->allow_extras();
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline growth", "growth/, issue 7"); })); });
-#endif
 }
+
+namespace {
+[[maybe_unused]] const bool kKinds =
+    register_kinds({{"growth", [](core::Section& r) { growth::parse_growth_config(r); }}});
+}  // namespace
 
 }  // namespace stockline::app

@@ -1,9 +1,6 @@
 // stockline refit INPUTS... --out coeffs.toml: fit the quadratic angle-height law (Eq. 9) per case and flank,
 // the coefficient surfaces (Eq. 10-13) and the joint fit with Ceres; write the angle-law file and an HDF5
 // report (kind "refit"). docs/fit.md.
-#include "common.hpp"
-
-#if STOCKLINE_HAVE_FIT
 #include <unistd.h>
 
 #include <chrono>
@@ -13,13 +10,12 @@
 #include <iostream>
 #include <limits>
 
+#include "common.hpp"
 #include "stockline/fit/inputs.hpp"
 #include "stockline/fit/refit.hpp"
-#endif
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_FIT
 namespace {
 
 struct RefitOpts {
@@ -172,10 +168,8 @@ int run_refit(const RefitOpts& o) {
 }
 
 }  // namespace
-#endif
 
 void register_refit(CLI::App& app) {
-#if STOCKLINE_HAVE_FIT
   auto o = std::make_shared<RefitOpts>();
   auto* sub = app.add_subcommand(
       "refit",
@@ -228,13 +222,6 @@ void register_refit(CLI::App& app) {
   sub->add_option("--write-surfaces", o->write_surfaces, "Which surfaces go into the angle-law file")
       ->check(CLI::IsMember({"two-stage", "joint"}));
   sub->callback([o] { run(guarded([&] { return run_refit(*o); })); });
-#else
-  auto* sub = app.add_subcommand("refit",
-                                 "Fit the quadratic angle-height law (Eq. 9) per case and the coefficient "
-                                 "surfaces (Eq. 10-13) with Ceres. [not built yet]");
-  sub->allow_extras();
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline refit", "fit/, issue 6"); })); });
-#endif
 }
 
 }  // namespace stockline::app

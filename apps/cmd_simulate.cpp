@@ -12,15 +12,13 @@
 #include <optional>
 
 #include "common.hpp"
-
-#if STOCKLINE_HAVE_DEM
+#include "kinds.hpp"
 #include "stockline/dem/scenes/registry.hpp"
 #include "stockline/dem/scenes/scene_common.hpp"
-#endif
+#include "stockline/dem/scenes/sweep.hpp"
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_DEM
 namespace {
 namespace fs = std::filesystem;
 
@@ -138,7 +136,6 @@ nlohmann::json simulate_config(core::Config& cfg, const std::filesystem::path& o
     throw core::PhysicsFailure(out.string() + ": run ended with status " + status + ": " + message);
   return j;
 }
-#endif
 
 void register_simulate(CLI::App& app) {
   struct Opts {
@@ -161,7 +158,6 @@ void register_simulate(CLI::App& app) {
   add_common(sub, o->common, "HDF5 result file (default: <config name>.h5 in the current folder)");
   sub->callback([o] {
     run(guarded([&]() -> int {
-#if STOCKLINE_HAVE_DEM
       apply_runtime(o->common);
       dem::scenes::set_force_limits(o->force);
       core::Config cfg = load_config(o->file, o->common);
@@ -175,11 +171,18 @@ void register_simulate(CLI::App& app) {
       emit_json(o->common, j);
       if (!o->common.quiet) std::cerr << "wrote " << out.string() << "\n";
       return 0;
-#else
-      not_built("stockline simulate", "dem/ scenes, issue 4");
-#endif
     }));
   });
 }
+
+namespace {
+// The config kinds of the DEM module: every scene of the scene registry, and the case sweep.
+[[maybe_unused]] const bool kKinds = [] {
+  std::vector<std::pair<std::string, KindParser>> kinds;
+  for (const auto& scene : dem::scenes::scene_registry()) kinds.emplace_back(scene.name, scene.validate);
+  kinds.emplace_back("sweep", [](core::Section& r) { dem::scenes::parse_sweep_config(r); });
+  return register_kinds(std::move(kinds));
+}();
+}  // namespace
 
 }  // namespace stockline::app

@@ -1,4 +1,4 @@
-// stockline study: case sweeps (`study sweep`, issue 4, below) and accuracy-versus-time studies
+// stockline study: case sweeps (`study sweep`, below) and accuracy-versus-time studies
 // (`study accuracy`, apps/study_accuracy.cpp).
 //
 // study sweep SWEEP.toml --out DIR: runs every case of a `kind = "sweep"` config into DIR/<case>.h5.
@@ -176,7 +176,7 @@ void register_study(CLI::App& app) {
   // ---- study accuracy (apps/study_accuracy.cpp) ----
   add_study_accuracy(*sub);
 
-  // ---- study sweep (issue 4) ----
+  // ---- study sweep ----
   struct SweepOpts {
     std::string file;
     std::optional<int> case_index;
@@ -196,7 +196,7 @@ void register_study(CLI::App& app) {
       apply_runtime(o->common);
       return run_sweep(o->file, o->case_index, o->common);
 #else
-      not_built("stockline study sweep", "dem/ scenes, issue 4");
+      not_built("stockline study sweep", "dem");
 #endif
     }));
   });

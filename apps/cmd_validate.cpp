@@ -3,22 +3,18 @@
 // means, beside the DEM-against-DEM floor (--replica: further runs of the same case) and do-nothing; each
 // model in free run and one-step, each Er under both readings of V. A table on stdout and a `validation` HDF5
 // file for `stockline plot`.
-#include "common.hpp"
-
-#if STOCKLINE_HAVE_GROWTH
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
+#include "common.hpp"
 #include "stockline/growth/growth_config.hpp"
 #include "stockline/growth/validation.hpp"
-#endif
 
 namespace stockline::app {
 
-#if STOCKLINE_HAVE_GROWTH
 namespace {
 
 double mean_of(const std::vector<double>& v) {
@@ -45,10 +41,8 @@ std::string flag_mark(int f) {
 }
 
 }  // namespace
-#endif
 
 void register_validate(CLI::App& app) {
-#if STOCKLINE_HAVE_GROWTH
   struct Opts {
     std::string model;
     std::vector<std::string> dem, replicas;
@@ -252,13 +246,6 @@ void register_validate(CLI::App& app) {
       return 0;
     }));
   });
-#else
-  auto* sub = app.add_subcommand("validate",
-                                 "Volume-ratio error (Eq. 14-18) of growth-model stock lines against DEM "
-                                 "stock lines, per circle. [not built]");
-  sub->allow_extras();
-  sub->callback([] { run(guarded([]() -> int { not_built("stockline validate", "growth/, issue 7"); })); });
-#endif
 }
 
 }  // namespace stockline::app

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -111,8 +112,12 @@ void apply_runtime(const CommonOptions& o) {
   core::Progress::set_enabled(!o.quiet);
 }
 
-void not_built(const std::string& what, const std::string& issue) {
-  throw core::NotBuilt(what + " is not part of this build yet (" + issue + ")");
+void not_built(const std::string& what, const std::string& module) {
+  std::string option = module;
+  for (char& c : option) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  throw core::NotBuilt(what + " is not part of this build: it needs the " + module +
+                       "/ module, which was switched off (configure with -DSTOCKLINE_WITH_" + option +
+                       "=ON)");
 }
 
 }  // namespace stockline::app

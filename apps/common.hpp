@@ -63,8 +63,9 @@ void emit_json(const CommonOptions& o, const nlohmann::json& j);
 // Apply --threads (OpenMP) and --quiet.
 void apply_runtime(const CommonOptions& o);
 
-// A subcommand whose module is not part of this build: says so and exits 2.
-[[noreturn]] void not_built(const std::string& what, const std::string& issue);
+// A subcommand whose module is not part of this build: says which module is missing and how to build it,
+// exit 2. `module` is the module's folder name: "dem", "calibrate", "fit" or "growth".
+[[noreturn]] void not_built(const std::string& what, const std::string& module);
 
 // Registration of each subcommand (one file per subcommand in apps/).
 void register_check_config(CLI::App& app);

@@ -272,7 +272,7 @@ int run_accuracy(const std::string& file, const CommonOptions& o) {
 #if STOCKLINE_STUDY_STOCK_LINES
         e.push_back(stock_line_error(r.result, run_of(ref, seed).result));
 #else
-        not_built("the stock-line metric", "needs growth/");
+        not_built("the stock-line metric", "growth");
 #endif
       }
     }
