@@ -121,7 +121,12 @@ Driver::Driver(const Objective& objective, Settings settings, std::filesystem::p
           "hand-made list of scene keys (it has no signature_source attribute); it cannot be "
           "matched to this config's resolved keys, so it is not resumed. Its evaluations "
           "stay readable (stockline plot); move it away or choose another --out to start afresh");
-    const std::string diff = History::signature_difference(old.header(), h, objective_.signature_defaults());
+    const History::Header& was = old.header();
+    const std::string diff =
+        was.objective != h.objective ? "objective '" + was.objective + "' vs '" + h.objective + "'"
+        : was.parameter_names != h.parameter_names
+            ? "the objective's parameter list differs"
+            : core::signature_difference(was.signature, h.signature, objective_.signature_defaults());
     if (!diff.empty())
       throw core::InputError(path_.string() + ": this history belongs to another calibration set-up (" +
                              diff + "); remove it or choose another --out to start afresh");

@@ -44,28 +44,6 @@ const Evaluation* History::find(const std::vector<double>& values,
   return nullptr;
 }
 
-std::string History::signature_difference(const Header& a, const Header& b,
-                                          const std::vector<std::string>& b_defaults) {
-  if (a.objective != b.objective) return "objective '" + a.objective + "' vs '" + b.objective + "'";
-  if (a.parameter_names != b.parameter_names) return "the objective's parameter list differs";
-  for (const auto& [k, v] : a.signature) {
-    bool found = false;
-    for (const auto& [k2, v2] : b.signature) {
-      if (k2 != k) continue;
-      found = true;
-      if (v2 != v) return k + " = " + v + " in the history, " + v2 + " now";
-    }
-    if (!found) return k + " = " + v + " in the history, absent now";
-  }
-  for (const auto& [k2, v2] : b.signature) {
-    bool found = false;
-    for (const auto& [k, v] : a.signature) found = found || k == k2;
-    const bool defaulted = std::find(b_defaults.begin(), b_defaults.end(), k2) != b_defaults.end();
-    if (!found && !defaulted) return k2 + " = " + v2 + " now, absent in the history";
-  }
-  return "";
-}
-
 void History::save(const std::filesystem::path& path, const core::Provenance& prov,
                    const std::function<void(core::H5Writer&)>& extra) const {
   core::H5Writer w(path);

@@ -328,9 +328,7 @@ DesignResult run_design(const DesignConfig& cfg, const DesignOptions& opt) {
   History old;
   if (!opt.history_file.empty() && std::filesystem::exists(opt.history_file)) {
     old = History::load(opt.history_file);
-    History now;
-    now.signature = opt.signature;
-    const std::string diff = History::signature_difference(old, now);
+    const std::string diff = core::signature_difference(old.signature, opt.signature);
     if (!diff.empty())
       throw core::InputError(opt.history_file.string() + ": a design history of another set-up (" + diff +
                              "); give another --out or remove the file");
@@ -538,24 +536,6 @@ DesignResult run_design(const DesignConfig& cfg, const DesignOptions& opt) {
 }
 
 // ---------------------------------------------------------------- history file
-
-std::string History::signature_difference(const History& a, const History& b) {
-  for (const auto& [k, v] : a.signature) {
-    bool found = false;
-    for (const auto& [k2, v2] : b.signature) {
-      if (k2 != k) continue;
-      found = true;
-      if (v2 != v) return k + " = " + v + " in the history, " + v2 + " now";
-    }
-    if (!found) return k + " = " + v + " in the history, absent now";
-  }
-  for (const auto& [k2, v2] : b.signature) {
-    bool found = false;
-    for (const auto& [k, v] : a.signature) found = found || k == k2;
-    if (!found) return k2 + " = " + v2 + " now, absent in the history";
-  }
-  return "";
-}
 
 void save_history(const std::filesystem::path& path, const core::Provenance& prov, const History& h,
                   const std::function<void(core::H5Writer&)>& extra) {

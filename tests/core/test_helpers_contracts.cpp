@@ -1,5 +1,5 @@
 // core's small contracts: random streams (reference values of SplitMix64), angle and speed conversions,
-// number formatting and root finding.
+// number formatting, root finding and history signatures.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +9,7 @@
 #include "stockline/core/format.hpp"
 #include "stockline/core/random.hpp"
 #include "stockline/core/roots.hpp"
+#include "stockline/core/signature.hpp"
 #include "stockline/core/units.hpp"
 
 using namespace stockline;
@@ -77,4 +78,22 @@ TEST(Roots, BisectionAndBrentFindKnownRoots) {
   EXPECT_NEAR(r.x, 0.7390851332151607, 1e-13);
   EXPECT_LT(r.iterations, 20);
   EXPECT_FALSE(core::brent(f, 0.0, 1.0, f(0.0), f(1.0), 1e-300, 3).converged);
+}
+
+TEST(Signature, FirstDifferenceNamesTheKeyAndBothValues) {
+  const core::Signature stored = {{"scene.mass_kg", "0.04"}, {"scene.seed", "1"}};
+  EXPECT_EQ(core::signature_difference(stored, stored), "");
+  // Order does not matter, only the entries.
+  EXPECT_EQ(core::signature_difference(stored, {{"scene.seed", "1"}, {"scene.mass_kg", "0.04"}}), "");
+  EXPECT_EQ(core::signature_difference(stored, {{"scene.mass_kg", "0.05"}, {"scene.seed", "1"}}),
+            "scene.mass_kg = 0.04 in the history, 0.05 now");
+  EXPECT_EQ(core::signature_difference(stored, {{"scene.mass_kg", "0.04"}}),
+            "scene.seed = 1 in the history, absent now");
+  const core::Signature more = {{"scene.mass_kg", "0.04"}, {"scene.seed", "1"}, {"scene.new_key", "2"}};
+  EXPECT_EQ(core::signature_difference(stored, more), "scene.new_key = 2 now, absent in the history");
+  // A key the current config took from its default may be missing in an older history.
+  EXPECT_EQ(core::signature_difference(stored, more, {"scene.new_key"}), "");
+  // ... but not a key whose value the config set.
+  EXPECT_EQ(core::signature_difference(stored, more, {"scene.other"}),
+            "scene.new_key = 2 now, absent in the history");
 }

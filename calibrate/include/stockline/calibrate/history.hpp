@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "stockline/core/signature.hpp"
 #include "stockline/core/store.hpp"
 
 namespace stockline::calibrate {
@@ -49,7 +50,7 @@ class History {
   // `parameter_units` name the entries of Evaluation::values.
   struct Header {
     std::string objective;
-    std::vector<std::pair<std::string, std::string>> signature;
+    core::Signature signature;
     // How the signature was made: kSignatureResolved (the objective's resolved config keys); "" in a
     // history written before that (a hand-made key list), which is read but never resumed.
     std::string signature_source = kSignatureResolved;
@@ -68,12 +69,6 @@ class History {
   // The first evaluation with exactly these values (bitwise) and seeds, if any.
   const Evaluation* find(const std::vector<double>& values, const std::vector<std::uint64_t>& seeds) const;
   void append(Evaluation e) { evals_.push_back(std::move(e)); }
-
-  // The first difference between two signatures ("" when equal), for the resume refusal message.
-  // A key of `current` that `stored` lacks is no difference when it is listed in `current_defaults` (a key
-  // added since, at its default).
-  static std::string signature_difference(const Header& stored, const Header& current,
-                                          const std::vector<std::string>& current_defaults = {});
 
   // Write the whole history to `path` atomically, with provenance; `extra` adds the settings and, at the
   // end, the summary.

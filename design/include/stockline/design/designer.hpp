@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "stockline/core/signature.hpp"
 #include "stockline/core/store.hpp"
 #include "stockline/design/config.hpp"
 #include "stockline/design/problem.hpp"
@@ -42,15 +43,13 @@ struct Record {
 };
 
 struct History {
-  std::vector<std::pair<std::string, std::string>> signature;  // what the history belongs to
+  core::Signature signature;  // what the history belongs to (resolved config keys)
   std::vector<std::string> stages;
   std::vector<Record> records;
   bool finished = false;
 
   // InputError when the file is not a design history.
   static History load(const std::filesystem::path& path);
-  // The first difference of two signatures ("" when equal).
-  static std::string signature_difference(const History& stored, const History& current);
 };
 
 // A polished program.
@@ -98,7 +97,7 @@ struct DesignResult {
 struct DesignOptions {
   std::filesystem::path history_file;  // empty: no history is read or saved
   core::Provenance provenance;
-  std::vector<std::pair<std::string, std::string>> signature;
+  core::Signature signature;
   // Progress: stage name, evaluations so far, best error so far.
   std::function<void(const std::string&, std::size_t, double)> progress;
   // Called after each computed (not replayed) evaluation with their count; may throw (tests: a kill).
