@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 
+#include "stockline/core/chute.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/growth/results_io.hpp"
 
 namespace stockline::design {
@@ -16,11 +18,7 @@ using core::Range;
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string fmt(double v) { return core::format_g(v); }
 
 fs::path resolve(const core::Section& s, const std::string& p) {
   fs::path f(p);
@@ -304,8 +302,9 @@ DesignConfig parse_design_config(core::Section& root) {
   pr.finish();
   // Bounds must leave at least one program: the chute tip inside the throat, the ring order feasible.
   for (std::size_t k = 0; k < p.angle_bounds.size(); ++k) {
-    const double a = p.angle_bounds[k].hi_deg * std::numbers::pi / 180.0;
-    const double tip = g.chute.length_m * std::sin(a) - g.chute.floor_offset_m * std::cos(a);
+    core::Chute at = g.chute;
+    at.inclination_rad = core::deg_to_rad(p.angle_bounds[k].hi_deg);
+    const double tip = at.tip_radius_m();
     if (tip >= R)
       pr.fail(per_ring.empty() ? "chute_angle_deg" : "ring",
               "at " + fmt(p.angle_bounds[k].hi_deg) + " deg the chute tip (r = " + fmt(tip * 1e3) +

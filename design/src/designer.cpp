@@ -7,33 +7,20 @@
 #include <limits>
 #include <map>
 #include <nlopt.hpp>
-#include <numbers>
 #include <set>
 #include <sstream>
 
+#include "stockline/core/chute.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
+#include "stockline/core/random.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::design {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream o;
-  o.precision(prec);
-  o << v;
-  return o.str();
-}
-
-// splitmix64: a small, portable generator so that start points are the same on every platform.
-std::uint64_t splitmix(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-double unit(std::uint64_t& s) { return static_cast<double>(splitmix(s) >> 11) * 0x1.0p-53; }
+std::string fmt(double v, int prec = 4) { return core::format_g(v, prec); }
 
 struct StopRequested {};
 
@@ -304,10 +291,11 @@ std::vector<std::string> check_reachable(const DesignConfig& cfg) {
   }
   // The target must stay below the chute tip at the largest angle (the highest tip).
   double tip_hi = -1e300;
+  core::Chute at = g.chute;
+  at.pivot_z_m = g.stock_line_depth_m + g.pivot_height_m;
   for (const auto& b : s.angle_bounds) {
-    const double a = b.hi_deg * kDeg;
-    tip_hi = std::max(tip_hi, g.stock_line_depth_m + g.pivot_height_m - g.chute.length_m * std::cos(a) -
-                                  g.chute.floor_offset_m * std::sin(a));
+    at.inclination_rad = core::deg_to_rad(b.hi_deg);
+    tip_hi = std::max(tip_hi, at.tip_z_m());
   }
   double top = -1e300;
   for (std::size_t i = 0; i < t.x.size(); ++i)
@@ -370,12 +358,13 @@ DesignResult run_design(const DesignConfig& cfg, const DesignOptions& opt) {
       // Start points: the centre, then seeded uniform points; or the best distinct points of a global run.
       std::vector<std::vector<double>> starts;
       if (o.global == "multistart" || o.global == "none") {
-        std::uint64_t state = o.seed * 1000003ULL + static_cast<std::uint64_t>(K);
+        // Seeded uniform points in [0, 1) from core's portable generator: the same on every platform.
+        core::SplitMix64 rng(o.seed * 1000003ULL + static_cast<std::uint64_t>(K));
         const int ns = o.global == "none" ? 1 : o.starts;
         for (int i = 0; i < ns; ++i) {
           std::vector<double> x(n, 0.5);
           if (i > 0)
-            for (auto& v : x) v = unit(state);
+            for (auto& v : x) v = core::uniform_from_bits(rng.next_u64());
           starts.push_back(x);
         }
       } else {

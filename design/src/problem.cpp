@@ -5,13 +5,14 @@
 #include <numbers>
 #include <sstream>
 
+#include "stockline/core/chute.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/units.hpp"
 #include "stockline/growth/volume_error.hpp"
 
 namespace stockline::design {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 const char* const kLineNames[3] = {"lower", "centroid", "upper"};
 }  // namespace
 
@@ -220,10 +221,11 @@ Evaluation Problem::evaluate(const Program& p, bool keep_run) const {
     }
     // The bed stays below the lowest chute tip of the program (with the clearance).
     double tip = 1e300;
+    core::Chute at = g.chute;
+    at.pivot_z_m = tip_z_pivot_;
     for (const auto& r : p) {
-      const double a = r.chute_angle_deg * kDeg;
-      tip =
-          std::min(tip, tip_z_pivot_ - g.chute.length_m * std::cos(a) - g.chute.floor_offset_m * std::sin(a));
+      at.inclination_rad = core::deg_to_rad(r.chute_angle_deg);
+      tip = std::min(tip, at.tip_z_m());
     }
     const double top = *std::max_element(fin.z.begin(), fin.z.end());
     const double excess = top - (tip - cfg_.constraints.chute_clearance_m);

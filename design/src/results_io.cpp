@@ -6,17 +6,14 @@
 #include <map>
 #include <sstream>
 
+#include "stockline/core/format.hpp"
+
 namespace stockline::design {
 
 namespace {
 
-std::string num(double v, int digits = 10) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  std::string s(b);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+// A TOML float with 10 significant digits.
+std::string num(double v, int digits = 10) { return core::format_toml_float(v, digits); }
 
 std::string toml_string(const std::string& s) {
   std::string out = "\"";
