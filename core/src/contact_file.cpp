@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,19 +9,13 @@
 
 #include "stockline/core/config.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::core {
 
 namespace {
-// A TOML float that reads back bit for bit: the shortest text of the double (std::to_chars), always
-// with a decimal point or exponent so that it stays a float.
-std::string toml_number(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
-  return s;
-}
+// A TOML float that reads back bit for bit (the shortest text of the double, kept a float).
+std::string toml_number(double v) { return format_toml_float(v); }
 std::string toml_string(const std::string& s) { return nlohmann::json(s).dump(); }
 std::string toml_numbers(const std::vector<double>& v) {
   std::string s = "[";

@@ -2,25 +2,19 @@
 
 #include <unistd.h>
 
-#include <charconv>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "stockline/core/config.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/format.hpp"
 
 namespace stockline::core {
 
 namespace {
-std::string num(double v) {
-  // The shortest text that reads back as the same double (std::to_chars), kept a TOML float.
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
-  return s;
-}
+// The shortest text that reads back as the same double, kept a TOML float.
+std::string num(double v) { return format_toml_float(v); }
 std::string str(const std::string& s) { return nlohmann::json(s).dump(); }
 }  // namespace
 
