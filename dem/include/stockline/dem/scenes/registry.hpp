@@ -34,7 +34,7 @@ struct SceneRequest {
 struct SceneOutcome {
   std::uint64_t seed = 0;
   bool snapshots = false;  // the config asked for particle snapshots (RunControl::wants_snapshots)
-  std::string status;      // "ok" or the failure status (scenes::to_string(RunStatus))
+  std::string status;      // "ok" or the failure status (dem::to_string(RunStatus))
   std::string message;
   nlohmann::json summary = nlohmann::json::object();
 };
