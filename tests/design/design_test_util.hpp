@@ -1,12 +1,11 @@
 #pragma once
-// Shared fixtures of the design tests: the scaled-furnace sections, a known program's growth result as the
-// target, and a design config text around it.
-#include <unistd.h>
+// Shared fixtures of the design tests: the growth sections (the scaled furnace of the growth tests'
+// fixture), a known program's growth result as the target, and a design config text around it.
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
+#include "../growth/test_helpers.hpp"
 #include "stockline/core/config.hpp"
 #include "stockline/core/store.hpp"
 #include "stockline/design/config.hpp"
@@ -17,32 +16,13 @@ namespace design_test {
 
 namespace fs = std::filesystem;
 
-inline fs::path temp_dir(const std::string& tag) {
-  const auto d = fs::temp_directory_path() / ("stockline_design_" + tag + "_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-inline void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+inline fs::path temp_dir(const std::string& tag) { return growth_test::temp_dir("design_" + tag); }
+using growth_test::write_file;
 
 // The growth sections of configs/design/*.toml (the seed's scaled furnace, 250 nodes, tight mass balance).
 inline std::string sections(int nodes = 250) {
-  return std::string(R"(
-[furnace]
-throat_radius_mm = 276.5
-pivot_height_mm = 259.3
-stock_line_depth_mm = 120.0
-[material]
-bulk_density_kg_per_m3 = 600.0
-phi0_deg = 34.5
-[chute]
-length_mm = 259.3
-speed_rpm = 8.0
-friction = 0.5
-[trajectory]
-speed_spread = 0.15
-[angles]
-law_file = ")") +
+  return growth_test::scaled_furnace_sections() + R"([angles]
+law_file = ")" +
          STOCKLINE_SOURCE_DIR + R"(/configs/published/wu2024.toml"
 coefficients = "surfaces"
 length_scale = 15.0

@@ -1,5 +1,6 @@
 #pragma once
-// Shared fixtures of the growth tests: a temporary folder and config/law texts.
+// Shared fixtures of the growth tests (and of the design tests, tests/design/design_test_util.hpp): a
+// temporary folder and config/law texts.
 #include <unistd.h>
 
 #include <filesystem>
@@ -18,6 +19,26 @@ inline std::filesystem::path temp_dir(const std::string& tag) {
 }
 
 inline void write_file(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// The [furnace], [material], [chute] and [trajectory] sections of a growth config for the seed's scaled
+// furnace (Wu et al. 2024, Table 1 at 1/15 scale), shared by the growth and the design test configs.
+inline std::string scaled_furnace_sections() {
+  return R"(
+[furnace]
+throat_radius_mm = 276.5
+pivot_height_mm = 259.3
+stock_line_depth_mm = 120.0
+[material]
+bulk_density_kg_per_m3 = 600.0
+phi0_deg = 34.5
+[chute]
+length_mm = 259.3
+speed_rpm = 8.0
+friction = 0.5
+[trajectory]
+speed_spread = 0.15
+)";
+}
 
 // The published laws of Wu et al. 2024 as an inline [angles.law] table (Eq. 10-13 and case NA-3).
 inline std::string published_inline_law() {
@@ -54,23 +75,7 @@ inline std::string growth_config(const std::string& rings =
                                      "mass_per_circle_kg = 0.25\n",
                                  const std::string& extra_angles = "coefficients = \"surfaces\"\n",
                                  const std::string& tail = "") {
-  return std::string(R"(kind = "growth"
-name = "test"
-[furnace]
-throat_radius_mm = 276.5
-pivot_height_mm = 259.3
-stock_line_depth_mm = 120.0
-[material]
-bulk_density_kg_per_m3 = 600.0
-phi0_deg = 34.5
-[chute]
-length_mm = 259.3
-speed_rpm = 8.0
-friction = 0.5
-[trajectory]
-speed_spread = 0.15
-[angles]
-)") + extra_angles +
+  return "kind = \"growth\"\nname = \"test\"\n" + scaled_furnace_sections() + "[angles]\n" + extra_angles +
          published_inline_law() + tail + "\n[charging]\n" + rings;
 }
 
