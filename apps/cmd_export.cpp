@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "common.hpp"
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/format.hpp"
 
 namespace stockline::app {
@@ -17,16 +19,6 @@ namespace fs = std::filesystem;
 
 // The shortest text that reads back to v; "nan" for any NaN (to_chars would write "-nan" for some).
 std::string num(double v) { return std::isnan(v) ? "nan" : core::format_shortest(v); }
-
-// Column name with its unit as a suffix ("phi_in" in deg -> "phi_in_deg"; dimensionless: no suffix).
-std::string column(const std::string& name, const std::string& units) {
-  if (units.empty() || units == "1") return name;
-  std::string u = units;
-  for (char& c : u)
-    if (c == '/') c = '_';
-  if (u == "m_s") u = "m_per_s";
-  return name + "_" + u;
-}
 
 // A text file written beside its target and renamed onto it (nothing half-written).
 class AtomicText {
@@ -54,46 +46,67 @@ class AtomicText {
   std::ofstream out_;
 };
 
-void provenance_lines(std::ostream& o, const core::H5Reader& r, const std::string& what) {
+// Provenance of the result (core::H5Writer's root attributes) and its case and status.
+void provenance_lines(std::ostream& o, const core::H5Reader& r, const core::ChargingResultFile& f,
+                      const std::string& what) {
   o << "# stockline export: " << what << " of " << r.path().filename().string() << "\n";
-  for (const char* a : {"kind", "case_name", "stockline_version", "git_revision", "config_source", "status"})
+  o << "# kind = charging\n";
+  if (!f.case_name.empty()) o << "# case_name = " << f.case_name << "\n";
+  for (const char* a : {"stockline_version", "git_revision", "config_source"})
     if (r.has_attr("/", a)) o << "# " << a << " = " << r.attr_string("/", a) << "\n";
+  if (!f.status.empty()) o << "# status = " << f.status << "\n";
   if (r.has_attr("/", "seed")) o << "# seed = " << num(r.attr_double("/", "seed")) << "\n";
 }
+
+// The per-circle columns: name with its unit (the units of the charging contract) and the value.
+struct CircleColumn {
+  const char* name;
+  std::optional<double> core::ChargingCircle::*value;
+};
+constexpr CircleColumn kCircleColumns[] = {
+    {"phi_in_deg", &core::ChargingCircle::phi_in_deg},
+    {"phi_out_deg", &core::ChargingCircle::phi_out_deg},
+    {"packing_height_m", &core::ChargingCircle::packing_height_m},
+    {"r_apex_m", &core::ChargingCircle::r_apex_m},
+    {"mass_charged_kg", &core::ChargingCircle::mass_charged_kg},
+    {"landing_r_lower_m", &core::ChargingCircle::landing_r_lower_m},
+    {"landing_r_centroid_m", &core::ChargingCircle::landing_r_centroid_m},
+    {"landing_r_upper_m", &core::ChargingCircle::landing_r_upper_m},
+    {"particles", &core::ChargingCircle::particles},
+    {"simulated_time_s", &core::ChargingCircle::simulated_time_s},
+};
+
+std::string num_or_nan(const std::optional<double>& v) { return v ? num(*v) : "nan"; }
 
 }  // namespace
 
 // Writes DIR/<stem>_circles.csv and DIR/<stem>_stock_lines.csv; returns their paths.
 std::vector<fs::path> export_charging_csv(const fs::path& file, const fs::path& dir) {
+  {
+    const core::H5Reader probe(file);
+    const std::string kind = probe.has_attr("/", "kind") ? probe.attr_string("/", "kind") : "";
+    if (kind != "charging")
+      throw core::InputError(file.string() +
+                             ": export --csv reads DEM charging results (root attribute kind = "
+                             "\"charging\", from stockline simulate); this file is kind \"" +
+                             kind + "\"");
+  }
+  // The charging contract's reader (core/charging_result.hpp): units, lengths and stock lines checked.
+  const core::ChargingResultFile f = core::read_charging(file);
   const core::H5Reader r(file);
-  const std::string kind = r.has_attr("/", "kind") ? r.attr_string("/", "kind") : "";
-  if (kind != "charging")
-    throw core::InputError(file.string() +
-                           ": export --csv reads DEM charging results (root attribute kind = "
-                           "\"charging\", from stockline simulate); this file is kind \"" +
-                           kind + "\"");
-  const std::vector<std::string> circles =
-      r.exists("/circles") ? r.list("/circles") : std::vector<std::string>{};
-  const std::vector<std::string> scalars = {
-      "phi_in",       "phi_out",         "packing_height",     "r_apex",
-      "mass_charged", "landing_r_lower", "landing_r_centroid", "landing_r_upper",
-      "particles",    "simulated_time"};
   fs::create_directories(dir);
   const std::string stem = file.stem().string();
   std::vector<fs::path> written;
   {
     AtomicText t(dir / (stem + "_circles.csv"));
     auto& o = t.out();
-    provenance_lines(o, r, "one row per circle");
+    provenance_lines(o, r, f, "one row per circle");
     o << "circle";
-    const std::string first = circles.empty() ? "" : "/circles/" + circles.front() + "/";
-    for (const auto& s : scalars)
-      o << "," << column(s, circles.empty() || !r.exists(first + s) ? "" : r.units(first + s));
+    for (const auto& c : kCircleColumns) o << "," << c.name;
     o << "\n";
-    for (const auto& c : circles) {
-      const std::string g = "/circles/" + c + "/";
-      o << std::stoi(c);
-      for (const auto& s : scalars) o << "," << (r.exists(g + s) ? num(r.scalar(g + s)) : "nan");
+    for (const auto& ci : f.circles) {
+      o << std::stoi(ci.name);
+      for (const auto& c : kCircleColumns) o << "," << num_or_nan(ci.*c.value);
       o << "\n";
     }
     t.commit();
@@ -102,18 +115,14 @@ std::vector<fs::path> export_charging_csv(const fs::path& file, const fs::path& 
   {
     AtomicText t(dir / (stem + "_stock_lines.csv"));
     auto& o = t.out();
-    provenance_lines(o, r, "stock line and radial mass fraction per circle (circle 0: before the first)");
-    const std::string ur = r.units("/initial/stock_line_r"), uz = r.units("/initial/stock_line_z");
-    o << "circle," << column("r", ur) << "," << column("z", uz) << ",mass_fraction\n";
-    const auto r0 = r.doubles("/initial/stock_line_r"), z0 = r.doubles("/initial/stock_line_z");
-    for (std::size_t k = 0; k < r0.size() && k < z0.size(); ++k)
-      o << "0," << num(r0[k]) << "," << num(z0[k]) << ",0\n";
-    for (const auto& c : circles) {
-      const std::string g = "/circles/" + c + "/";
-      const auto rr = r.doubles(g + "stock_line_r"), zz = r.doubles(g + "stock_line_z");
-      const auto mf = r.exists(g + "mass_fraction") ? r.doubles(g + "mass_fraction") : std::vector<double>{};
-      for (std::size_t k = 0; k < rr.size() && k < zz.size(); ++k)
-        o << std::stoi(c) << "," << num(rr[k]) << "," << num(zz[k]) << ","
+    provenance_lines(o, r, f, "stock line and radial mass fraction per circle (circle 0: before the first)");
+    o << "circle,r_m,z_m,mass_fraction\n";
+    for (std::size_t k = 0; k < f.initial_r.size(); ++k)
+      o << "0," << num(f.initial_r[k]) << "," << num(f.initial_z[k]) << ",0\n";
+    for (const auto& ci : f.circles) {
+      const auto& mf = ci.mass_fraction;
+      for (std::size_t k = 0; k < ci.stock_line_r.size(); ++k)
+        o << std::stoi(ci.name) << "," << num(ci.stock_line_r[k]) << "," << num(ci.stock_line_z[k]) << ","
           << (k < mf.size() ? num(mf[k]) : "nan") << "\n";
     }
     t.commit();
