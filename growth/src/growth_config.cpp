@@ -253,8 +253,8 @@ GrowthConfig parse_growth_config(core::Section& root) {
                      "discharge rate [kg/s]; mass per circle = rate * 60/n");
   cfg.program_from_dem =
       cp.boolean_or("from_dem", false,
-                    "take the program from trajectory.dem_file: its chute angle, circles and "
-                    "masses (a sector's masses scaled to the full ring)");
+                    "take the program from trajectory.dem_file: its circles, each at its own chute "
+                    "angle, and their masses (a sector's masses scaled to the full ring)");
   auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
   if (cfg.program_from_dem && cfg.dem_file.empty())
     cp.fail("from_dem", "from_dem = true needs trajectory.dem_file (a DEM `charging` HDF5 result)");
@@ -359,26 +359,35 @@ void load_dem_inputs(GrowthConfig& cfg) {
   }
   if (dem.circles.empty()) throw core::InputError(file + ": /circles is empty");
   if (cfg.program_from_dem) {
-    if (!dem.theta_ch_deg)
-      throw core::InputError(file +
-                             ": charging.from_dem needs the root attribute theta_ch_deg and "
-                             "/circles/NNN/mass_charged");
-    const double theta = *dem.theta_ch_deg;
+    // Each circle at its own chute angle (/circles/NNN/chute_angle, written for a multi-ring program), else
+    // at the file's theta_ch_deg; consecutive circles at the same angle form one ring with its own laws.
+    const bool multi_ring = dem.rings && *dem.rings > 1;
     const double factor = dem.ring_factor();
     g.program.clear();
+    std::vector<double> ring_angle_deg;
     for (const auto& c : dem.circles) {
-      const std::string m = "/circles/" + c.name + "/mass_charged";
-      if (!c.mass_charged_kg) throw core::InputError(file + ": no " + m + " (charging.from_dem)");
+      const std::string base = "/circles/" + c.name + "/";
+      if (!c.mass_charged_kg)
+        throw core::InputError(file + ": no " + base + "mass_charged (charging.from_dem)");
       const double mass = factor * *c.mass_charged_kg;
-      if (!(mass > 0.0)) throw core::InputError(file + ": " + m + " is not positive");
-      g.program.push_back({0, theta, mass});
+      if (!(mass > 0.0)) throw core::InputError(file + ": " + base + "mass_charged is not positive");
+      if (!c.chute_angle_deg && (multi_ring || !dem.theta_ch_deg))
+        throw core::InputError(file + ": charging.from_dem needs " + base + "chute_angle" +
+                               (multi_ring ? " (a program of " + std::to_string(*dem.rings) + " rings)"
+                                           : " or the root attribute theta_ch_deg"));
+      const double theta = c.chute_angle_deg ? *c.chute_angle_deg : *dem.theta_ch_deg;
+      if (ring_angle_deg.empty() || theta != ring_angle_deg.back()) {
+        core::Chute at_theta = g.chute;
+        at_theta.inclination_rad = core::deg_to_rad(theta);
+        if (at_theta.tip_radius_m() >= g.throat_radius_m)
+          throw core::InputError(file + ": at chute angle " + fmt(theta) + " deg (" + base +
+                                 ") the chute tip is outside the throat of the growth config");
+        ring_angle_deg.push_back(theta);
+      }
+      g.program.push_back({static_cast<int>(ring_angle_deg.size()) - 1, theta, mass});
     }
-    core::Chute at_theta = g.chute;
-    at_theta.inclination_rad = core::deg_to_rad(theta);
-    if (at_theta.tip_radius_m() >= g.throat_radius_m)
-      throw core::InputError(file + ": at theta_ch_deg = " + fmt(theta) +
-                             " the chute tip is outside the throat of the growth config");
-    g.ring_laws = {laws_for(cfg, theta)};
+    g.ring_laws.clear();
+    for (double theta : ring_angle_deg) g.ring_laws.push_back(laws_for(cfg, theta));
   }
   if (cfg.initial_from_dem) {
     if (dem.initial_r.empty())

@@ -2,7 +2,11 @@
 // refused with messages that name the file, the key and what was expected.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
+#include "stockline/core/charging_result.hpp"
 #include "stockline/core/errors.hpp"
+#include "stockline/core/store.hpp"
 #include "stockline/growth/growth_config.hpp"
 #include "test_helpers.hpp"
 
@@ -177,5 +181,67 @@ TEST(GrowthConfig, LawFileIsResolvedBesideTheConfigAndReadStrictly) {
       EXPECT_NE(std::string(e.what()).find("angles.law_file"), std::string::npos) << e.what();
     }
   }
+  std::filesystem::remove_all(d);
+}
+
+// charging.from_dem on a multi-ring DEM program: each circle at its own /circles/NNN/chute_angle (the root
+// theta_ch_deg is the first ring's only), one ring per run of equal angles with that angle's laws.
+TEST(GrowthConfig, ProgramFromDemGivesEachCircleItsOwnChuteAngle) {
+  const auto d = growth_test::temp_dir("from_dem_rings");
+  core::ChargingResultFile f;
+  f.theta_ch_deg = 36.0;  // the first ring's angle, as the DEM scene writes it
+  f.rings = 2;
+  f.sector_deg = 90.0;
+  const double angle[5] = {36.0, 36.0, 36.0, 30.0, 30.0};
+  for (int k = 0; k < 5; ++k) {
+    core::ChargingCircle c;
+    char n[8];
+    std::snprintf(n, sizeof n, "%03d", k + 1);
+    c.name = n;
+    c.mass_charged_kg = 0.05 + 0.01 * k;
+    c.chute_angle_deg = angle[k];
+    f.circles.push_back(c);
+  }
+  auto write = [&](const core::ChargingResultFile& file) {
+    core::H5Writer w(d / "dem.h5");
+    core::write_charging(w, file);
+    w.commit();
+  };
+  write(f);
+  std::string text = growth_config("from_dem = true\n");
+  text.replace(text.find("[trajectory]\n"), 13,
+               "[trajectory]\nedges = \"stream\"\ndem_file = \"" + (d / "dem.h5").string() + "\"\n");
+  GrowthConfig c = parse_text(text);
+  load_dem_inputs(c);
+  const GrowthSetup& g = c.setup;
+  ASSERT_EQ(g.program.size(), 5u);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(g.program[k].chute_angle_deg, angle[k]) << k;
+    EXPECT_EQ(g.program[k].ring, k < 3 ? 0 : 1) << k;
+    EXPECT_NEAR(g.program[k].mass_kg, 4.0 * (0.05 + 0.01 * k), 1e-15) << k;  // 90 deg sector -> full ring
+  }
+  // The laws of each ring are the surfaces at its own angle (a_in depends on theta_ch: -1.61 per deg).
+  ASSERT_EQ(g.ring_laws.size(), 2u);
+  EXPECT_EQ(g.ring_laws[0].inner.a, laws_for(c, 36.0).inner.a);
+  EXPECT_EQ(g.ring_laws[1].inner.a, laws_for(c, 30.0).inner.a);
+  EXPECT_NEAR(g.ring_laws[1].inner.a - g.ring_laws[0].inner.a, 1.61 * 6.0, 1e-9);
+  // A multi-ring file without a circle's angle is refused, naming the dataset.
+  f.circles[3].chute_angle_deg.reset();
+  write(f);
+  GrowthConfig again = parse_text(text);
+  try {
+    load_dem_inputs(again);
+    FAIL() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/circles/004/chute_angle"), std::string::npos) << e.what();
+  }
+  // A single-ring file without per-circle angles: every circle at theta_ch_deg, one ring.
+  f.rings.reset();
+  for (auto& ci : f.circles) ci.chute_angle_deg.reset();
+  write(f);
+  GrowthConfig one = parse_text(text);
+  load_dem_inputs(one);
+  ASSERT_EQ(one.setup.ring_laws.size(), 1u);
+  for (const auto& p : one.setup.program) EXPECT_EQ(p.chute_angle_deg, 36.0);
   std::filesystem::remove_all(d);
 }

@@ -47,8 +47,9 @@ GrowthConfig parse_growth_config(core::Section& root);
 core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg);
 
 // Read what the config takes from the DEM `charging` file (landing radii per circle, initial stock line, and
-// with charging.from_dem the program: one ring at the file's theta_ch_deg, one circle per DEM circle, mass =
-// mass_charged x 360 / sector_deg).
+// with charging.from_dem the program: one circle per DEM circle at its /circles/NNN/chute_angle (a multi-ring
+// program; else the file's theta_ch_deg), consecutive circles at one angle forming a ring with its own angle
+// laws, mass = mass_charged x 360 / sector_deg).
 void load_dem_inputs(GrowthConfig& cfg);
 
 // The config a `growth` result was made with: its recorded config_text with the recorded `--set` overrides
