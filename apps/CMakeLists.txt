@@ -39,6 +39,8 @@ target_link_libraries(stockline PRIVATE stockline::core CLI11::CLI11 OpenMP::Ope
   $<$<TARGET_EXISTS:stockline_growth>:stockline::growth>
   $<$<TARGET_EXISTS:stockline_design>:stockline::design>)
 target_compile_definitions(stockline PRIVATE STOCKLINE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+# The generated stand-ins (build tree) include common.hpp and kinds.hpp from here.
+target_include_directories(stockline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # STOCKLINE_HAVE_DEM etc.: for the files that use a module only in part (study sweep, the accuracy study).
 foreach(m dem calibrate fit growth design)
   string(TOUPPER ${m} M)

@@ -16,7 +16,9 @@
 #include "stockline/core/contact_file.hpp"
 #include "stockline/core/phi0_table_file.hpp"
 #include "stockline/core/progress.hpp"
+#if STOCKLINE_HAVE_DEM
 #include "stockline/dem/scenes/material.hpp"
+#endif
 
 namespace stockline::app {
 
@@ -198,8 +200,10 @@ int calibrate_phi0_table(const std::string& file, const CommonOptions& common,
           std::filesystem::relative(contact, std::filesystem::path(pc.table).parent_path()).string();
       row.note = f.note;
     } else {
+#if STOCKLINE_HAVE_DEM  // calibrate/ builds without dem/ (the analytic objective only)
       const auto [mu_r, eta_r] = dem::scenes::Phi0Table::provisional().lookup(level);
       row.mu_r = mu_r, row.eta_r = eta_r;
+#endif
       row.source = "provisional";
       row.note = "not calibrated yet: the built-in provisional values";
     }
