@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "engine.hpp"
+#include "stockline/core/units.hpp"
 
 namespace stockline::dem {
 
@@ -12,8 +13,6 @@ using detail::fmt;
 using detail::kWallSlots;
 
 namespace {
-
-constexpr double kDegRad = std::numbers::pi / 180.0;
 
 // The radius beyond which no particle is within `cut` of both sides of a sector of `alpha` (rad): at radius
 // r the point farthest from both sides is on the bisector, r sin(alpha/2) from each (for alpha/2 >= 90 deg
@@ -43,14 +42,14 @@ void Simulation::Impl::add_periodic_pairs(const std::vector<Vec3>& pos) {
       const double r = std::hypot(pos[i].x, pos[i].y);
       std::string msg =
           "periodic sector: particle id " + std::to_string(p.id[i]) + " at r = " + fmt(1e3 * r) +
-          " mm, theta = " + fmt(std::atan2(pos[i].y, pos[i].x) / kDegRad) +
+          " mm, theta = " + fmt(core::rad_to_deg(std::atan2(pos[i].y, pos[i].x))) +
           " deg, z = " + fmt(1e3 * pos[i].z) + " mm is within the cut-off (" + fmt(1e3 * cut) +
           " mm) of both sides (" + fmt(1e3 * dist0(pos[i])) + " and " + fmt(1e3 * dist1(pos[i])) +
           " mm); keep particles beyond r = " + fmt(1e3 * periodic_min_radius(cut, periodic.angle)) +
           " mm from the axis (an inner wall at least that far out)";
       if (cut < r && 2.0 * std::asin(cut / r) <= std::numbers::pi)
-        msg +=
-            " or, at this radius, a sector of at least " + fmt(2.0 * std::asin(cut / r) / kDegRad) + " deg";
+        msg += " or, at this radius, a sector of at least " +
+               fmt(core::rad_to_deg(2.0 * std::asin(cut / r))) + " deg";
       fail(RunStatus::kDiverged, msg);
       continue;
     }
