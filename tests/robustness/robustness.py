@@ -625,10 +625,11 @@ def children_of(tag):
     return pids
 
 
-def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=3, max_delay=1.0):
-    """Start cmd, kill it with SIGKILL once wait_for() is true plus a random delay (up to max_delay s), check
-    for orphans and partial files, rerun to the end and compare(). A run that finished before the kill is
-    tried again from a folder holding only the files it held at the start."""
+def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=6, max_delay=1.0):
+    """Start cmd, kill it with SIGKILL once wait_for() is true plus a random delay (up to max_delay s, halved
+    at each further attempt, so that a fast machine still gets a kill in), check for orphans and partial
+    files, rerun to the end and compare(). A run that finished before the kill is tried again from a folder
+    holding only the files it held at the start."""
     keep = {f: open(os.path.join(cwd, f), "rb").read() for f in os.listdir(cwd)
             if os.path.isfile(os.path.join(cwd, f))}
     for attempt in range(tries):
@@ -639,7 +640,7 @@ def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=3, max
         t0 = time.time()
         while p.poll() is None and not wait_for() and time.time() - t0 < 600:
             time.sleep(0.01)
-        time.sleep(rng.uniform(0.0, max_delay))
+        time.sleep(rng.uniform(0.0, max_delay) * 0.5 ** attempt)
         if p.poll() is not None:
             t.skipped.append("%s: finished before the kill (attempt %d)" % (name, attempt + 1))
             t.inputs -= 1
