@@ -39,17 +39,8 @@ void Simulation::Impl::set_wake_force() {
 void Simulation::Impl::sort_frozen_history() {
   detail::with_history(law, [&](auto& L) {
     if (active.frozen == 0 && L.frozen_carried.empty()) return;
-    const std::size_t n = p.size();
-    std::uint64_t max_id = 0;
-    for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, p.id[i]);
-    std::vector<std::uint32_t>& index_of_id = nl.index_of_id;
-    if (index_of_id.size() <= max_id) index_of_id.resize(max_id + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) index_of_id[p.id[i]] = static_cast<std::uint32_t>(i);
-    auto index = [&](std::uint64_t id) -> std::int64_t {
-      if (id >= index_of_id.size()) return -1;
-      const std::uint32_t k = index_of_id[id];
-      return k < n && p.id[k] == id ? static_cast<std::int64_t>(k) : -1;
-    };
+    nl.map_ids(p.id);
+    auto index = [&](std::uint64_t id) { return nl.index_of(id, p.id); };
     // 0: dropped, 1: both frozen, 2: listed (at least one active)
     auto where = [&](const auto& e) {
       const std::int64_t a = index(e.first.a), b = index(e.first.b);

@@ -10,6 +10,7 @@
 //   integrator.cpp     the time step (velocity Verlet, kill plane, domain) and the health checks;
 //   active_set.cpp     the active set: freezing particles at rest, waking them;
 //   checkpoint.cpp     checkpoint and restart.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -161,6 +162,21 @@ struct NeighbourList {
   std::vector<Vec3> x_ref_tmp;
   std::vector<std::vector<std::uint32_t>> found;
   std::vector<std::uint32_t> index_of_id;
+
+  // Maps every stable id in `id` to its index. The map is only ever grown: entries of ids no longer present
+  // fail the check against `id` in index_of.
+  void map_ids(const std::vector<ParticleId>& id) {
+    ParticleId max_id = 0;
+    for (const ParticleId k : id) max_id = std::max(max_id, k);
+    if (index_of_id.size() <= max_id) index_of_id.resize(max_id + 1, 0);
+    for (std::size_t i = 0; i < id.size(); ++i) index_of_id[id[i]] = static_cast<std::uint32_t>(i);
+  }
+  // The index of stable id `k` after map_ids(id), or -1 when no particle has it.
+  std::int64_t index_of(ParticleId k, const std::vector<ParticleId>& id) const {
+    if (k >= index_of_id.size()) return -1;
+    const std::uint32_t i = index_of_id[k];
+    return i < id.size() && id[i] == k ? static_cast<std::int64_t>(i) : -1;
+  }
 };
 
 // The force pass's partition of the particles over the threads (force_kernel.cpp): one contiguous range

@@ -352,16 +352,8 @@ void Simulation::Impl::carry_history() {
     // the first: one row search per contact instead of a search of all carried contacts per listed pair
     // (that was about a tenth of the step in the pour). Entries for ids no longer present fail the
     // check against p.id, so the map is only ever grown.
-    std::uint64_t max_id = 0;
-    for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, p.id[i]);
-    std::vector<std::uint32_t>& index_of_id = nl.index_of_id;
-    if (index_of_id.size() <= max_id) index_of_id.resize(max_id + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) index_of_id[p.id[i]] = static_cast<std::uint32_t>(i);
-    auto index = [&](std::uint64_t id) -> std::int64_t {
-      if (id >= index_of_id.size()) return -1;
-      const std::uint32_t k = index_of_id[id];
-      return k < n && p.id[k] == id ? static_cast<std::int64_t>(k) : -1;
-    };
+    nl.map_ids(p.id);
+    auto index = [&](std::uint64_t id) { return nl.index_of(id, p.id); };
     const auto nk = static_cast<std::int64_t>(L.carried.size());
 #pragma omp parallel for schedule(static) if (nk > kParallelMin)
     for (std::int64_t c = 0; c < nk; ++c) {
