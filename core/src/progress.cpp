@@ -17,36 +17,43 @@ Progress::Progress(std::string label, double total, std::string unit, double int
   start_ = last_ = std::chrono::steady_clock::now();
 }
 
-void Progress::update(double done, const std::string& detail, bool force) {
-  if (!g_enabled) return;
+namespace {
+// Whether a line is due (forced, or interval_s since the last one); if so, moves `last` to now and gives
+// the time since `start`.
+bool due(std::chrono::steady_clock::time_point& last, std::chrono::steady_clock::time_point start,
+         double interval_s, bool force, double& elapsed) {
   const auto now = std::chrono::steady_clock::now();
-  const double since = std::chrono::duration<double>(now - last_).count();
-  if (!force && since < interval_s_) return;
-  last_ = now;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double frac = total_ > 0 ? done / total_ : 0.0;
-  std::fprintf(stderr, "[%s] %.1f%% (%.4g/%.4g %s) %.0f s elapsed", label_.c_str(), 100.0 * frac, done,
-               total_, unit_.c_str(), elapsed);
-  if (frac > 1e-3 && frac < 1.0) std::fprintf(stderr, ", ~%.0f s left", elapsed * (1.0 - frac) / frac);
+  if (!force && std::chrono::duration<double>(now - last).count() < interval_s) return false;
+  last = now;
+  elapsed = std::chrono::duration<double>(now - start).count();
+  return true;
+}
+
+// One progress line: `frac` of the work done (by count, or by cost when `of` says so), the ETA from it once
+// it exceeds min_frac.
+void print_line(const std::string& label, double frac, const char* of, double done, double total,
+                const std::string& unit, double elapsed, double min_frac, const std::string& detail) {
+  std::fprintf(stderr, "[%s] %.1f%%%s (%.4g/%.4g %s) %.0f s elapsed", label.c_str(), 100.0 * frac, of, done,
+               total, unit.c_str(), elapsed);
+  if (frac > min_frac && frac < 1.0) std::fprintf(stderr, ", ~%.0f s left", elapsed * (1.0 - frac) / frac);
   if (!detail.empty()) std::fprintf(stderr, "  %s", detail.c_str());
   std::fprintf(stderr, "\n");
+}
+}  // namespace
+
+void Progress::update(double done, const std::string& detail, bool force) {
+  double elapsed = 0.0;
+  if (!g_enabled || !due(last_, start_, interval_s_, force, elapsed)) return;
+  print_line(label_, total_ > 0 ? done / total_ : 0.0, "", done, total_, unit_, elapsed, 1e-3, detail);
   printed_ = true;
 }
 
 void Progress::update_by_cost(double done, double cost_done, double cost_total, const std::string& detail,
                               bool force) {
-  if (!g_enabled) return;
-  const auto now = std::chrono::steady_clock::now();
-  const double since = std::chrono::duration<double>(now - last_).count();
-  if (!force && since < interval_s_) return;
-  last_ = now;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double frac = cost_total > 0 ? cost_done / cost_total : 0.0;
-  std::fprintf(stderr, "[%s] %.1f%% of the cost (%.4g/%.4g %s) %.0f s elapsed", label_.c_str(), 100.0 * frac,
-               done, total_, unit_.c_str(), elapsed);
-  if (frac > 1e-6 && frac < 1.0) std::fprintf(stderr, ", ~%.0f s left", elapsed * (1.0 - frac) / frac);
-  if (!detail.empty()) std::fprintf(stderr, "  %s", detail.c_str());
-  std::fprintf(stderr, "\n");
+  double elapsed = 0.0;
+  if (!g_enabled || !due(last_, start_, interval_s_, force, elapsed)) return;
+  print_line(label_, cost_total > 0 ? cost_done / cost_total : 0.0, " of the cost", done, total_, unit_,
+             elapsed, 1e-6, detail);
   printed_ = true;
 }
 
