@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "stockline/core/charging_result.hpp"
 #include "stockline/core/errors.hpp"
@@ -209,6 +211,17 @@ core::Section parse_growth_setup(core::Section& root, GrowthConfig& cfg) {
       "min_law_height_m", 0.0, Range::non_negative(),
       "law scale: below this packing height the angles are held at phi(min_law_height_m) instead of "
       "falling to phi(0) = 0 (set it to the smallest height the laws were fitted on) [m]");
+  const Range prescribed_range{-std::numeric_limits<double>::infinity(), 90.0, false, false};
+  for (auto [key, side, out] : {std::tuple{"prescribed_phi_in_deg", "inner", &g.prescribed_phi_in_deg},
+                                std::tuple{"prescribed_phi_out_deg", "outer", &g.prescribed_phi_out_deg}}) {
+    *out = an.numbers_or(key, {}, prescribed_range, 0, 100000,
+                         std::string("self-adaption: the ") + side +
+                             " flank angle of circle k + 1 at index k instead of the law's (e.g. the DEM "
+                             "reference's measured angles, to separate the laws' error from the rest); a "
+                             "negative entry, and circles past the end, keep the law's [deg]");
+    for (double& x : *out)
+      if (x < 0.0) x = std::numeric_limits<double>::quiet_NaN();
+  }
   if (cfg.coefficients == "surfaces" && !cfg.law.surfaces)
     an.fail("coefficients", "coefficients = \"surfaces\" but " + cfg.law_origin + " has no [surfaces]");
   if (cfg.coefficients == "case" && case_name.empty())
@@ -255,6 +268,10 @@ GrowthConfig parse_growth_config(core::Section& root) {
       cp.boolean_or("from_dem", false,
                     "take the program from trajectory.dem_file: its circles, each at its own chute "
                     "angle, and their masses (a sector's masses scaled to the full ring)");
+  g.volume_factor = cp.numbers_or(
+      "volume_factor", {}, Range::positive(), 0, 100000,
+      "factor on the set volume m / rho of circle k + 1 at index k (e.g. the DEM reference's apparent volume "
+      "per charged volume, to separate the bed's packing from the heap's shape); circles past the end: 1");
   auto rings = cp.tables("rings", 0, "rings of the charging program, in charging order");
   if (cfg.program_from_dem && cfg.dem_file.empty())
     cp.fail("from_dem", "from_dem = true needs trajectory.dem_file (a DEM `charging` HDF5 result)");

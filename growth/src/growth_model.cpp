@@ -25,8 +25,12 @@ class SelfAdaption final : public StackingModel {
     std::sort(h.top.begin(), h.top.end(), [](const Point& a, const Point& b) { return a.r < b.r; });
     h.packing_height = c.packing_height_of(h.top, c.moved(1, s));
     const double hl = c.law_height(h.packing_height);
-    h.phi_in_deg = std::max(0.0, c.laws->inner.angle_deg(hl, c.ceiling_deg));
-    h.phi_out_deg = std::max(0.0, c.laws->outer.angle_deg(hl, c.ceiling_deg));
+    h.phi_in_deg = std::isfinite(c.prescribed_in_deg)
+                       ? c.prescribed_in_deg
+                       : std::max(0.0, c.laws->inner.angle_deg(hl, c.ceiling_deg));
+    h.phi_out_deg = std::isfinite(c.prescribed_out_deg)
+                        ? c.prescribed_out_deg
+                        : std::max(0.0, c.laws->outer.angle_deg(hl, c.ceiling_deg));
     h.tan_in = std::tan(core::deg_to_rad(h.phi_in_deg));
     h.tan_out = std::tan(core::deg_to_rad(h.phi_out_deg));
     return h;
@@ -37,8 +41,11 @@ class SelfAdaption final : public StackingModel {
     const struct {
       const char* side;
       const QuadraticLaw* law;
-    } laws[2] = {{"inner", &c.laws->inner}, {"outer", &c.laws->outer}};
+      bool prescribed;
+    } laws[2] = {{"inner", &c.laws->inner, std::isfinite(c.prescribed_in_deg)},
+                 {"outer", &c.laws->outer, std::isfinite(c.prescribed_out_deg)}};
     for (const auto& l : laws) {
+      if (l.prescribed) continue;
       const double raw = l.law->raw_deg(std::min(hl, l.law->vertex_height()));
       if (!(raw > 0.0)) {
         std::ostringstream m;
@@ -247,6 +254,11 @@ CircleLines make_circle_lines(const GrowthSetup& g, std::size_t circle, const St
 }
 
 namespace {
+// Entry k of a per-circle input, `otherwise` past its end or where it is NaN.
+double prescribed_at(const std::vector<double>& v, std::size_t k, double otherwise) {
+  return k < v.size() && std::isfinite(v[k]) ? v[k] : otherwise;
+}
+
 CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model, std::size_t circle,
                                const StockLine& previous, const StockLine& initial) {
   const ProgramCircle& pc = g.program.at(circle);
@@ -255,7 +267,7 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   res.ring = pc.ring;
   res.chute_angle_deg = pc.chute_angle_deg;
   res.mass_kg = pc.mass_kg;
-  res.set_volume = pc.mass_kg / g.bulk_density;
+  res.set_volume = pc.mass_kg / g.bulk_density * prescribed_at(g.volume_factor, circle, 1.0);
   res.exit_speed = cl.exit_speed;
 
   CircleState st;
@@ -267,6 +279,8 @@ CircleResult solve_circle_with(const GrowthSetup& g, const StackingModel& model,
   st.phi0_deg = g.phi0_deg;
   st.packing_height = g.packing_height;
   st.min_law_height = g.min_law_height;
+  st.prescribed_in_deg = prescribed_at(g.prescribed_phi_in_deg, circle, st.prescribed_in_deg);
+  st.prescribed_out_deg = prescribed_at(g.prescribed_phi_out_deg, circle, st.prescribed_out_deg);
   st.previous_apex = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < previous.size(); ++i)
     st.previous_apex = std::max(st.previous_apex, previous.z[i] - initial.height_at(previous.r[i]));
@@ -409,7 +423,7 @@ ModelRun run_model_one_step(const GrowthSetup& g, const StackingModel& model,
       failed.failure = e.what();
       failed.line = previous[k];
       failed.mass_kg = g.program[k].mass_kg;
-      failed.set_volume = g.program[k].mass_kg / g.bulk_density;
+      failed.set_volume = g.program[k].mass_kg / g.bulk_density * prescribed_at(g.volume_factor, k, 1.0);
       run.circles.push_back(std::move(failed));
     }
   }

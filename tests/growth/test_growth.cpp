@@ -125,6 +125,66 @@ TEST(Growth, SelfAdaptionAnglesFollowTheLawAtThePackingHeight) {
   EXPECT_EQ(again.circles.back().line.z, run.circles.back().line.z);
 }
 
+// Prescribed inputs replace one part of the model (a validation's oracle): the self-adaption model's angles
+// for the circles given (a negative entry and circles past the end keep the law's), and a factor on each
+// circle's set volume; the baselines keep phi0 but stack the factored volume.
+TEST(Growth, PrescribedAnglesAndVolumeFactorReplaceTheLawsAndTheSetVolume) {
+  const std::string angles =
+      "coefficients = \"surfaces\"\nprescribed_phi_in_deg = [20.0, -1.0]\nprescribed_phi_out_deg = [10.0]\n";
+  const GrowthSetup g =
+      setup_from(growth_config("volume_factor = [0.5, 1.0, 2.0]\n" + ring(35.0, 4, 0.25), angles));
+  ASSERT_EQ(g.prescribed_phi_in_deg.size(), 2u);
+  EXPECT_TRUE(std::isnan(g.prescribed_phi_in_deg[1]));
+  const ModelRun run = run_model(g, *make_self_adaption());
+  ASSERT_EQ(run.circles.size(), 4u);
+  expect_mass_balance(g, run);
+  const InOutLaws& l = g.ring_laws[0];
+  const auto& c = run.circles;
+  EXPECT_EQ(c[0].phi_in_deg, 20.0);
+  EXPECT_EQ(c[0].phi_out_deg, 10.0);
+  EXPECT_NEAR(c[1].phi_in_deg, l.inner.angle_deg(c[1].packing_height_law, 90.0), 1e-9);
+  for (std::size_t k = 1; k < 4; ++k)
+    EXPECT_NEAR(c[k].phi_out_deg, l.outer.angle_deg(c[k].packing_height_law, 90.0), 1e-9) << k;
+  // The law at circle 1's height is far from the prescribed angles: they were not the law's by chance.
+  EXPECT_GT(std::abs(l.inner.angle_deg(c[0].packing_height_law, 90.0) - 20.0), 1.0);
+  const double v = 0.25 / g.bulk_density;
+  EXPECT_NEAR(c[0].set_volume, 0.5 * v, 1e-15 * v);
+  EXPECT_NEAR(c[1].set_volume, v, 1e-15 * v);
+  EXPECT_NEAR(c[2].set_volume, 2.0 * v, 1e-15 * v);
+  EXPECT_NEAR(c[3].set_volume, v, 1e-15 * v);  // past the end of the factors
+  // Against the same run without them, circle 1 differs in both angle and volume.
+  const GrowthSetup plain = setup_from(growth_config(ring(35.0, 4, 0.25)));
+  const CircleResult p0 = run_model(plain, *make_self_adaption()).circles[0];
+  EXPECT_GT(std::abs(p0.phi_out_deg - 10.0), 1.0);
+  EXPECT_NEAR(p0.set_volume, v, 1e-15 * v);
+  // The one-line baseline keeps phi0 and stacks the factored volume.
+  const ModelRun one = run_model(g, *make_one_line());
+  EXPECT_EQ(one.circles[0].phi_in_deg, g.phi0_deg);
+  EXPECT_NEAR(one.circles[0].set_volume, 0.5 * v, 1e-15 * v);
+  expect_mass_balance(g, one);
+  // An inner law that would be refused (negative angles) runs where every inner angle is prescribed.
+  std::string bad = growth_config(ring(35.0, 2, 0.25),
+                                  "coefficients = \"case\"\ncase = \"NA-3\"\n"
+                                  "prescribed_phi_in_deg = [25.0, 30.0]\n");
+  bad.replace(bad.find("b_in = 85.694"), 13, "b_in = -5.0");
+  const ModelRun held = run_model(setup_from(bad), *make_self_adaption());
+  EXPECT_EQ(held.circles[1].phi_in_deg, 30.0);
+  // Out of range: the key is named.
+  for (const std::string& wrong :
+       {growth_config(ring(35.0, 2, 0.25), "coefficients = \"surfaces\"\nprescribed_phi_out_deg = [95.0]\n"),
+        growth_config("volume_factor = [1.0, 0.0]\n" + ring(35.0, 2, 0.25))}) {
+    try {
+      setup_from(wrong);
+      ADD_FAILURE() << "accepted: " << wrong;
+    } catch (const core::ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_TRUE(m.find("prescribed_phi_out_deg") != std::string::npos ||
+                  m.find("volume_factor") != std::string::npos)
+          << m;
+    }
+  }
+}
+
 TEST(Growth, OneLineBaselineIsATriangularHeapAtTheNaturalAngle) {
   const GrowthSetup g = setup_from(growth_config(ring(35.0, 1, 0.25)));
   const CircleResult c = run_model(g, *make_one_line()).circles[0];

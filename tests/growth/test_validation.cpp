@@ -45,6 +45,29 @@ StockLineSet dem_run(const std::vector<double>& heights, double mass, double rho
   return s;
 }
 
+// A DEM run of one case written through the charging contract (a 10 deg sector: masses x 36), flat lines at
+// the given heights after each circle, each circle charging 1/36 kg at 500 kg/m^3.
+void write_flat_charging(const fs::path& f, const std::vector<double>& h, double mass_kg = 1.0 / 36.0) {
+  core::ChargingResultFile r;
+  r.case_name = "synthetic";
+  r.sector_deg = 10.0;
+  r.bulk_density_kg_per_m3 = 500.0;
+  const CircleLine i = flat_line(0.0);
+  r.initial_r = i.r;
+  r.initial_z = i.z;
+  for (double z : h) {
+    core::ChargingCircle c;
+    const CircleLine l = flat_line(z);
+    c.stock_line_r = l.r;
+    c.stock_line_z = l.z;
+    c.mass_charged_kg = mass_kg;
+    r.circles.push_back(c);
+  }
+  core::H5Writer w(f);
+  core::write_charging(w, r);
+  w.commit();
+}
+
 StockLineSet model_run(const std::vector<double>& heights, double mass, double rho) {
   StockLineSet s = dem_run(heights, mass, rho, "model");
   s.kind = "growth";
@@ -101,28 +124,8 @@ TEST(Validation, FreeRunAndOneStepUnderBothReadingsOfV) {
 TEST(Validation, FloorFromTwoSyntheticDemFiles) {
   const fs::path d = growth_test::temp_dir("floor");
   // Two DEM runs of one case written through the charging contract (a 10 deg sector: masses x 36).
-  auto write = [&](const fs::path& f, const std::vector<double>& h) {
-    core::ChargingResultFile r;
-    r.case_name = "synthetic";
-    r.sector_deg = 10.0;
-    r.bulk_density_kg_per_m3 = 500.0;
-    const CircleLine i = flat_line(0.0);
-    r.initial_r = i.r;
-    r.initial_z = i.z;
-    for (double z : h) {
-      core::ChargingCircle c;
-      const CircleLine l = flat_line(z);
-      c.stock_line_r = l.r;
-      c.stock_line_z = l.z;
-      c.mass_charged_kg = 1.0 / 36.0;
-      r.circles.push_back(c);
-    }
-    core::H5Writer w(f);
-    core::write_charging(w, r);
-    w.commit();
-  };
-  write(d / "a.h5", {0.010, 0.020});
-  write(d / "b.h5", {0.013, 0.021});
+  write_flat_charging(d / "a.h5", {0.010, 0.020});
+  write_flat_charging(d / "b.h5", {0.013, 0.021});
   ValidationInputs in;
   in.order = {"one-line"};
   in.reference_runs = {read_charging_lines(d / "a.h5")};
@@ -156,33 +159,6 @@ TEST(Validation, FloorFromTwoSyntheticDemFiles) {
   EXPECT_FALSE(w.warnings.empty());
   fs::remove_all(d);
 }
-
-namespace {
-
-// A DEM run of one case written through the charging contract (a 10 deg sector: masses x 36), flat lines at
-// the given heights after each circle, each circle charging 1/36 kg at 500 kg/m^3.
-void write_flat_charging(const fs::path& f, const std::vector<double>& h, double mass_kg = 1.0 / 36.0) {
-  core::ChargingResultFile r;
-  r.case_name = "synthetic";
-  r.sector_deg = 10.0;
-  r.bulk_density_kg_per_m3 = 500.0;
-  const CircleLine i = flat_line(0.0);
-  r.initial_r = i.r;
-  r.initial_z = i.z;
-  for (double z : h) {
-    core::ChargingCircle c;
-    const CircleLine l = flat_line(z);
-    c.stock_line_r = l.r;
-    c.stock_line_z = l.z;
-    c.mass_charged_kg = mass_kg;
-    r.circles.push_back(c);
-  }
-  core::H5Writer w(f);
-  core::write_charging(w, r);
-  w.commit();
-}
-
-}  // namespace
 
 // The reference of an ensemble is the mean of its runs' lines; the floor of an ensemble of two comes from a
 // disjoint ensemble of two (the replicas), compared as means.

@@ -19,78 +19,11 @@ here="$src/docs/data/validation"
 fit_seeds=(101 102)
 pool=($(seq 103 128))
 sizes=(1 2 4 8 13 26)
-mkdir -p "$out/dem"
-for s in "${fit_seeds[@]}" "${pool[@]}"; do
-  [ -f "$out/dem/s$s.h5" ] && continue
-  /usr/bin/time -f "%U %S %e" -o "$out/dem/s$s.time" nice -n 10 "$bin" simulate \
-    "$src/configs/cases/quick/NA-3.toml" --threads 1 --seed "$s" -q --json --out "$out/dem/s$s.h5" \
-    > "$out/dem/s$s.json"
-done
-# CPU cost per run (user + system seconds), wall time, density.
-{
-  echo "seed,cpu_s,wall_s,bulk_density_kg_per_m3,eta_r,mu_r"
-  for s in "${fit_seeds[@]}" "${pool[@]}"; do
-    read -r u sy e < "$out/dem/s$s.time"
-    # coke-coke e, mu_s, mu_r, eta_r used by the run
-    pp=$(h5dump -d /contact/particle_particle "$out/dem/s$s.h5" | sed -n 's/^ *(0): //p' | head -1)
-    python3 - "$out/dem/s$s.json" "$s" "$u" "$sy" "$e" "$pp" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-pp = [float(x) for x in sys.argv[6].split(",")]
-print(f"{sys.argv[2]},{float(sys.argv[3]) + float(sys.argv[4]):.1f},{float(sys.argv[5]):.1f},"
-      f"{j['bulk_density_kg_per_m3']:.1f},{pp[3]:g},{pp[2]:g}")
-PY
-  done
-} > "$here/quick-NA-3-ensemble-dem-runs.csv"
-# Out-of-sample laws: one pooled case from the fit seeds (heights at the law scale, 15 x model).
-python3 - "$out" "${fit_seeds[@]}" <<'PY' > "$out/fit-points.csv"
-import json, math, sys
-out, seeds = sys.argv[1], sys.argv[2:]
-print("case,phi0_deg,theta_ch_deg,depth_m,h_m,phi_in_deg,phi_out_deg,circle")
-for s in seeds:
-    j = json.load(open(f"{out}/dem/s{s}.json"))
-    for k, c in enumerate(j["circles"]):
-        f = lambda v: "" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.9g}"
-        print(f"NA-3,34.5,35,1.8,{15 * c['packing_height_m']:.9g},{f(c['phi_in_deg'])},{f(c['phi_out_deg'])},{k + 1}")
-PY
-"$bin" refit "$out/fit-points.csv" -q --out "$out/laws.toml" --report "$out/refit.h5" > /dev/null
-hmin=$(python3 -c "
-import csv; print(min(float(r['h_m']) for r in csv.DictReader(open('$out/fit-points.csv')) if r['phi_in_deg'] and r['phi_out_deg']))")
-growth_cfg() {  # $1: the DEM run that gives program, edges, density and initial line; $2: further edge runs;
-  # $3: how they are combined (fraction or edges)
-  cat <<TOML
-kind = "growth"
-name = "ensemble-study-NA-3"
-[furnace]
-throat_radius_mm = 276.5
-pivot_height_mm = 150.0
-stock_line_depth_mm = 120.0
-[material]
-bulk_density_from_dem = true
-phi0_deg = 34.5
-[chute]
-length_mm = 259.3
-speed_rpm = 8.0
-friction = 0.5
-entry_speed_m_per_s = 1.0
-normal_load = "floor"
-[trajectory]
-dem_file = "$1"
-dem_edge_files = [${2:-}]
-dem_edge_average = "${3:-fraction}"
-[angles]
-law_file = "$out/laws.toml"
-coefficients = "case"
-case = "NA-3"
-min_law_height_m = $hmin
-length_scale = 15.0
-[stock_line]
-nodes = 500
-landing_outside = "clip"
-[charging]
-from_dem = true
-TOML
-}
+. "$here/common.sh"
+for s in "${fit_seeds[@]}" "${pool[@]}"; do dem_run "$src/configs/cases/quick/NA-3.toml" "$out/dem" "$s"; done
+dem_costs "$out/dem" "${fit_seeds[@]}" "${pool[@]}" > "$here/quick-NA-3-ensemble-dem-runs.csv"
+# Out-of-sample laws: one pooled case from the fit seeds.
+refit_laws "$out/dem" "${fit_seeds[@]}"
 # The model takes program, edges, density and initial line from the reference's first run (seed 103).
 growth_cfg "$out/dem/s${pool[0]}.h5" > "$out/growth.toml"
 "$bin" growth "$out/growth.toml" -q --out "$out/model.h5" > /dev/null

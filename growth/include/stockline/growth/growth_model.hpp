@@ -14,6 +14,7 @@
 //  5. s is solved with a bracketing root finder (bracket by doubling, then Brent) until
 //     |V(s) - V_k| / V_k < tolerance (default 1e-3, the seed's), V = revolved volume between the lines.
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -83,6 +84,9 @@ struct CircleState {
   PackingHeight packing_height = PackingHeight::kStockLineApex;
   double min_law_height = 0.0;  // law scale: below it the angle laws are held at phi(min_law_height)
   double previous_apex = 0.0;   // max over r of previous(r) - initial(r) (model scale)
+  // Angles given for this circle instead of the laws' (NaN: from the law); see GrowthSetup.
+  double prescribed_in_deg = std::numeric_limits<double>::quiet_NaN();
+  double prescribed_out_deg = std::numeric_limits<double>::quiet_NaN();
 
   // Landing point j moved up its flow line by s.
   Point moved(int j, double s) const;
@@ -157,6 +161,12 @@ struct GrowthSetup {
   double ceiling_deg = 90.0;
   PackingHeight packing_height = PackingHeight::kStockLineApex;
   double min_law_height = 0.0;  // law scale [m]; see CircleState
+  // Inputs prescribed per circle (index k for circle k + 1; circles past the end, and NaN entries, keep the
+  // model's own): the self-adaption model's flank angles instead of the laws' [deg], and a factor on the set
+  // volume m_k / rho. They replace one part of the model by a measured one, e.g. the DEM reference's own
+  // angles or its apparent volume, so that a validation can tell which part of the error is which.
+  std::vector<double> prescribed_phi_in_deg, prescribed_phi_out_deg;
+  std::vector<double> volume_factor;
   std::size_t nodes = 500;
   StockLine initial;  // empty: flat at z = 0 on `nodes` nodes
   LandingOutside landing_outside = LandingOutside::kError;

@@ -1,0 +1,120 @@
+# Shared pieces of the validation studies in this folder (sourced, not run): the DEM charging runs, the
+# out-of-sample refit of the angle laws, the growth config of the studies and the per-circle summaries.
+# The caller sets `bin` (the stockline binary), `src` (the repository) and `out` (the study folder).
+
+# dem_run CONFIG DIR SEED [--set KEY=VALUE ...]: one DEM charging run into DIR/sSEED.h5 (its --json summary
+# in DIR/sSEED.json, user / system / wall seconds in DIR/sSEED.time), one thread under nice 10. Skipped when
+# the result is there; an interrupted run resumes from its last circle (RESULT.resume/, docs/scenes.md).
+dem_run() {
+  local cfg=$1 dir=$2 s=$3
+  shift 3
+  [ -s "$dir/s$s.json" ] && [ -f "$dir/s$s.h5" ] && return 0
+  mkdir -p "$dir"
+  /usr/bin/time -f "%U %S %e" -o "$dir/s$s.time" nice -n 10 "$bin" simulate "$cfg" "$@" --threads 1 \
+    --seed "$s" -q --json --out "$dir/s$s.h5" > "$dir/s$s.json"
+}
+
+# dem_costs DIR SEED...: CSV on stdout, one row per run: seed, CPU (user + system) and wall seconds, the bulk
+# density, particles at the end when the summary has them, and the coke-coke mu_r and eta_r the run used.
+dem_costs() {
+  local dir=$1
+  shift
+  echo "seed,cpu_s,wall_s,bulk_density_kg_per_m3,eta_r,mu_r"
+  for s in "$@"; do
+    local u sy e pp
+    read -r u sy e < "$dir/s$s.time"
+    pp=$(h5dump -d /contact/particle_particle "$dir/s$s.h5" | sed -n 's/^ *(0): //p' | head -1)
+    python3 - "$dir/s$s.json" "$s" "$u" "$sy" "$e" "$pp" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+pp = [float(x) for x in sys.argv[6].split(",")]
+print(f"{sys.argv[2]},{float(sys.argv[3]) + float(sys.argv[4]):.1f},{float(sys.argv[5]):.1f},"
+      f"{j['bulk_density_kg_per_m3']:.1f},{pp[3]:g},{pp[2]:g}")
+PY
+  done
+}
+
+# refit_laws DIR SEED...: the angle laws refitted on the given runs pooled (heights at the law scale, 15 x
+# the model's) into $out/laws.toml; sets `hmin`, the smallest law-scale height where both flanks were fitted
+# (the models hold the laws there below it).
+refit_laws() {
+  local dir=$1
+  shift
+  python3 - "$dir" "$@" <<'PY' > "$out/fit-points.csv"
+import json, math, sys
+d, seeds = sys.argv[1], sys.argv[2:]
+print("case,phi0_deg,theta_ch_deg,depth_m,h_m,phi_in_deg,phi_out_deg,circle")
+for s in seeds:
+    j = json.load(open(f"{d}/s{s}.json"))
+    for k, c in enumerate(j["circles"]):
+        f = lambda v: "" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.9g}"
+        print(f"NA-3,34.5,35,1.8,{15 * c['packing_height_m']:.9g},{f(c['phi_in_deg'])},{f(c['phi_out_deg'])},{k + 1}")
+PY
+  "$bin" refit "$out/fit-points.csv" -q --out "$out/laws.toml" --report "$out/refit.h5" > /dev/null
+  hmin=$(python3 -c "
+import csv; print(min(float(r['h_m']) for r in csv.DictReader(open('$out/fit-points.csv')) if r['phi_in_deg'] and r['phi_out_deg']))")
+}
+
+# growth_cfg DEM [EDGE_FILES] [fraction|edges]: the studies' growth config on stdout: the demo's geometry,
+# program, edges, density and initial line from the DEM run given, $out/laws.toml held below $hmin;
+# EDGE_FILES (a TOML list body of quoted paths) are further runs whose edges are combined with DEM's.
+growth_cfg() {
+  cat <<TOML
+kind = "growth"
+name = "validation-study-NA-3"
+[furnace]
+throat_radius_mm = 276.5
+pivot_height_mm = 150.0
+stock_line_depth_mm = 120.0
+[material]
+bulk_density_from_dem = true
+phi0_deg = 34.5
+[chute]
+length_mm = 259.3
+speed_rpm = 8.0
+friction = 0.5
+entry_speed_m_per_s = 1.0
+normal_load = "floor"
+[trajectory]
+dem_file = "$1"
+dem_edge_files = [${2:-}]
+dem_edge_average = "${3:-fraction}"
+[angles]
+law_file = "$out/laws.toml"
+coefficients = "case"
+case = "NA-3"
+min_law_height_m = $hmin
+length_scale = 15.0
+[stock_line]
+nodes = 500
+landing_outside = "clip"
+[charging]
+from_dem = true
+TOML
+}
+
+# circles_csv VALIDATE.json [PREFIX]: every circle and the means of a `validate --json` answer, both readings
+# of V, as CSV on stdout (header unless PREFIX is given; PREFIX: leading columns, e.g. "quarter,3,").
+circles_csv() {
+  python3 - "$1" "${2-}" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+prefix = sys.argv[2]
+cols = ["floor", "floor-1step", "floor-split", "floor-split-1step", "do-nothing", "self-adaption free",
+        "self-adaption 1step", "one-line free", "one-line 1step", "two-line free", "two-line 1step"]
+name = lambda c: c.replace(" ", "_").replace("-", "_") + "_pct"
+if not prefix:
+    print("reading,circle," + ",".join(name(c) for c in cols)
+          + ",apparent_volume_ratio,flags_self_adaption_free,flags_self_adaption_1step")
+for reading in ("circle", "cumulative"):
+    er = j["er_" + reading]
+    for k in range(j["circles"]):
+        vals = [er[c][k] if c in er and er[c][k] is not None else float("nan") for c in cols]
+        print(f"{prefix}{reading},{k + 1}," + ",".join(f"{100 * x:.1f}" for x in vals)
+              + f",{j['apparent_volume_ratio'][k]:.3f},{j['flags_free']['self-adaption'][k]},"
+              f"{j['flags_one_step']['self-adaption'][k]}")
+    m = j["mean_er_" + reading]
+    print(f"{prefix}{reading},mean," + ",".join(f"{100 * m[c]:.1f}" if c in m and m[c] is not None else "nan"
+                                                for c in cols) + ",,,")
+PY
+}
