@@ -5,6 +5,7 @@
 // set does not depend on the thread count beyond what the forces themselves do.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "engine.hpp"
 #include "wall_geometry.hpp"
@@ -47,25 +48,87 @@ void Simulation::Impl::sort_frozen_history() {
       if (a < 0 || b < 0) return 0;
       return frozen(p, static_cast<std::size_t>(a)) && frozen(p, static_cast<std::size_t>(b)) ? 1 : 2;
     };
-    std::vector<typename std::decay_t<decltype(L)>::Carried> keep_frozen, to_list;
-    for (const auto& e : L.frozen_carried) {
-      const int w = where(e);
-      if (w == 1)
-        keep_frozen.push_back(e);
-      else if (w == 2)
-        to_list.push_back(e);
+    auto& fc = L.frozen_carried;
+    std::vector<typename std::decay_t<decltype(L)>::Carried> to_list;
+    // Pairs set aside earlier: unless a particle woke or was removed since the last sort, both of every
+    // such pair are still frozen and the pair stays aside (the same list as looking at each).
+    if (active.wakes != active.wakes_at_sort || removed != active.removed_at_sort) {
+      std::size_t m = 0;
+      for (std::size_t k = 0; k < fc.size(); ++k) {
+        const int w = where(fc[k]);
+        if (w == 1)
+          fc[m++] = fc[k];
+        else if (w == 2)
+          to_list.push_back(fc[k]);
+      }
+      fc.resize(m);
     }
     std::size_t m = 0;
     for (std::size_t k = 0; k < L.carried.size(); ++k) {
       if (where(L.carried[k]) == 1)
-        keep_frozen.push_back(L.carried[k]);
+        fc.push_back(L.carried[k]);
       else
         L.carried[m++] = L.carried[k];
     }
     L.carried.resize(m);
     L.carried.insert(L.carried.end(), to_list.begin(), to_list.end());
-    L.frozen_carried.swap(keep_frozen);
   });
+  active.wakes_at_sort = active.wakes;
+  active.removed_at_sort = removed;
+}
+
+void Simulation::Impl::set_moving_end() {
+  std::size_t e = p.size();
+  while (e > 0 && frozen(p, e - 1)) --e;
+  active.end = e;
+  active.end_of_size = p.size();
+}
+
+// The depth rule (ActiveSetSettings::wake_depth_m): columns in x-y as wide as the largest particle, the top
+// (z + r) of the particles slower than the wake speed in each (frozen ones included; a falling stream and a
+// fast flowing layer are left out, so the surface is that of the bed under them), and a frozen particle is
+// deep when its top lies more than the depth below the lowest top of its own and the 8 neighbouring columns
+// (empty columns, beyond the bed's edge or outside a sector, left out). A function of the state alone (no
+// state kept), so a restart computes the same mask.
+const std::uint8_t* Simulation::Impl::mark_deep() {
+  const double depth = settings.active_set.wake_depth_m;
+  if (!(depth > 0.0)) return nullptr;
+  const std::size_t n = p.size();
+  active.deep.assign(n, 0);
+  if (n == 0) return active.deep.data();
+  double rmax = 0.0, xlo = p.x[0].x, xhi = xlo, ylo = p.x[0].y, yhi = ylo;
+  for (std::size_t i = 0; i < n; ++i) {
+    rmax = std::max(rmax, p.radius[i]);
+    xlo = std::min(xlo, p.x[i].x), xhi = std::max(xhi, p.x[i].x);
+    ylo = std::min(ylo, p.x[i].y), yhi = std::max(yhi, p.x[i].y);
+  }
+  double hc = rmax > 0.0 ? 2.0 * rmax : 1.0;
+  auto columns = [&](double e) { return ((xhi - xlo) / e + 1.0) * ((yhi - ylo) / e + 1.0); };
+  while (columns(hc) > std::max(4.0 * static_cast<double>(n), 64.0)) hc *= 1.25;
+  const int nx = static_cast<int>((xhi - xlo) / hc) + 1, ny = static_cast<int>((yhi - ylo) / hc) + 1;
+  auto cx = [&](std::size_t i) { return std::min(nx - 1, static_cast<int>((p.x[i].x - xlo) / hc)); };
+  auto cy = [&](std::size_t i) { return std::min(ny - 1, static_cast<int>((p.x[i].y - ylo) / hc)); };
+  std::vector<double>& top = active.column_top;
+  constexpr double kEmpty = -std::numeric_limits<double>::infinity();
+  top.assign(static_cast<std::size_t>(nx) * ny, kEmpty);
+  const double slow2 = settings.active_set.wake_speed_m_per_s * settings.active_set.wake_speed_m_per_s;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frozen(p, i) && !(norm2(p.v[i]) < slow2)) continue;
+    double& t = top[static_cast<std::size_t>(cy(i)) * nx + cx(i)];
+    t = std::max(t, p.x[i].z + p.radius[i]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frozen(p, i)) continue;
+    const int x = cx(i), y = cy(i);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int yy = std::max(0, y - 1); yy <= std::min(ny - 1, y + 1); ++yy)
+      for (int xx = std::max(0, x - 1); xx <= std::min(nx - 1, x + 1); ++xx) {
+        const double t = top[static_cast<std::size_t>(yy) * nx + xx];
+        if (t != kEmpty) lowest = std::min(lowest, t);
+      }
+    active.deep[i] = p.x[i].z + p.radius[i] < lowest - depth;
+  }
+  return active.deep.data();
 }
 
 // Every step (cheap unless a check is due): per-particle state follows insertions; every `every_steps`
@@ -84,10 +147,15 @@ void Simulation::Impl::update_active_set() {
     if (frozen(p, i)) continue;
     const double r = p.radius[i];
     moving[i] = norm2(p.v[i]) >= rest2;
-    const bool calm = !moving[i] && norm2(p.w[i]) * r * r < rest2;
+    // Spin counts only when its surface speed |w| r reaches the wake speed: a particle that does not
+    // translate but twists about its contact normal (EPSD does not resist twisting, so that spin does not
+    // decay) moves nothing and may freeze (its spin is removed with its velocity).
+    const bool calm = !moving[i] && norm2(p.w[i]) * r * r < fast2;
     active.rest_s[i] = calm ? active.rest_s[i] + tick : 0.0;
   }
-  // Listed pairs: a fast active partner wakes a frozen particle; a moving active partner resets the timer.
+  // Listed pairs: a fast active partner wakes a frozen particle (unless it lies too deep, mark_deep); a
+  // moving active partner resets the timer.
+  const std::uint8_t* deep = active.frozen > 0 ? mark_deep() : nullptr;
   const std::size_t nlist = nl.valid && !nl.row_start.empty() ? nl.row_start.size() - 1 : 0;
   for (std::size_t i = 0; i < std::min(nlist, n); ++i)
     for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
@@ -96,7 +164,7 @@ void Simulation::Impl::update_active_set() {
       const bool fi = frozen(p, i), fj = frozen(p, j);
       if (fi != fj) {
         const std::size_t a = fi ? j : i, f = fi ? i : j;
-        if (norm2(p.v[a]) > fast2) wake[f] = 1;
+        if (norm2(p.v[a]) > fast2 && !(deep && deep[f])) wake[f] = 1;
       } else if (!fi) {
         if (moving[j]) active.rest_s[i] = 0.0;
         if (moving[i]) active.rest_s[j] = 0.0;
@@ -120,6 +188,7 @@ void Simulation::Impl::update_active_set() {
       active.rest_s[i] = 0.0;
       --active.frozen;
       ++active.wakes;
+      active.end = std::max(active.end, i + 1);
       changed = true;
     } else if (active.rest_s[i] >= as.rest_time_s && !(p.flags[i] & ParticleStore::kRemove)) {
       p.flags[i] |= ParticleStore::kFrozen;
@@ -141,14 +210,16 @@ void Simulation::Impl::update_active_set() {
 void Simulation::Impl::apply_wakes() {
   active.wake_pending = false;
   const std::size_t n = std::min(p.size(), active.wake_mark.size());
+  const std::uint8_t* deep = mark_deep();
   for (std::size_t i = 0; i < n; ++i) {
     if (!active.wake_mark[i]) continue;
     active.wake_mark[i] = 0;
-    if (!frozen(p, i)) continue;
+    if (!frozen(p, i) || (deep && deep[i])) continue;
     p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
     if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
     --active.frozen;
     ++active.wakes;
+    active.end = std::max(active.end, i + 1);
     nl.needs_rebuild = true;
     health.input_since_check = true;
   }

@@ -142,6 +142,9 @@ struct CellGrid {
   Vec3 lo;            // lower corner of cell (0,0,0), m
   double h = 1.0;     // cell edge, m
   double rmax = 0.0;  // largest radius at the last grid build, m
+  // 1, or 2 with the active set: cell_start then counts the active particles' cells (0..nc-1) and after
+  // them the frozen particles' (nc..2 nc-1), and cell_items lists them in that order.
+  std::size_t groups = 1;
 };
 
 // The Verlet half list (CSR by the smaller index), its transpose and what the rebuild keeps between calls
@@ -217,6 +220,17 @@ struct ActiveSet {
   std::int64_t freezes = 0, wakes = 0;
   bool wake_pending = false;            // pass 2 marked particles to wake (wake_mark)
   std::vector<std::uint8_t> wake_mark;  // per particle, scratch of pass 2
+  // The wake counter and removals at the last sort of the frozen history: while neither changed, every
+  // pair set aside is still between two frozen particles and is not looked at again.
+  std::int64_t wakes_at_sort = -1, removed_at_sort = -1;
+  // Scratch of the depth rule (wake_depth_m), recomputed from the state at each use: per particle, frozen
+  // and too deep to wake; per column, the top of the slow particles.
+  std::vector<std::uint8_t> deep;
+  std::vector<double> column_top;
+  // One past the last particle that is not frozen, valid while the store holds `end_of_size` particles
+  // (set at each rebuild, raised by a wake): after a re-sort the frozen particles come last, so the loops
+  // over moving particles (drift, kill plane, periodic wrap) stop there.
+  std::size_t end = 0, end_of_size = static_cast<std::size_t>(-1);
 };
 
 // Small helpers shared by the rooms.
@@ -289,10 +303,16 @@ struct Simulation::Impl {
   // InputError when source `index` cannot keep up with its rate (its region has no room).
   void check_source_keeps_up(std::size_t index) const;
   // active_set.cpp
-  void update_active_set();    // every step with the active set on, before the rebuild check
-  void apply_wakes();          // after the force pass, when pass 2 marked particles to wake
-  void sort_frozen_history();  // at a rebuild: history of frozen-frozen pairs aside, woken ones back
-  void set_wake_force();       // at a rebuild: the pass-2 threshold from the heaviest particle
+  void update_active_set();         // every step with the active set on, before the rebuild check
+  void apply_wakes();               // after the force pass, when pass 2 marked particles to wake
+  void sort_frozen_history();       // at a rebuild: history of frozen-frozen pairs aside, woken ones back
+  void set_wake_force();            // at a rebuild: the pass-2 threshold from the heaviest particle
+  const std::uint8_t* mark_deep();  // the depth rule's per-particle mask (null without a depth limit)
+  // Loops over particles that may move run over [0, moving_end()): every particle from there on is frozen.
+  std::size_t moving_end() const {
+    return active.on && p.size() == active.end_of_size ? active.end : p.size();
+  }
+  void set_moving_end();  // at a rebuild
   // integrator.cpp
   bool do_step();
   double drift();  // first half kick and drift; returns the largest squared displacement since the build

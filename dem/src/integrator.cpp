@@ -86,8 +86,9 @@ double Simulation::Impl::drift() {
   if (active.on) {
     // Frozen particles are not integrated (the same arithmetic as below for the others).
     const std::uint8_t* __restrict fl = p.flags.data();
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (n > kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
+    const auto m = static_cast<std::int64_t>(moving_end());
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (m > kParallelMin)
+    for (std::int64_t i = 0; i < m; ++i) {
       if (fl[i] & ParticleStore::kFrozen) continue;
       v[i] += f[i] * (h * im[i]);
       w[i] += t[i] * (h * ii[i]);
@@ -110,7 +111,7 @@ double Simulation::Impl::drift() {
 // flagged for removal at the rebuild; false when one escaped the domain otherwise (the run fails).
 bool Simulation::Impl::remove_lost() {
   if (!settings.kill_below_z && !settings.domain) return true;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0, m = moving_end(); i < m; ++i) {  // a frozen particle has not moved
     if (p.flags[i] & ParticleStore::kRemove) continue;
     if (settings.kill_below_z && p.x[i].z < *settings.kill_below_z) {
       p.flags[i] |= ParticleStore::kRemove;

@@ -132,19 +132,27 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   g.ny = static_cast<int>(ext.y / h) + 1;
   g.nz = static_cast<int>(ext.z / h) + 1;
   const std::size_t nc = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  // With the active set the cells are counted in two groups, the active particles' cells first and then
+  // the frozen particles' (cell_start has 2 nc + 1 entries): the re-sort then puts every frozen particle
+  // after every active one, so a frozen particle has no partner j > i to list and its row is not searched.
+  g.groups = active.on ? 2 : 1;
+  const std::uint8_t* fl = active.on ? p.flags.data() : nullptr;
+  auto key = [&](std::size_t i) {
+    return fl && (fl[i] & ParticleStore::kFrozen) ? g.cell_of[i] + nc : std::size_t{g.cell_of[i]};
+  };
   g.cell_of.resize(n);
-  g.cell_start.assign(nc + 1, 0);
+  g.cell_start.assign(g.groups * nc + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const int cx = std::min(g.nx - 1, static_cast<int>((pos[i].x - lo.x) / h));
     const int cy = std::min(g.ny - 1, static_cast<int>((pos[i].y - lo.y) / h));
     const int cz = std::min(g.nz - 1, static_cast<int>((pos[i].z - lo.z) / h));
     g.cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx);
-    ++g.cell_start[g.cell_of[i] + 1];
+    ++g.cell_start[key(i) + 1];
   }
-  for (std::size_t c = 0; c < nc; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  for (std::size_t c = 0; c < g.groups * nc; ++c) g.cell_start[c + 1] += g.cell_start[c];
   g.cell_items.resize(n);
   std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) g.cell_items[fill[g.cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i) g.cell_items[fill[key(i)]++] = static_cast<std::uint32_t>(i);
 }
 
 // Removals (kill plane, escaped, user) are compacted here.
@@ -210,6 +218,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
   if (active.on) {
     set_wake_force();
     sort_frozen_history();
+    set_moving_end();
   }
   carry_history();
   partition_work();
@@ -235,11 +244,18 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
   // or from a checkpoint's reference positions) each cell's items are tested one by one and the row sorted.
   bool contiguous = true;
   for (std::size_t k = 0; k < n && contiguous; ++k) contiguous = cell_items[k] == k;
-  // Active set: the row of a frozen particle lists its active partners only (frozen-frozen pairs are
-  // neither listed nor evaluated; active_set.cpp keeps their history).
+  // Active set: frozen-frozen pairs are neither listed nor evaluated (active_set.cpp keeps their history).
+  // The cells hold the active particles in a first group and the frozen ones in a second (build_grid).
+  // After a re-sort every frozen particle comes after every active one: a frozen particle's row would list
+  // only frozen partners, so it is empty and not searched, and an active particle's row lists its active
+  // partners (first group) and then its frozen ones (second group), in index order. Otherwise (from a
+  // checkpoint's reference positions, or between re-sorts) a frozen particle's row lists its active partners.
   const std::uint8_t* const flags = active.on ? p.flags.data() : nullptr;
+  const std::size_t nc = static_cast<std::size_t>(nx) * ny * nz;
+  const std::size_t groups = g.groups;
   auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const std::uint8_t* __restrict frz = flags && (flags[i] & ParticleStore::kFrozen) ? flags : nullptr;
+    if (frz && contiguous) return;
     const Vec3 xi = pos[i];
     const double ri = p.radius[i] + skin;
     const double cut = ri + g.rmax;  // farthest centre a partner can have
@@ -259,6 +275,36 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
     const auto first = static_cast<std::uint32_t>(i) + 1;
     const Vec3* __restrict xs = pos.data();
     const double* __restrict rs = p.radius.data();
+    if (contiguous) {
+      // The cells x0..x1 of a row of cells are adjacent in the index order: one run per group.
+      for (std::size_t base = 0; base < groups * nc; base += nc)
+        for (int z = z0; z <= z1; ++z) {
+          const double gz = gap(a.z, z), gz2 = gz * gz;
+          if (gz2 > cut2) continue;
+          for (int y = y0; y <= y1; ++y) {
+            const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
+            if (gyz2 > cut2) continue;
+            const std::size_t row = base + (static_cast<std::size_t>(z) * ny + y) * nx;
+            std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
+            for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x)
+              k0 = cell_start[row + x + 1];
+            for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x)
+              k1 = cell_start[row + x];
+            k0 = std::max(k0, first);
+            if (k0 >= k1) continue;
+            std::size_t m = out.size();
+            out.resize(m + (k1 - k0));
+            std::uint32_t* __restrict o = out.data();
+            for (std::uint32_t j = k0; j < k1; ++j) {
+              const double rr = ri + rs[j];
+              o[m] = j;
+              m += norm2(xs[j] - xi) < rr * rr;
+            }
+            out.resize(m);
+          }
+        }
+      return;
+    }
     for (int z = z0; z <= z1; ++z) {
       const double gz = gap(a.z, z), gz2 = gz * gz;
       if (gz2 > cut2) continue;
@@ -266,43 +312,16 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
         const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
         if (gyz2 > cut2) continue;
         const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-        if (contiguous) {
-          // The cells x0..x1 of this row are adjacent in the index order: one run.
-          std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
-          for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x)
-            k0 = cell_start[row + x + 1];
-          for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x) k1 = cell_start[row + x];
-          k0 = std::max(k0, first);
-          if (k0 >= k1) continue;
-          std::size_t m = out.size();
-          out.resize(m + (k1 - k0));
-          std::uint32_t* __restrict o = out.data();
-          if (frz) {
-            for (std::uint32_t j = k0; j < k1; ++j) {
-              const double rr = ri + rs[j];
-              o[m] = j;
-              m += (norm2(xs[j] - xi) < rr * rr) & ((frz[j] & ParticleStore::kFrozen) == 0);
-            }
-          } else {
-            for (std::uint32_t j = k0; j < k1; ++j) {
-              const double rr = ri + rs[j];
-              o[m] = j;
-              m += norm2(xs[j] - xi) < rr * rr;
-            }
-          }
-          out.resize(m);
-          continue;
-        }
         for (int x = x0; x <= x1; ++x) {
           const double gx = gap(a.x, x);
           if (gyz2 + gx * gx > cut2) continue;
-          const std::size_t cc = row + x;
-          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
-            const std::uint32_t j = cell_items[k];
-            if (j < first || (frz && (frz[j] & ParticleStore::kFrozen))) continue;
-            const double rr = ri + rs[j];
-            if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
-          }
+          for (std::size_t cc = row + x; cc < groups * nc; cc += nc)
+            for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+              const std::uint32_t j = cell_items[k];
+              if (j < first || (frz && (frz[j] & ParticleStore::kFrozen))) continue;
+              const double rr = ri + rs[j];
+              if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
+            }
         }
       }
     }

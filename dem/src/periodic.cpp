@@ -137,8 +137,8 @@ void Simulation::Impl::wrap_periodic() {
   const std::size_t n = p.size();
   const double a = periodic.angle, ca = std::cos(a), sa = std::sin(a);
   bool any = false;
-  std::vector<std::int8_t> wrapped;  // per particle, the rotation applied in this step
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<std::int8_t> wrapped;                        // per particle, the rotation applied in this step
+  for (std::size_t i = 0, m = moving_end(); i < m; ++i) {  // a frozen particle has not moved
     const Vec3 x = p.x[i];
     if (x.y >= 0.0 && x.x * sa - x.y * ca > 0.0) continue;  // inside the wedge
     if (!any) wrapped.assign(n, 0);

@@ -24,7 +24,7 @@ constexpr double kHalf = 0.02;   // box half width, m
 constexpr double kR = 0.002;     // bed particle radius (and +-10 %), m
 constexpr double kBall = 0.004;  // ball radius, m
 
-SimulationSettings settings(bool active) {
+SimulationSettings settings(bool active, double wake_depth_m = 0.0) {
   SimulationSettings s;
   s.seed = 7;
   s.r_min_m = 0.9 * kR;  // the step of the bed, also for a scene restored from its checkpoint
@@ -34,6 +34,7 @@ SimulationSettings settings(bool active) {
   s.active_set.wake_speed_m_per_s = 0.05;
   s.active_set.wake_force_ratio = 50.0;
   s.active_set.every_steps = 10;
+  s.active_set.wake_depth_m = wake_depth_m;
   return s;
 }
 
@@ -122,8 +123,9 @@ TEST(DemActiveSet, SettledBedFreezesAndStaysFrozenUnderGravity) {
   omp_set_num_threads(1);
   const Bed& b = bed();
   ASSERT_EQ(b.particles, 400u);
-  // All but a few freeze: a particle spinning about its contact normal (EPSD does not resist twisting, so
-  // that spin never decays; docs/dem-engine.md) is not at rest by the spin criterion. Measured: 396 of 400.
+  // All but a few freeze (measured: all 400). A particle twisting about its contact normal (EPSD does not
+  // resist twisting, so that spin never decays; docs/dem-engine.md) freezes too: spin counts only from the
+  // wake speed on.
   EXPECT_GE(b.frozen, 392u) << "settled for " << b.settle_s << " s";
   Simulation sim(settings(true));
   restore(sim, false);
@@ -161,8 +163,10 @@ struct Drop {
   std::size_t frozen_end = 0;
 };
 
-Drop drop(bool active, double t_run) {
-  Simulation sim(settings(active));
+Drop drop(bool active, double t_run, double wake_depth_m = 0.0, double wake_speed_m_per_s = 0.05) {
+  SimulationSettings s = settings(active, wake_depth_m);
+  s.active_set.wake_speed_m_per_s = wake_speed_m_per_s;
+  Simulation sim(s);
   restore(sim, true);
   Drop d;
   d.e0 = total_energy(sim);
@@ -229,6 +233,62 @@ TEST(DemActiveSet, BallOnFrozenBedWakesTheParticlesItReaches) {
   // full run, 1.1e-6 with the active set; freezing only removes kinetic energy).
   EXPECT_LT(act_end.max_rise_j, 1e-4 * act_end.ball_e);
   EXPECT_LT(full_end.max_rise_j, 1e-3 * full_end.ball_e);
+}
+
+// The depth rule (ActiveSetSettings::wake_depth_m): the same drop wakes only particles near the surface, and
+// a bed left alone stays frozen.
+TEST(DemActiveSet, DepthRuleWakesOnlyTheTopLayers) {
+  omp_set_num_threads(1);
+  const Bed& b = bed();
+  constexpr double kImpact = 0.03, kDepth = 0.004, kDmax = 2.2 * kR;  // largest bed diameter, m
+  const Drop limited = drop(true, kImpact, kDepth), unlimited = drop(true, kImpact),
+             full = drop(false, kImpact);
+  Drop still;
+  {
+    Simulation sim(settings(false));
+    restore(sim, false);
+    sim.run(sim.time() + kImpact);
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      still.x_end[sim.particles().id[i]] = sim.particles().x[i];
+  }
+  Simulation ref(settings(true, kDepth));
+  restore(ref, true);
+  const ParticleStore& p0 = ref.particles();
+  std::size_t woken = 0, woken_unlimited = 0, near_moved = 0, near_moved_not_woken = 0;
+  double deepest = 0.0;  // top of the deepest woken particle below the bed's top, m
+  for (std::size_t i = 0; i + 1 < p0.size(); ++i) {
+    if (!frozen(p0, i)) continue;  // the few that never froze
+    const double below = b.top_z - p0.x[i].z - p0.radius[i];
+    woken_unlimited += unlimited.ever_active.count(p0.id[i]);
+    if (limited.ever_active.count(p0.id[i])) {
+      ++woken;
+      deepest = std::max(deepest, below);
+    }
+    // Within the depth of the bed's top a particle is never deep (the surface is at most the top): each
+    // one the full run moves by more than 20 % of its radius must be woken, as without the rule.
+    if (below < kDepth && norm(full.x_end.at(p0.id[i]) - still.x_end.at(p0.id[i])) > 0.2 * p0.radius[i]) {
+      ++near_moved;
+      near_moved_not_woken += limited.ever_active.count(p0.id[i]) == 0;
+    }
+  }
+  EXPECT_GT(near_moved, 3u);
+  EXPECT_EQ(near_moved_not_woken, 0u) << "of " << near_moved;
+  // The wake reaches no deeper than the depth below the local surface, which lies below the bed's highest
+  // top by its roughness (up to a diameter and a half here): measured 9.5 mm with the rule, 12.2 mm and 14
+  // more particles woken (86 against 72) without it.
+  EXPECT_LT(deepest, kDepth + 1.5 * kDmax);
+  EXPECT_LT(woken, woken_unlimited);
+  EXPECT_GT(woken, 5u);
+  EXPECT_LT(limited.max_rise_j, 1e-4 * limited.ball_e);
+  // Left alone under gravity, the frozen bed stays frozen with the rule too.
+  Simulation sim(settings(true, kDepth));
+  restore(sim, false);
+  const std::size_t frozen0 = sim.frozen_count();
+  const std::int64_t wakes0 = sim.wake_events();
+  sim.run(sim.time() + 0.1);
+  ASSERT_TRUE(sim.summary().ok()) << sim.summary().message;
+  EXPECT_EQ(sim.frozen_count(), frozen0);
+  EXPECT_EQ(sim.wake_events(), wakes0);
 }
 
 TEST(DemActiveSet, CheckpointRestartWithFrozenSetContinuesBitwise) {

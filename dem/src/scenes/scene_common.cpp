@@ -63,7 +63,7 @@ RunControl parse_run_control(core::Section& s) {
       a.boolean_or("enabled", false, "freeze particles at rest (off: every particle is simulated)");
   r.active_rest_speed_m_per_s =
       1e-3 * a.number_or("rest_speed_mm_per_s", 1e3 * r.active_rest_speed_m_per_s, Range::non_negative(),
-                         "at rest below this speed and spin speed |w| r (mm/s)");
+                         "at rest below this speed, with a spin speed |w| r below the wake speed (mm/s)");
   r.active_rest_time_s = a.number_or("rest_time_s", r.active_rest_time_s, Range::non_negative(),
                                      "time at rest, with no moving neighbour, before a particle freezes (s)");
   r.active_wake_speed_m_per_s =
@@ -75,6 +75,12 @@ RunControl parse_run_control(core::Section& s) {
                   "particle wakes (1)");
   r.active_every_steps = static_cast<int>(a.integer_or("every_steps", r.active_every_steps, 1, 1000000,
                                                        "freeze and wake checks every this many time steps"));
+  r.active_wake_depth_m =
+      1e-3 *
+      a.number_or("wake_depth_mm", 1e3 * r.active_wake_depth_m, Range::non_negative(),
+                  "a frozen particle deeper than this below the free surface (the top of the particles "
+                  "slower than the wake speed) is not woken by its neighbours' speed or force (mm; 0: "
+                  "no depth limit)");
   if (r.active_wake_speed_m_per_s < r.active_rest_speed_m_per_s)
     a.fail("wake_speed_mm_per_s", "must be at least rest_speed_mm_per_s (" +
                                       std::to_string(1e3 * r.active_rest_speed_m_per_s) + " mm/s)");

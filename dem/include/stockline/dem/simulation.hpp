@@ -112,11 +112,15 @@ struct Box {
 // checkpointed.
 struct ActiveSetSettings {
   bool enabled = false;
-  double rest_speed_m_per_s = 0.005;  // at rest below this speed and spin speed |w| r, m/s
+  double rest_speed_m_per_s = 0.005;  // at rest below this speed (spin speed |w| r below the wake speed), m/s
   double rest_time_s = 0.02;          // dwell time at rest before freezing, s
   double wake_speed_m_per_s = 0.05;   // a listed active partner faster than this wakes a frozen particle, m/s
   double wake_force_ratio = 50.0;  // wake when the active partners' force exceeds this x heaviest weight, 1
   int every_steps = 20;            // freeze and speed/wall wake checks every this many steps
+  // A frozen particle deeper than this below the free surface (the top of the particles slower than the
+  // wake speed, lowest of its own and the 8 neighbouring columns) is not woken by partners' speed or force
+  // (a moving wall still wakes it), m; 0: no depth limit.
+  double wake_depth_m = 0.0;
 };
 
 struct SimulationSettings {
