@@ -8,12 +8,15 @@ stretch the wall time, the CPU time much less).
 
 Usage: bench/dem/bench_active_set.py STOCKLINE OUTDIR [--circles N] [--config FILE] [--sector]
                                        [--set KEY=VALUE ...] [--active-set KEY=VALUE ...]
+                                       [--variant NAME:KEY=VALUE,... ...]
   --sector   run the case in a 10 deg periodic sector (furnace.sector_deg = 10, side = "periodic",
              inner radius and monitors from 60 mm), e.g. the paper's NA-3 with the full size distribution
   --set      passed to both runs (e.g. run.active_set.rest_time_s=0.05)
   --active-set  passed to the active-set run only (e.g. run.active_set.wake_depth_mm=3)
-Writes OUTDIR/full.h5, OUTDIR/active.h5, OUTDIR/timings.csv and OUTDIR/eta.csv (the progress line's ETA
-after each circle against the wall time that was actually left then).
+  --variant  NAME:KEY=VALUE,...: one more active-set run with those keys, against the same full run
+Writes OUTDIR/full.h5, OUTDIR/active.h5 (and OUTDIR/NAME.h5 per variant, each with its --json summary
+beside it), OUTDIR/timings.csv and OUTDIR/eta.csv (the progress line's ETA after each circle against the wall
+time that was actually left then).
 """
 import argparse
 import csv
@@ -37,14 +40,15 @@ def run(binary, config, out, sets):
         cmd += ["--set", s]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    seen = []  # (circles done, predicted left s, time of the line)
-    for line in proc.stderr:
-        m = PROGRESS.search(line)
-        if m:
-            seen.append((int(m.group(1)), float(m.group(4)), time.monotonic()))
-    stdout = proc.stdout.read()
-    proc.wait()
+    js_file = out + ".json"
+    with open(js_file, "w") as js_out:
+        proc = subprocess.Popen(cmd, stdout=js_out, stderr=subprocess.PIPE, text=True)
+        seen = []  # (circles done, predicted left s, time of the line)
+        for line in proc.stderr:
+            m = PROGRESS.search(line)
+            if m:
+                seen.append((int(m.group(1)), float(m.group(4)), time.monotonic()))
+        proc.wait()
     t1 = time.monotonic()
     wall = t1 - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -52,7 +56,8 @@ def run(binary, config, out, sets):
     if proc.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed with exit {proc.returncode}")
     eta = [(k, left, t1 - t) for k, left, t in seen]
-    return wall, cpu, json.loads(stdout), eta
+    with open(js_file) as js_in:
+        return wall, cpu, json.load(js_in), eta
 
 
 def main():
@@ -65,6 +70,8 @@ def main():
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--active-set", action="append", default=[],
                     help="passed to the active-set run only (e.g. run.active_set.wake_depth_mm=3)")
+    ap.add_argument("--variant", action="append", default=[],
+                    help="NAME:KEY=VALUE,KEY=VALUE: a further active-set run against the same full run")
     a = ap.parse_args()
     os.makedirs(a.outdir, exist_ok=True)
     sets = [f"charge.circles={a.circles}"] + a.set
@@ -72,8 +79,11 @@ def main():
         sets += ["furnace.sector_deg=10", 'furnace.side="periodic"', "furnace.inner_radius_mm=60",
                  "monitors.r_min_mm=60"]
     rows, etas = [], []
-    for name, extra in (("full", ["run.active_set.enabled=false"]),
-                        ("active", ["run.active_set.enabled=true"] + a.active_set)):
+    runs = [("full", ["run.active_set.enabled=false"]), ("active", ["run.active_set.enabled=true"] + a.active_set)]
+    for v in a.variant:
+        name, _, keys = v.partition(":")
+        runs.append((name, ["run.active_set.enabled=true"] + [k for k in keys.split(",") if k]))
+    for name, extra in runs:
         wall, cpu, js, eta = run(a.stockline, a.config, os.path.join(a.outdir, name + ".h5"), sets + extra)
         etas += [{"run": name, "circles_done": k, "eta_predicted_s": f"{left:.1f}", "remaining_s": f"{rem:.1f}"}
                  for k, left, rem in eta]
@@ -91,9 +101,10 @@ def main():
             w = csv.DictWriter(f, fieldnames=list(etas[0].keys()))
             w.writeheader()
             w.writerows(etas)
-    f, s = rows
-    print(f"speed-up (full / active): wall {float(f['wall_s']) / float(s['wall_s']):.2f}x, "
-          f"cpu {float(f['cpu_s']) / float(s['cpu_s']):.2f}x")
+    f = rows[0]
+    for s in rows[1:]:
+        print(f"speed-up (full / {s['run']}): wall {float(f['wall_s']) / float(s['wall_s']):.2f}x, "
+              f"cpu {float(f['cpu_s']) / float(s['cpu_s']):.2f}x")
 
 
 if __name__ == "__main__":

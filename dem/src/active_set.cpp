@@ -84,51 +84,73 @@ void Simulation::Impl::set_moving_end() {
   active.end_of_size = p.size();
 }
 
-// The depth rule (ActiveSetSettings::wake_depth_m): columns in x-y as wide as the largest particle, the top
-// (z + r) of the particles slower than the wake speed in each (frozen ones included; a falling stream and a
-// fast flowing layer are left out, so the surface is that of the bed under them), and a frozen particle is
-// deep when its top lies more than the depth below the lowest top of its own and the 8 neighbouring columns
-// (empty columns, beyond the bed's edge or outside a sector, left out). A function of the state alone (no
-// state kept), so a restart computes the same mask.
-const std::uint8_t* Simulation::Impl::mark_deep() {
+// The depth rule (ActiveSetSettings::wake_depth_m): columns in x-y over the frozen particles' footprint, as
+// wide as two of the largest frozen particles (so that every column of a bed holds a particle of its top
+// layer; one diameter left columns whose top was a particle of a lower layer); in each the top (z + r) of the
+// frozen particles and of the active ones slower than the wake speed (a falling stream and a fast flowing
+// layer are left out, so the surface is that of the bed under them; active particles beyond the footprint
+// too). A frozen particle is deep when its top lies more than the depth below the lowest top of its own and
+// the 8 neighbouring columns (empty columns, beyond the bed's edge or outside a sector, left out). The frozen
+// tops are a function of the frozen particles alone, which do not move, so keeping them until the frozen set
+// changes or the list is rebuilt gives the same numbers as computing them at each use (and a restart computes
+// them afresh).
+bool Simulation::Impl::prepare_depth() {
   const double depth = settings.active_set.wake_depth_m;
-  if (!(depth > 0.0)) return nullptr;
+  if (!(depth > 0.0) || active.frozen == 0) return false;
+  detail::ActiveSet::Columns& c = active.columns;
   const std::size_t n = p.size();
-  active.deep.assign(n, 0);
-  if (n == 0) return active.deep.data();
-  double rmax = 0.0, xlo = p.x[0].x, xhi = xlo, ylo = p.x[0].y, yhi = ylo;
-  for (std::size_t i = 0; i < n; ++i) {
-    rmax = std::max(rmax, p.radius[i]);
-    xlo = std::min(xlo, p.x[i].x), xhi = std::max(xhi, p.x[i].x);
-    ylo = std::min(ylo, p.x[i].y), yhi = std::max(yhi, p.x[i].y);
+  if (!c.valid || c.freezes != active.freezes || c.wakes != active.wakes || c.removed != removed) {
+    double rmax = 0.0, xlo = 0.0, xhi = 0.0, ylo = 0.0, yhi = 0.0;
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!frozen(p, i)) continue;
+      const Vec3& x = p.x[i];
+      if (!any) xlo = xhi = x.x, ylo = yhi = x.y, any = true;
+      rmax = std::max(rmax, p.radius[i]);
+      xlo = std::min(xlo, x.x), xhi = std::max(xhi, x.x), ylo = std::min(ylo, x.y), yhi = std::max(yhi, x.y);
+    }
+    double e = rmax > 0.0 ? 4.0 * rmax : 1.0;
+    auto count = [&](double h) { return ((xhi - xlo) / h + 1.0) * ((yhi - ylo) / h + 1.0); };
+    while (count(e) > std::max(4.0 * static_cast<double>(active.frozen), 64.0)) e *= 1.25;
+    c.xlo = xlo, c.ylo = ylo, c.edge = e;
+    c.nx = static_cast<int>((xhi - xlo) / e) + 1, c.ny = static_cast<int>((yhi - ylo) / e) + 1;
+    c.frozen_top.assign(static_cast<std::size_t>(c.nx) * c.ny, -std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!frozen(p, i)) continue;
+      const int x = std::min(c.nx - 1, static_cast<int>((p.x[i].x - xlo) / e));
+      const int y = std::min(c.ny - 1, static_cast<int>((p.x[i].y - ylo) / e));
+      double& t = c.frozen_top[static_cast<std::size_t>(y) * c.nx + x];
+      t = std::max(t, p.x[i].z + p.radius[i]);
+    }
+    c.valid = true;
+    c.freezes = active.freezes, c.wakes = active.wakes, c.removed = removed;
   }
-  double hc = rmax > 0.0 ? 2.0 * rmax : 1.0;
-  auto columns = [&](double e) { return ((xhi - xlo) / e + 1.0) * ((yhi - ylo) / e + 1.0); };
-  while (columns(hc) > std::max(4.0 * static_cast<double>(n), 64.0)) hc *= 1.25;
-  const int nx = static_cast<int>((xhi - xlo) / hc) + 1, ny = static_cast<int>((yhi - ylo) / hc) + 1;
-  auto cx = [&](std::size_t i) { return std::min(nx - 1, static_cast<int>((p.x[i].x - xlo) / hc)); };
-  auto cy = [&](std::size_t i) { return std::min(ny - 1, static_cast<int>((p.x[i].y - ylo) / hc)); };
-  std::vector<double>& top = active.column_top;
-  constexpr double kEmpty = -std::numeric_limits<double>::infinity();
-  top.assign(static_cast<std::size_t>(nx) * ny, kEmpty);
+  c.top = c.frozen_top;
   const double slow2 = settings.active_set.wake_speed_m_per_s * settings.active_set.wake_speed_m_per_s;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!frozen(p, i) && !(norm2(p.v[i]) < slow2)) continue;
-    double& t = top[static_cast<std::size_t>(cy(i)) * nx + cx(i)];
+  for (std::size_t i = 0, m = moving_end(); i < m; ++i) {
+    if (frozen(p, i) || !(norm2(p.v[i]) < slow2)) continue;
+    const double fx = (p.x[i].x - c.xlo) / c.edge, fy = (p.x[i].y - c.ylo) / c.edge;
+    if (!(fx >= 0.0 && fy >= 0.0)) continue;
+    const auto x = static_cast<std::size_t>(fx), y = static_cast<std::size_t>(fy);
+    if (x >= static_cast<std::size_t>(c.nx) || y >= static_cast<std::size_t>(c.ny)) continue;
+    double& t = c.top[y * c.nx + x];
     t = std::max(t, p.x[i].z + p.radius[i]);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!frozen(p, i)) continue;
-    const int x = cx(i), y = cy(i);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (int yy = std::max(0, y - 1); yy <= std::min(ny - 1, y + 1); ++yy)
-      for (int xx = std::max(0, x - 1); xx <= std::min(nx - 1, x + 1); ++xx) {
-        const double t = top[static_cast<std::size_t>(yy) * nx + xx];
-        if (t != kEmpty) lowest = std::min(lowest, t);
-      }
-    active.deep[i] = p.x[i].z + p.radius[i] < lowest - depth;
-  }
-  return active.deep.data();
+  return true;
+}
+
+bool Simulation::Impl::deep(std::size_t i) const {
+  if (!frozen(p, i)) return false;
+  const detail::ActiveSet::Columns& c = active.columns;
+  const int x = std::min(c.nx - 1, static_cast<int>((p.x[i].x - c.xlo) / c.edge));
+  const int y = std::min(c.ny - 1, static_cast<int>((p.x[i].y - c.ylo) / c.edge));
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int yy = std::max(0, y - 1); yy <= std::min(c.ny - 1, y + 1); ++yy)
+    for (int xx = std::max(0, x - 1); xx <= std::min(c.nx - 1, x + 1); ++xx) {
+      const double t = c.top[static_cast<std::size_t>(yy) * c.nx + xx];
+      if (t != -std::numeric_limits<double>::infinity()) lowest = std::min(lowest, t);
+    }
+  return p.x[i].z + p.radius[i] < lowest - settings.active_set.wake_depth_m;
 }
 
 // Every step (cheap unless a check is due): per-particle state follows insertions; every `every_steps`
@@ -153,9 +175,9 @@ void Simulation::Impl::update_active_set() {
     const bool calm = !moving[i] && norm2(p.w[i]) * r * r < fast2;
     active.rest_s[i] = calm ? active.rest_s[i] + tick : 0.0;
   }
-  // Listed pairs: a fast active partner wakes a frozen particle (unless it lies too deep, mark_deep); a
+  // Listed pairs: a fast active partner wakes a frozen particle (unless it lies too deep, prepare_depth); a
   // moving active partner resets the timer.
-  const std::uint8_t* deep = active.frozen > 0 ? mark_deep() : nullptr;
+  const bool depth = prepare_depth();
   const std::size_t nlist = nl.valid && !nl.row_start.empty() ? nl.row_start.size() - 1 : 0;
   for (std::size_t i = 0; i < std::min(nlist, n); ++i)
     for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
@@ -164,7 +186,7 @@ void Simulation::Impl::update_active_set() {
       const bool fi = frozen(p, i), fj = frozen(p, j);
       if (fi != fj) {
         const std::size_t a = fi ? j : i, f = fi ? i : j;
-        if (norm2(p.v[a]) > fast2 && !(deep && deep[f])) wake[f] = 1;
+        if (norm2(p.v[a]) > fast2 && !(depth && deep(f))) wake[f] = 1;
       } else if (!fi) {
         if (moving[j]) active.rest_s[i] = 0.0;
         if (moving[i]) active.rest_s[j] = 0.0;
@@ -210,11 +232,11 @@ void Simulation::Impl::update_active_set() {
 void Simulation::Impl::apply_wakes() {
   active.wake_pending = false;
   const std::size_t n = std::min(p.size(), active.wake_mark.size());
-  const std::uint8_t* deep = mark_deep();
+  const bool depth = prepare_depth();
   for (std::size_t i = 0; i < n; ++i) {
     if (!active.wake_mark[i]) continue;
     active.wake_mark[i] = 0;
-    if (!frozen(p, i) || (deep && deep[i])) continue;
+    if (!frozen(p, i) || (depth && deep(i))) continue;
     p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
     if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
     --active.frozen;

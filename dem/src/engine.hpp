@@ -223,10 +223,17 @@ struct ActiveSet {
   // The wake counter and removals at the last sort of the frozen history: while neither changed, every
   // pair set aside is still between two frozen particles and is not looked at again.
   std::int64_t wakes_at_sort = -1, removed_at_sort = -1;
-  // Scratch of the depth rule (wake_depth_m), recomputed from the state at each use: per particle, frozen
-  // and too deep to wake; per column, the top of the slow particles.
-  std::vector<std::uint8_t> deep;
-  std::vector<double> column_top;
+  // The depth rule (wake_depth_m; active_set.cpp, prepare_depth): columns over the frozen particles'
+  // footprint, their frozen top (a function of the frozen particles alone, which do not move: kept until
+  // the next rebuild or change of the frozen set) and the top with the slow active particles added
+  // (recomputed at each use).
+  struct Columns {
+    double xlo = 0.0, ylo = 0.0, edge = 1.0;
+    int nx = 0, ny = 0;
+    std::vector<double> frozen_top, top;
+    bool valid = false;
+    std::int64_t freezes = -1, wakes = -1, removed = -1;
+  } columns;
   // One past the last particle that is not frozen, valid while the store holds `end_of_size` particles
   // (set at each rebuild, raised by a wake): after a re-sort the frozen particles come last, so the loops
   // over moving particles (drift, kill plane, periodic wrap) stop there.
@@ -303,11 +310,12 @@ struct Simulation::Impl {
   // InputError when source `index` cannot keep up with its rate (its region has no room).
   void check_source_keeps_up(std::size_t index) const;
   // active_set.cpp
-  void update_active_set();         // every step with the active set on, before the rebuild check
-  void apply_wakes();               // after the force pass, when pass 2 marked particles to wake
-  void sort_frozen_history();       // at a rebuild: history of frozen-frozen pairs aside, woken ones back
-  void set_wake_force();            // at a rebuild: the pass-2 threshold from the heaviest particle
-  const std::uint8_t* mark_deep();  // the depth rule's per-particle mask (null without a depth limit)
+  void update_active_set();        // every step with the active set on, before the rebuild check
+  void apply_wakes();              // after the force pass, when pass 2 marked particles to wake
+  void sort_frozen_history();      // at a rebuild: history of frozen-frozen pairs aside, woken ones back
+  void set_wake_force();           // at a rebuild: the pass-2 threshold from the heaviest particle
+  bool prepare_depth();            // the depth rule's surface now (false without a depth limit)
+  bool deep(std::size_t i) const;  // after prepare_depth: frozen particle i lies too deep to wake
   // Loops over particles that may move run over [0, moving_end()): every particle from there on is frozen.
   std::size_t moving_end() const {
     return active.on && p.size() == active.end_of_size ? active.end : p.size();

@@ -217,6 +217,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
   nl.pair_active.assign(nl.row_start[n], 0);
   if (active.on) {
     set_wake_force();
+    active.columns.valid = false;
     sort_frozen_history();
     set_moving_end();
   }

@@ -274,8 +274,8 @@ TEST(DemActiveSet, DepthRuleWakesOnlyTheTopLayers) {
   EXPECT_GT(near_moved, 3u);
   EXPECT_EQ(near_moved_not_woken, 0u) << "of " << near_moved;
   // The wake reaches no deeper than the depth below the local surface, which lies below the bed's highest
-  // top by its roughness (up to a diameter and a half here): measured 9.5 mm with the rule, 12.2 mm and 14
-  // more particles woken (86 against 72) without it.
+  // top by its roughness (up to a diameter and a half here): measured 8.7 mm with the rule, 12.2 mm and 16
+  // more particles woken (86 against 70) without it.
   EXPECT_LT(deepest, kDepth + 1.5 * kDmax);
   EXPECT_LT(woken, woken_unlimited);
   EXPECT_GT(woken, 5u);
@@ -291,37 +291,41 @@ TEST(DemActiveSet, DepthRuleWakesOnlyTheTopLayers) {
   EXPECT_EQ(sim.wake_events(), wakes0);
 }
 
+// With and without the depth rule (its column tops are kept between uses: a restart computes them afresh).
 TEST(DemActiveSet, CheckpointRestartWithFrozenSetContinuesBitwise) {
   omp_set_num_threads(1);
-  const fs::path file =
-      fs::temp_directory_path() / ("stockline_active_ckpt_" + std::to_string(getpid()) + ".h5");
-  Simulation full(settings(true));
-  restore(full, true);
-  const double t0 = full.time();
-  Simulation first(settings(true));
-  restore(first, true);
-  first.run(t0 + 0.02);  // the ball in the bed: some particles woken, most frozen
-  ASSERT_GT(first.wake_events(), 0);
-  ASSERT_GT(first.frozen_count(), 0u);
-  ASSERT_LT(first.frozen_count(), first.particles().size());
-  first.write_checkpoint(file);
-  full.run(t0 + 0.1);
-  Simulation second(settings(true));
-  build(second);
-  second.read_checkpoint(file);
-  EXPECT_EQ(second.frozen_count(), first.frozen_count());
-  second.run(t0 + 0.1);
-  ASSERT_EQ(second.step_count(), full.step_count());
-  const ParticleStore &a = full.particles(), &c = second.particles();
-  ASSERT_EQ(a.size(), c.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(a.id[i], c.id[i]);
-    ASSERT_TRUE(a.x[i] == c.x[i] && a.v[i] == c.v[i] && a.w[i] == c.w[i] && a.f[i] == c.f[i]) << i;
-    ASSERT_EQ(a.flags[i], c.flags[i]) << i;
+  for (const double depth : {0.0, 0.004}) {
+    SCOPED_TRACE(depth);
+    const fs::path file =
+        fs::temp_directory_path() / ("stockline_active_ckpt_" + std::to_string(getpid()) + ".h5");
+    Simulation full(settings(true, depth));
+    restore(full, true);
+    const double t0 = full.time();
+    Simulation first(settings(true, depth));
+    restore(first, true);
+    first.run(t0 + 0.02);  // the ball in the bed: some particles woken, most frozen
+    ASSERT_GT(first.wake_events(), 0);
+    ASSERT_GT(first.frozen_count(), 0u);
+    ASSERT_LT(first.frozen_count(), first.particles().size());
+    first.write_checkpoint(file);
+    full.run(t0 + 0.1);
+    Simulation second(settings(true, depth));
+    build(second);
+    second.read_checkpoint(file);
+    EXPECT_EQ(second.frozen_count(), first.frozen_count());
+    second.run(t0 + 0.1);
+    ASSERT_EQ(second.step_count(), full.step_count());
+    const ParticleStore &a = full.particles(), &c = second.particles();
+    ASSERT_EQ(a.size(), c.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.id[i], c.id[i]);
+      ASSERT_TRUE(a.x[i] == c.x[i] && a.v[i] == c.v[i] && a.w[i] == c.w[i] && a.f[i] == c.f[i]) << i;
+      ASSERT_EQ(a.flags[i], c.flags[i]) << i;
+    }
+    EXPECT_EQ(second.freeze_events(), full.freeze_events());
+    EXPECT_EQ(second.wake_events(), full.wake_events());
+    fs::remove(file);
   }
-  EXPECT_EQ(second.freeze_events(), full.freeze_events());
-  EXPECT_EQ(second.wake_events(), full.wake_events());
-  fs::remove(file);
 }
 
 TEST(DemActiveSet, NothingFrozenComputesWhatTheEngineComputesWithoutIt) {
