@@ -79,6 +79,9 @@ void Simulation::Impl::sort_frozen_history() {
 
 void Simulation::Impl::set_moving_end() {
   std::size_t e = p.size();
+  const bool rows = nl.row_start.size() == p.size() + 1;
+  while (e > 0 && frozen(p, e - 1) && rows && nl.row_start[e] == nl.row_start[e - 1]) --e;
+  active.rows_end = e;
   while (e > 0 && frozen(p, e - 1)) --e;
   active.end = e;
   active.end_of_size = p.size();

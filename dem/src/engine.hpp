@@ -238,6 +238,9 @@ struct ActiveSet {
   // (set at each rebuild, raised by a wake): after a re-sort the frozen particles come last, so the loops
   // over moving particles (drift, kill plane, periodic wrap) stop there.
   std::size_t end = 0, end_of_size = static_cast<std::size_t>(-1);
+  // One past the last particle that is not frozen or has listed pairs (set at each rebuild): the force
+  // pass's particle loop stops there (beyond: frozen particles with empty rows, no walls evaluated).
+  std::size_t rows_end = 0;
 };
 
 // Small helpers shared by the rooms.
@@ -319,6 +322,10 @@ struct Simulation::Impl {
   // Loops over particles that may move run over [0, moving_end()): every particle from there on is frozen.
   std::size_t moving_end() const {
     return active.on && p.size() == active.end_of_size ? active.end : p.size();
+  }
+  // The force pass's per-particle loop (its wall contacts and its row) runs over [0, pass_end()).
+  std::size_t pass_end() const {
+    return active.on && p.size() == active.end_of_size ? std::max(active.end, active.rows_end) : p.size();
   }
   void set_moving_end();  // at a rebuild
   // integrator.cpp

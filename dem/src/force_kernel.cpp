@@ -59,6 +59,7 @@ struct PassInput {
   const std::int8_t* __restrict img;
   detail::Periodic per;
   const std::uint8_t* __restrict frozen = nullptr;  // p.flags with the active set on, else null
+  std::int64_t rows_end = 0;  // beyond: frozen particles with empty rows (Impl::pass_end)
   std::size_t nwalls;
   const WallRuntime* walls;
   std::uint64_t* wkey = nullptr;
@@ -273,7 +274,7 @@ struct ThreadPass {
   void run(std::int64_t i_lo, std::int64_t i_hi) {
     hi = static_cast<std::uint32_t>(i_hi);
     for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
-    for (std::int64_t i = i_lo; i < i_hi; ++i) {
+    for (std::int64_t i = i_lo, ie = std::min(i_hi, in.rows_end); i < ie; ++i) {
       const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
       const double ri = in.rad[i], mi = in.mass[i];
       const MaterialId ma = in.mat[i];
@@ -309,6 +310,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   in.img = kPeriodic ? s.nl.pair_image.data() : nullptr;
   in.per = s.periodic;
   if (s.active.on) in.frozen = p.flags.data();
+  in.rows_end = static_cast<std::int64_t>(s.pass_end());
   in.nwalls = s.walls.size();
   in.walls = s.walls.data();
 
