@@ -46,9 +46,6 @@ struct LawData {
   std::vector<State> pair_state;        // parallel to the pair list
   std::vector<std::uint64_t> wall_key;  // particle index * kWallSlots + k; 0 = empty
   std::vector<State> wall_state;        // same layout
-  std::vector<std::uint64_t>
-      wall_key_tmp;  // re-sort scratch, kept between calls (see ParticleStore::permute)
-  std::vector<State> wall_state_tmp;
   using Carried = std::pair<PairKey, State>;
   std::vector<Carried>
       carried;  // pair history keyed by ids across rebuilds (in row order; read from a checkpoint: sorted)
@@ -160,9 +157,8 @@ struct NeighbourList {
   bool needs_rebuild = true;
   std::int64_t rebuild_count = 0;
   CellGrid grid;
-  // Scratch kept between calls: the re-sort buffer, the per-block partner buffers, the particle index by
-  // stable id (for carrying the history).
-  std::vector<Vec3> x_ref_tmp;
+  // Scratch kept between calls: the per-block partner buffers, the particle index by stable id (for
+  // carrying the history).
   std::vector<std::vector<std::uint32_t>> found;
   std::vector<std::uint32_t> index_of_id;
 

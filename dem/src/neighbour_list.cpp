@@ -66,37 +66,16 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
   if (nl.valid) snapshot_history();
   const std::size_t n_old = p.size();
   p.permute(order);
-  const auto nn = static_cast<std::int64_t>(order.size());
-  if (nl.x_ref.size() == n_old) {
-    std::vector<Vec3>& b = nl.x_ref_tmp;
-    b.resize(order.size());
-#pragma omp parallel for schedule(static) if (nn > kParallelMin)
-    for (std::int64_t k = 0; k < nn; ++k)
-      b[static_cast<std::size_t>(k)] = nl.x_ref[order[static_cast<std::size_t>(k)]];
-    nl.x_ref.swap(b);
-  }
+  // The other per-particle arrays follow the store, in place (ParticleStore::permute_like).
+  if (nl.x_ref.size() == n_old) p.permute_like(nl.x_ref);
   if (active.on) {
-    std::vector<double>& r = active.rest_s;
-    r.resize(n_old, 0.0);
-    std::vector<double> r2(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) r2[k] = r[order[k]];
-    r.swap(r2);
+    active.rest_s.resize(n_old, 0.0);
+    p.permute_like(active.rest_s);
   }
   detail::with_history(law, [&](auto& L) {
     if (L.wall_key.size() != n_old * kWallSlots) return;
-    auto& k2 = L.wall_key_tmp;
-    auto& s2 = L.wall_state_tmp;
-    k2.resize(order.size() * kWallSlots);
-    s2.resize(order.size() * kWallSlots);
-#pragma omp parallel for schedule(static) if (nn > kParallelMin)
-    for (std::int64_t kk = 0; kk < nn; ++kk)
-      for (int s = 0; s < kWallSlots; ++s) {
-        const auto k = static_cast<std::size_t>(kk);
-        k2[k * kWallSlots + s] = L.wall_key[order[k] * kWallSlots + s];
-        s2[k * kWallSlots + s] = L.wall_state[order[k] * kWallSlots + s];
-      }
-    L.wall_key.swap(k2);
-    L.wall_state.swap(s2);
+    p.permute_like(L.wall_key, kWallSlots);
+    p.permute_like(L.wall_state, kWallSlots);
   });
   nl.needs_rebuild = true;
 }

@@ -1,6 +1,7 @@
 #include "stockline/dem/particles.hpp"
 
 #include <numbers>
+#include <stdexcept>
 
 #include "stockline/core/errors.hpp"
 
@@ -40,40 +41,64 @@ ParticleId ParticleStore::add(const ParticleInit& p, double density) {
   return next_id++;
 }
 
-namespace {
-// a[k] = a[order[k]], through `scratch` (which then holds the old buffer, for the next array of this type).
-template <class T>
-void apply(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
-  scratch.resize(order.size());
-  const auto n = static_cast<std::int64_t>(order.size());
-#pragma omp parallel for schedule(static) if (n > 4096)
-  for (std::int64_t k = 0; k < n; ++k)
-    scratch[static_cast<std::size_t>(k)] = a[order[static_cast<std::size_t>(k)]];
-  a.swap(scratch);
-}
-}  // namespace
-
 void ParticleStore::permute(const std::vector<std::uint32_t>& o) {
-  Scratch& s = scratch_;
-  apply(x, o, s.v3);
-  apply(v, o, s.v3);
-  apply(w, o, s.v3);
-  apply(f, o, s.v3);
-  apply(t, o, s.v3);
-  apply(radius, o, s.d);
-  apply(mass, o, s.d);
-  apply(inv_mass, o, s.d);
-  apply(inv_inertia, o, s.d);
-  apply(material, o, s.m);
-  apply(flags, o, s.f);
-  apply(id, o, s.id);
+  const std::size_t n = size();
+  cycles_.clear();
+  kept_ = o.size() != n;
+  if (kept_) {
+    for (std::size_t k = 0; k < o.size(); ++k)
+      if (o[k] < k || o[k] >= n || (k > 0 && o[k] <= o[k - 1])) {
+        cycles_.clear();
+        kept_ = false;
+        throw std::logic_error(
+            "ParticleStore::permute: a shorter order must list kept indices in increasing order");
+      }
+    cycles_.assign(o.begin(), o.end());
+  } else {
+    if (n >= kCycleStart) throw std::logic_error("ParticleStore::permute: too many particles");
+    std::vector<bool> seen(n, false);
+    for (std::size_t s = 0; s < n; ++s) {
+      if (seen[s] || o[s] == s) continue;
+      std::size_t k = s;
+      cycles_.push_back(static_cast<std::uint32_t>(s) | kCycleStart);
+      seen[s] = true;
+      while (o[k] != s) {
+        k = o[k];
+        if (k >= n || seen[k]) {
+          cycles_.clear();
+          throw std::logic_error("ParticleStore::permute: order is not a permutation");
+        }
+        seen[k] = true;
+        cycles_.push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+  }
+  // The arrays are independent: two threads share them when the re-sort moves many particles.
+  const bool par = cycles_.size() > 4096;
+#pragma omp parallel sections if (par)
+  {
+#pragma omp section
+    {
+      permute_like(x);
+      permute_like(v);
+      permute_like(w);
+      permute_like(material);
+      permute_like(flags);
+      permute_like(id);
+    }
+#pragma omp section
+    {
+      permute_like(f);
+      permute_like(t);
+      permute_like(radius);
+      permute_like(mass);
+      permute_like(inv_mass);
+      permute_like(inv_inertia);
+    }
+  }
 }
 
-std::size_t ParticleStore::scratch_bytes() const {
-  const Scratch& s = scratch_;
-  return s.v3.capacity() * sizeof(Vec3) + s.d.capacity() * sizeof(double) +
-         s.m.capacity() * sizeof(MaterialId) + s.f.capacity() + s.id.capacity() * sizeof(ParticleId);
-}
+std::size_t ParticleStore::scratch_bytes() const { return cycles_.capacity() * sizeof(std::uint32_t); }
 
 std::size_t ParticleStore::compact() {
   std::vector<std::uint32_t> keep;

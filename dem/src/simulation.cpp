@@ -216,13 +216,12 @@ std::size_t Simulation::memory_bytes() const {
        b(s.part.pair_tj) + b(s.part.xrow_start) + b(s.part.xcol_start) + b(s.part.xcol_slot) +
        b(nl.grid.cell_of) + b(nl.grid.cell_start) + b(nl.grid.cell_items);
   // Scratch kept between rebuilds counts too.
-  m += s.p.scratch_bytes() + b(nl.x_ref_tmp) + b(nl.index_of_id);
+  m += s.p.scratch_bytes() + b(nl.index_of_id);
   m += b(s.active.rest_s) + b(s.active.wake_mark);
   for (const auto& f : nl.found) m += b(f);
   std::visit(
       [&](const auto& L) {
-        m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.wall_key_tmp) + b(L.wall_state_tmp) +
-             b(L.carried) + b(L.frozen_carried);
+        m += b(L.pair_state) + b(L.wall_key) + b(L.wall_state) + b(L.carried) + b(L.frozen_carried);
       },
       s.law);
   return m;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <random>
 #include <sstream>
 
 #include "dem_test_util.hpp"
@@ -264,4 +266,64 @@ TEST(DemEngine, OffEffectsHaveNoState) {
   EXPECT_EQ(sizeof(HertzMindlinEpsdLaw::State), 2 * sizeof(Vec3));
   EXPECT_FALSE(HertzLaw::kHasState);
   EXPECT_THROW(contact_model_from_string("hertz_epsd"), stockline::core::InputError);
+}
+
+// The in-place re-sort gives what a gather into a second array gives: a random permutation (long cycles and
+// fixed points), a removal (increasing kept indices), and an array of several elements per particle.
+TEST(DemEngine, InPlacePermuteMatchesGather) {
+  std::mt19937_64 rng(7);
+  ParticleStore p;
+  const std::size_t n = 5000;
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleInit q;
+    q.x = {static_cast<double>(i), 0.5 * static_cast<double>(i), 0.0};
+    q.v = {0.0, static_cast<double>(i), 1.0};
+    q.radius = 1e-3 * (1.0 + static_cast<double>(i % 7));
+    q.material = static_cast<MaterialId>(i % 3);
+    q.fixed = i % 11 == 0;
+    p.add(q, 1000.0);
+  }
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.begin() + 3000, rng);  // the last 2000 stay fixed points
+  const ParticleStore before = p;
+  std::vector<int> slots(n * 3), want(n * 3);
+  std::iota(slots.begin(), slots.end(), 0);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int s = 0; s < 3; ++s) want[k * 3 + s] = static_cast<int>(order[k] * 3 + s);
+  p.permute(order);
+  p.permute_like(slots, 3);
+  EXPECT_EQ(slots, want);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t o = order[k];
+    ASSERT_EQ(p.id[k], before.id[o]) << k;
+    EXPECT_EQ(p.x[k].x, before.x[o].x);
+    EXPECT_EQ(p.v[k].y, before.v[o].y);
+    EXPECT_EQ(p.radius[k], before.radius[o]);
+    EXPECT_EQ(p.inv_mass[k], before.inv_mass[o]);
+    EXPECT_EQ(p.material[k], before.material[o]);
+    EXPECT_EQ(p.flags[k], before.flags[o]);
+  }
+  // A removal: every third particle flagged, compact keeps the others in order.
+  const ParticleStore sorted = p;
+  for (std::size_t i = 0; i < n; i += 3) p.flags[i] |= ParticleStore::kRemove;
+  std::vector<double> extra(n);
+  for (std::size_t i = 0; i < n; ++i) extra[i] = static_cast<double>(i);
+  EXPECT_EQ(p.compact(), (n + 2) / 3);
+  p.permute_like(extra);
+  ASSERT_EQ(p.size(), n - (n + 2) / 3);
+  ASSERT_EQ(extra.size(), p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 3 == 0) continue;
+    EXPECT_EQ(p.id[k], sorted.id[i]);
+    EXPECT_EQ(p.x[k].y, sorted.x[i].y);
+    EXPECT_EQ(extra[k], static_cast<double>(i));
+    ++k;
+  }
+  // Not a permutation: refused (an internal error), the store untouched.
+  const std::vector<ParticleId> ids = p.id;
+  std::vector<std::uint32_t> bad(p.size(), 0u);
+  EXPECT_THROW(p.permute(bad), std::logic_error);
+  EXPECT_EQ(p.id, ids);
 }

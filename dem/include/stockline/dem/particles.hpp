@@ -3,6 +3,7 @@
 // re-sorted for memory locality (cell order) or compacted after removals; the stable `id` never changes
 // and is what contact history, checkpoints and user code should hold on to.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "stockline/dem/material.hpp"
@@ -32,8 +33,15 @@ class ParticleStore {
   void reserve(std::size_t n);
   // Append a particle; returns its stable id. density in kg/m3.
   ParticleId add(const ParticleInit& p, double density_kg_per_m3);
-  // Reorder every array: new index k holds old index order[k] (a permutation of 0..size-1).
+  // Reorder every array: new index k holds old index order[k]. `order` is a permutation of 0..size-1, or an
+  // increasing list of the indices to keep (a removal). In place: a permutation is applied along its
+  // cycles, so no second copy of the arrays is held (a gather into kept buffers cost 70 bytes per particle
+  // here and as much again in every other per-particle array re-sorted with it).
   void permute(const std::vector<std::uint32_t>& order);
+  // The reordering of the last permute() applied to another per-particle array with `stride` elements per
+  // particle (a.size() == stride * the size before that permute()), in place.
+  template <class T>
+  void permute_like(std::vector<T>& a, std::size_t stride = 1) const;
   // Remove every particle flagged kRemove, keeping the order of the others. Returns the number removed.
   std::size_t compact();
   // Array index of a stable id (linear search, O(n): for tests and occasional use), or -1.
@@ -56,18 +64,40 @@ class ParticleStore {
   std::vector<std::uint8_t> flags;    // Flag bits
   std::vector<ParticleId> id;         // stable ids
   ParticleId next_id = 0;             // id of the next particle added
-  std::size_t scratch_bytes() const;  // memory held by the re-sort buffers, bytes
+  std::size_t scratch_bytes() const;  // memory held by the re-sort's cycle list, bytes
 
  private:
-  // Buffers permute() gathers into and swaps with, kept between calls: allocated afresh, their pages were
-  // faulted in at every re-sort (about 2.7 ms per rebuild of a 20 000-particle pour, measured).
-  struct Scratch {
-    std::vector<Vec3> v3;
-    std::vector<double> d;
-    std::vector<MaterialId> m;
-    std::vector<std::uint8_t> f;
-    std::vector<ParticleId> id;
-  } scratch_;
+  // The last permute(): for a permutation, its cycles of length >= 2 one after another, each as the indices
+  // s, order[s], order[order[s]], ... with kCycleStart set on the first (fixed points are left out and never
+  // touched); for a removal, `order` itself (kept_ = true). Kept between calls.
+  static constexpr std::uint32_t kCycleStart = 0x80000000u;
+  std::vector<std::uint32_t> cycles_;
+  bool kept_ = false;
 };
+
+template <class T>
+void ParticleStore::permute_like(std::vector<T>& a, std::size_t stride) const {
+  const std::size_t m = cycles_.size();
+  if (kept_) {
+    // order[k] >= k, increasing: a forward copy never reads an element it has overwritten.
+    for (std::size_t k = 0; k < m; ++k)
+      for (std::size_t s = 0; s < stride; ++s) a[k * stride + s] = a[cycles_[k] * stride + s];
+    a.resize(m * stride);
+    return;
+  }
+  // Along each cycle s, o(s), o(o(s)), ..., e: a[s] = a[o(s)], ..., a[e] = the old a[s].
+  for (std::size_t c = 0; c < m;) {
+    const std::size_t first = cycles_[c] & ~kCycleStart;
+    std::size_t e = c + 1;
+    while (e < m && !(cycles_[e] & kCycleStart)) ++e;
+    for (std::size_t s = 0; s < stride; ++s) {
+      T tmp = std::move(a[first * stride + s]);
+      for (std::size_t k = c; k + 1 < e; ++k)
+        a[(cycles_[k] & ~kCycleStart) * stride + s] = std::move(a[cycles_[k + 1] * stride + s]);
+      a[(cycles_[e - 1] & ~kCycleStart) * stride + s] = std::move(tmp);
+    }
+    c = e;
+  }
+}
 
 }  // namespace stockline::dem
