@@ -71,14 +71,19 @@ struct alignas(64) BatchLanes {
 
 // One lane through the law (inside the vectorised loops below): the shared inputs are read from the lane,
 // the geometry (n, overlap, effective radius and mass, arms, rolling inertia) is already in `in`.
-template <class Law>
+// kUniform: every lane has the parameters `u` (one particle material), which are then not copied into lanes.
+template <class Law, bool kUniform = false>
 [[gnu::always_inline]] inline void evaluate_lane(BatchLanes<Law>& b, int k, ContactInput& in,
-                                                 const LawConstants& lc, double dt, ContactOutput& out) {
+                                                 const LawConstants& lc, double dt, ContactOutput& out,
+                                                 const PairParams& u) {
   in.v_rel = {b.vx[k], b.vy[k], b.vz[k]};
   in.w_i = {b.wix[k], b.wiy[k], b.wiz[k]};
   in.w_j = {b.wjx[k], b.wjy[k], b.wjz[k]};
   PairParams pp;
-  b.get_params(k, pp);
+  if constexpr (kUniform)
+    pp = u;
+  else
+    b.get_params(k, pp);
   typename Law::State st{};
   b.get_state(k, st);
   Law::evaluate(pp, lc, in, dt, st, out);
@@ -127,14 +132,16 @@ template <class Law>
     in.arm_j = 0.0;
     if constexpr (Law::kRollingInertia) in.inertia_r = 1.4 * mi * ri * ri;
     ContactOutput out;
-    evaluate_lane<Law>(b, k, in, lc, dt, out);
+    evaluate_lane<Law>(b, k, in, lc, dt, out, PairParams{});
   }
 }
 
 // The law over a batch: the same arithmetic as one contact at a time (Law::evaluate, branch-free), lane by
-// lane. Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop.
-template <class Law>
-[[gnu::noinline]] void evaluate_batch(ContactBatch<Law>& b, const LawConstants& lc, double dt) {
+// lane. Kept out of line: inlined into the force kernel, GCC 12 no longer vectorises the loop. kUniform: the
+// lanes have no parameter rows filled, every contact has `u`.
+template <class Law, bool kUniform = false>
+[[gnu::noinline]] void evaluate_batch(ContactBatch<Law>& b, const LawConstants& lc, double dt,
+                                      const PairParams& u) {
   const int m = b.m;
 #pragma omp simd
   for (int k = 0; k < m; ++k) {
@@ -156,7 +163,7 @@ template <class Law>
       in.inertia_r = a * c / (a + c);
     }
     ContactOutput out;
-    evaluate_lane<Law>(b, k, in, lc, dt, out);
+    evaluate_lane<Law, kUniform>(b, k, in, lc, dt, out, u);
     b.tjx[k] = out.torque_j.x, b.tjy[k] = out.torque_j.y, b.tjz[k] = out.torque_j.z;
     b.ratio[k] = in.overlap / std::min(ri, rj);
   }

@@ -39,6 +39,7 @@ template <class Law, bool kPeriodic>
 struct PassInput {
   using State = typename Law::State;
   LawConstants lc;
+  PairParams uniform;  // the pair parameters of every particle pair when all particles have one material
   const PairTable* table;
   double dt_hist;
   const Vec3* __restrict x;
@@ -67,7 +68,9 @@ struct PassInput {
 };
 
 // One thread's share of pass 1: its batches, the wall history of the particle being collected and its sums.
-template <class Law, bool kPeriodic>
+// kUniform: all particles have one material, so every pair has in.uniform and the batch lanes carry no
+// parameters (on the one-material settled heap, 1 thread, that copy was about 5 % of the step).
+template <class Law, bool kPeriodic, bool kUniform>
 struct ThreadPass {
   using State = typename Law::State;
   static constexpr bool kState = Law::kHasState;
@@ -115,7 +118,7 @@ struct ThreadPass {
   // Evaluate the collected contacts and scatter them in collection order: i's share to p.f[i], j's share to
   // p.f[j] when j is in this range, else to the pair's cross slot.
   void flush() {
-    evaluate_batch<Law>(B, in.lc, in.dt_hist);
+    evaluate_batch<Law, kUniform>(B, in.lc, in.dt_hist, in.uniform);
     for (int c = 0; c < B.m; ++c) {
       const std::uint32_t ii = B.i[c], jj = B.j[c];
       const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
@@ -261,7 +264,7 @@ struct ThreadPass {
         const Vec3 vr = vi - (kPeriodic && k ? in.per.rot(k, in.v[j]) : in.v[j]);
         const Vec3 wj = kPeriodic && k ? in.per.rot(k, in.w[j]) : in.w[j];
         B.put_kinematics(l, vr, wi, wj);
-        B.put_params(l, (*in.table)(ma, in.mat[j]));
+        if constexpr (!kUniform) B.put_params(l, (*in.table)(ma, in.mat[j]));
         if constexpr (kState) B.put_state(l, in.pst[qq]);
       }
       B.m = c;
@@ -289,13 +292,14 @@ struct ThreadPass {
   }
 };
 
-template <class Law, bool kPeriodic>
+template <class Law, bool kPeriodic, bool kUniform>
 void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
   ParticleStore& p = s.p;
   const auto n = static_cast<std::int64_t>(p.size());
   PassInput<Law, kPeriodic> in{};
   in.lc = s.settings.law;
   in.table = &s.table;
+  if constexpr (kUniform) in.uniform = s.table(p.material[0], p.material[0]);
   in.dt_hist = dt_hist;
   in.x = p.x.data(), in.v = p.v.data(), in.w = p.w.data();
   in.rad = p.radius.data(), in.mass = p.mass.data(), in.mat = p.material.data();
@@ -334,7 +338,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       i_lo = 0, i_hi = n;
       serial = true;
     }
-    ThreadPass<Law, kPeriodic> t(in);
+    ThreadPass<Law, kPeriodic, kUniform> t(in);
     t.serial = serial && tid == 0;
     t.run(i_lo, i_hi);
     contacts += t.contacts;
@@ -419,12 +423,26 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
 }  // namespace
 
 void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
+  // One material for all particles (a scan of 2 bytes per particle, checked at every evaluation since
+  // materials may be changed between steps).
+  const MaterialId* mat = p.material.data();
+  const std::size_t n = p.size();
+  bool uniform = n > 0;
+  for (std::size_t i = 1; i < n; ++i) uniform &= mat[i] == mat[0];
   std::visit(
       [&](auto& L) {
-        if (periodic.on)
-          force_kernel<typename std::decay_t<decltype(L)>::LawType, true>(*this, L, dt_hist, kick);
-        else
-          force_kernel<typename std::decay_t<decltype(L)>::LawType, false>(*this, L, dt_hist, kick);
+        using Law = typename std::decay_t<decltype(L)>::LawType;
+        if (periodic.on) {
+          if (uniform)
+            force_kernel<Law, true, true>(*this, L, dt_hist, kick);
+          else
+            force_kernel<Law, true, false>(*this, L, dt_hist, kick);
+        } else {
+          if (uniform)
+            force_kernel<Law, false, true>(*this, L, dt_hist, kick);
+          else
+            force_kernel<Law, false, false>(*this, L, dt_hist, kick);
+        }
       },
       law);
   if (active.wake_pending) apply_wakes();
