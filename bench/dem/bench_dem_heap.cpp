@@ -69,9 +69,9 @@ int main(int argc, char** argv) {
     if (!dump.empty()) write_particle_dump(dump, sim);
     if (!checkpoint_out.empty()) sim.write_checkpoint(checkpoint_out);
     std::printf(
-        "particles=%zu steps=%lld dt_s=%.6g threads=%d wall_s=%.3f particle_steps_per_s=%.4g "
+        "particles=%zu steps=%lld dt_s=%.6g threads=%d wall_s=%.3f cpu_s=%.3f particle_steps_per_s=%.4g "
         "bytes_per_particle=%.0f contacts=%zu rebuilds=%lld status=%s\n",
-        r.particles, static_cast<long long>(r.steps), r.dt_s, omp_get_max_threads(), r.wall_s,
+        r.particles, static_cast<long long>(r.steps), r.dt_s, omp_get_max_threads(), r.wall_s, r.cpu_s,
         r.particle_steps_per_s, static_cast<double>(r.memory_bytes) / r.particles, sim.contact_count(),
         static_cast<long long>(r.summary.rebuilds), to_string(r.summary.status));
     return r.summary.ok() ? 0 : 3;

@@ -1,6 +1,7 @@
 #include "stockline/dem/heap_benchmark.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,16 @@
 #include "stockline/core/errors.hpp"
 
 namespace stockline::dem {
+
+namespace {
+// User + system time of this process, all threads, s.
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+}  // namespace
 
 Simulation make_heap_simulation(const HeapBenchConfig& cfg) {
   SimulationSettings s;
@@ -49,6 +60,7 @@ HeapBenchResult run_heap_benchmark(Simulation& sim, const HeapBenchConfig& cfg) 
   sim.step();  // first force evaluation and neighbour build outside the timing
   const std::int64_t s0 = sim.step_count();
   double psteps = 0.0;
+  const double c0 = process_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t k = 1; k < cfg.steps; ++k) {
     psteps += static_cast<double>(sim.particles().size());
@@ -56,6 +68,7 @@ HeapBenchResult run_heap_benchmark(Simulation& sim, const HeapBenchConfig& cfg) 
   }
   HeapBenchResult r;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_s = process_cpu_s() - c0;
   r.steps = sim.step_count() - s0;
   r.dt_s = sim.dt();
   r.particles = sim.particles().size();

@@ -29,6 +29,7 @@ struct HeapBenchResult {
   std::int64_t steps = 0;
   double dt_s = 0.0;
   double wall_s = 0.0;
+  double cpu_s = 0.0;  // user + system time of the process (all threads) over the timed steps, s
   double particle_steps_per_s = 0.0;
   std::size_t particles = 0;
   std::size_t memory_bytes = 0;
