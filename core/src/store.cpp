@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <mutex>
 #include <set>
@@ -262,6 +263,61 @@ void TextFileWriter::commit() {
   committed_ = true;
 }
 
+namespace {
+// Bob Jenkins' lookup3 hash (hashlittle, public domain), the checksum of HDF5's metadata.
+std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
+  auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
+  std::uint32_t a, b, c;
+  a = b = c = 0xdeadbeefU + static_cast<std::uint32_t>(length);
+  auto word = [&](std::size_t i, std::size_t n) {
+    std::uint32_t w = 0;
+    for (std::size_t j = 0; j < 4 && i + j < n; ++j) w |= static_cast<std::uint32_t>(k[i + j]) << (8 * j);
+    return w;
+  };
+  while (length > 12) {
+    a += word(0, 12), b += word(4, 12), c += word(8, 12);
+    a -= c, a ^= rot(c, 4), c += b, b -= a, b ^= rot(a, 6), a += c, c -= b, c ^= rot(b, 8), b += a;
+    a -= c, a ^= rot(c, 16), c += b, b -= a, b ^= rot(a, 19), a += c, c -= b, c ^= rot(b, 4), b += a;
+    length -= 12, k += 12;
+  }
+  if (length == 0) return c;
+  a += word(0, length), b += word(4, length), c += word(8, length);
+  c ^= b, c -= rot(b, 14), a ^= c, a -= rot(c, 11), b ^= a, b -= rot(a, 25), c ^= b, c -= rot(b, 16);
+  a ^= c, a -= rot(c, 4), b ^= a, b -= rot(a, 14), c ^= b, c -= rot(b, 24);
+  return c;
+}
+
+// H5Fget_file_image of HDF5 before 1.14.7 clears the superblock's status flags (version 2 and later) in
+// the image without recomputing the superblock checksum, so the image fails to open ("incorrect metadata
+// checksum"; HDFGroup/hdf5#1915). The checksum covers every byte of the superblock before it: 12 fixed
+// bytes and 4 addresses.
+void fix_superblock_checksum(std::vector<char>& image) {
+  static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (image.size() < 12 || std::memcmp(image.data(), sig, 8) != 0) return;
+  const auto version = static_cast<unsigned char>(image[8]);
+  if (version < 2) return;  // versions 0 and 1 have no checksum
+  const std::size_t offsets = static_cast<unsigned char>(image[9]);
+  const std::size_t at = 12 + 4 * offsets;
+  if (image.size() < at + 4) return;
+  const std::uint32_t sum = lookup3(reinterpret_cast<const unsigned char*>(image.data()), at);
+  for (int j = 0; j < 4; ++j)
+    image[at + static_cast<std::size_t>(j)] = static_cast<char>((sum >> (8 * j)) & 0xff);
+}
+
+// The image opens in HDF5 (read-only, in memory): what commit() writes is a file the library accepts.
+bool image_opens(std::vector<char>& image) {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  if (fapl < 0) return false;
+  hid_t f = -1;
+  if (H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0 && H5Pset_file_image(fapl, image.data(), image.size()) >= 0)
+    f = H5Fopen("stockline-image-check", H5F_ACC_RDONLY, fapl);
+  H5Pclose(fapl);
+  if (f < 0) return false;
+  H5Fclose(f);
+  return true;
+}
+}  // namespace
+
 struct H5Writer::Impl {
   // The file is built in memory (HDF5's core driver without a backing store) and its image written to disk
   // by commit() with checked POSIX writes: a full disk is then an error of ours, never a failure inside
@@ -282,6 +338,12 @@ H5Writer::H5Writer(std::filesystem::path final_path)
   try {
     H5::FileAccPropList fapl;
     H5Pset_fapl_core(fapl.getId(), std::size_t{1} << 20, 0);
+    // The 1.8 file format: its superblock, object headers, attribute and link storage carry checksums, so
+    // a damaged byte in the metadata is refused by the library with an error instead of being parsed
+    // (the earliest format, HDF5's default, has none: a flipped size made it ask for 2^55 bytes). Files
+    // stay readable by HDF5 1.8 and later.
+    if (H5Pset_libver_bounds(fapl.getId(), H5F_LIBVER_V18, H5F_LIBVER_V18) < 0)
+      throw InputError("cannot create " + final_.string() + ": HDF5 refuses the 1.8 file format");
     impl_->file =
         std::make_unique<H5::H5File>(temp_.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
   } catch (const H5::Exception& e) {
@@ -378,14 +440,21 @@ void H5Writer::write_strings(const std::string& path, const std::vector<std::str
     auto [parent, name] = split_path(path);
     H5::Group g = ensure_group(impl_->f(), parent);
     if (H5Lexists(g.getId(), name.c_str(), H5P_DEFAULT) > 0) g.unlink(name);
-    H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+    // Fixed-length strings (the longest value's size, shorter ones padded with NUL): variable-length ones
+    // live in the global heap, the one metadata structure without a checksum, whose object sizes HDF5 1.10
+    // trusts when it copies them out.
+    std::size_t width = 1;
+    for (const auto& v : values) width = std::max(width, v.size());
+    H5::StrType t(H5::PredType::C_S1, width);
     t.setCset(H5T_CSET_UTF8);
+    t.setStrpad(H5T_STR_NULLPAD);
     hsize_t n = values.size();
     H5::DataSpace space(1, &n);
     H5::DataSet ds = g.createDataSet(name, t, space);
-    std::vector<const char*> ptrs;
-    for (const auto& v : values) ptrs.push_back(v.c_str());
-    if (n) ds.write(ptrs.data(), t);
+    std::vector<char> buf(values.size() * width, '\0');
+    for (std::size_t i = 0; i < values.size(); ++i)
+      std::copy(values[i].begin(), values[i].end(), buf.begin() + static_cast<std::ptrdiff_t>(i * width));
+    if (n) ds.write(buf.data(), t);
     put_attr(ds, "units", "text");
     if (!description.empty()) put_attr(ds, "description", std::string(description));
   });
@@ -452,6 +521,9 @@ void H5Writer::commit() {
   } catch (const H5::Exception& e) {
     rethrow_hdf5(final_.string(), "cannot write", e);
   }
+  fix_superblock_checksum(image);
+  if (!image_opens(image))
+    throw std::runtime_error("H5Writer: the HDF5 image of " + final_.string() + " does not open again");
   // The image goes to the temporary with every write checked, then fsync and rename (commit_file): a
   // full disk removes the temporary and keeps any older file under the final name.
   const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

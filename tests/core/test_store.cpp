@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <string_view>
 #include <vector>
 
 #include "stockline/core/errors.hpp"
@@ -281,4 +282,67 @@ TEST(Store, StaleTemporariesOfDeadWritersAreRemoved) {
   w.commit();
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_TRUE(fs::exists(f));
+}
+
+// Files are written in the 1.8 format, whose metadata carries checksums: the file opens in HDF5 (the
+// superblock checksum of the in-memory image is right), and a flipped bit anywhere in the superblock or in
+// an object header is refused as a damaged file (an InputError), not parsed. Strings are fixed-length (no
+// global heap, which has no checksum).
+TEST(Store, WrittenMetadataIsChecksummedSoFlippedBytesAreRefused) {
+  const fs::path f = temp_dir() / "checksummed.h5";
+  {
+    H5Writer w(f);
+    w.attr("/", "kind", std::string("test"));
+    std::vector<double> x = {1.0, 2.0, 3.0};
+    w.write("/group/x", x, "m", "positions");
+    w.write_strings("/group/names", {"a", "bcd"});
+    w.commit();
+  }
+  std::vector<char> bytes;
+  {
+    std::ifstream in(f, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 48u);
+  EXPECT_EQ(bytes[8], 2) << "superblock version";
+  {
+    H5Reader r(f);
+    EXPECT_EQ(r.attr_string("/", "kind"), "test");
+    EXPECT_EQ(r.doubles("/group/x").size(), 3u);
+    EXPECT_EQ(r.strings("/group/names"), (std::vector<std::string>{"a", "bcd"}));
+    const hid_t file = H5Fopen(f.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(file, "/group/names", H5P_DEFAULT);
+    const hid_t t = H5Dget_type(ds);
+    EXPECT_EQ(H5Tis_variable_str(t), 0);
+    H5Tclose(t);
+    H5Dclose(ds);
+    H5Fclose(file);
+  }
+  // Every byte of the superblock before its checksum, and bytes of each object header ("OHDR").
+  std::vector<std::size_t> where;
+  for (std::size_t i = 12; i < 44; ++i) where.push_back(i);
+  std::size_t headers = 0;
+  for (std::size_t i = 0; i + 4 < bytes.size(); ++i)
+    if (std::string_view(bytes.data() + i, 4) == "OHDR") {
+      ++headers;
+      for (std::size_t k : {6u, 9u, 14u, 22u}) where.push_back(i + k);
+    }
+  EXPECT_GE(headers, 3u);
+  const fs::path g = temp_dir() / "flipped.h5";
+  for (std::size_t i : where) {
+    std::vector<char> b = bytes;
+    b[i] = static_cast<char>(b[i] ^ 0x10);
+    std::ofstream(g, std::ios::binary | std::ios::trunc)
+        .write(b.data(), static_cast<std::streamsize>(b.size()));
+    bool refused = false;
+    try {
+      H5Reader r(g);
+      (void)r.attr_string("/", "kind");
+      (void)r.doubles("/group/x");
+      (void)r.strings("/group/names");
+    } catch (const stockline::core::InputError&) {
+      refused = true;
+    }
+    EXPECT_TRUE(refused) << "byte " << i << " flipped was read as if intact";
+  }
 }

@@ -1,6 +1,7 @@
 // h5_same A B: exits 0 when two HDF5 files hold the same objects with the same bytes, 1 (naming the first
 // difference) when not, 2 when a file cannot be read. Every group, dataset and attribute is compared by
-// name, datatype class and size, shape and raw bytes (NaN payloads included), in both directions. What is
+// name, datatype class and size, shape and raw bytes (NaN payloads included; strings as their text, fixed- or
+// variable-length alike), in both directions. What is
 // allowed to differ between two runs of the same inputs is skipped: the provenance attributes that name the
 // build, the time and the command line, and wall-clock measurements and what follows from them alone
 // (kVolatile; the accuracy study's /pareto flags compare the settings' wall times).
@@ -63,6 +64,25 @@ bool read_blob(hid_t obj, bool attribute, Blob& b) {
       b.bytes.push_back(0);
     }
     if (ok) H5Dvlen_reclaim(mt, space, H5P_DEFAULT, s.data());
+    H5Tclose(mt);
+    b.type_size = 0;
+  } else if (b.cls == H5T_STRING) {
+    // Fixed-length strings compare as the same text as variable-length ones: what a string holds, not
+    // how the file stores it (each value up to its first NUL, trailing blanks of space-padded ones off).
+    const std::size_t size = H5Tget_size(type);
+    std::vector<char> raw(static_cast<std::size_t>(n) * size, 0);
+    const hid_t mt = H5Tcopy(type);
+    ok = size > 0 && (attribute ? H5Aread(obj, mt, raw.data())
+                                : H5Dread(obj, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data())) >= 0;
+    const bool space_pad = H5Tget_strpad(type) == H5T_STR_SPACEPAD;
+    for (hssize_t i = 0; ok && i < n; ++i) {
+      const char* c = raw.data() + static_cast<std::size_t>(i) * size;
+      std::size_t len = 0;
+      while (len < size && c[len] != '\0') ++len;
+      while (space_pad && len > 0 && c[len - 1] == ' ') --len;
+      b.bytes.insert(b.bytes.end(), c, c + len);
+      b.bytes.push_back(0);
+    }
     H5Tclose(mt);
     b.type_size = 0;
   } else {
