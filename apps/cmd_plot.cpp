@@ -43,16 +43,19 @@ int run_plot(const std::vector<std::string>& files, const std::string& out_dir) 
   std::string cmd = "/usr/bin/python3 " + shell_quote(script.string());
   if (!out_dir.empty()) cmd += " --out " + shell_quote(out_dir);
   for (const auto& f : files) cmd += " " + shell_quote(f);
-  const int rc = std::system(cmd.c_str());
+  std::string names;
+  for (const auto& f : files) names += (names.empty() ? "" : ", ") + f;
+  // `exec`: the shell becomes python, so a python killed by a signal is seen as that signal here.
+  const int rc = std::system(("exec " + cmd).c_str());
   if (rc == -1) throw core::InputError("cannot start /usr/bin/python3 for plotting");
   if (WIFSIGNALED(rc))
-    throw core::InputError("plotting stopped by signal " + std::to_string(WTERMSIG(rc)) + " (" +
-                           script.string() + ")");
+    throw core::InputError("plotting " + names + " stopped by signal " + std::to_string(WTERMSIG(rc)) +
+                           " inside " + script.string() + " (a damaged HDF5 file can crash the library)");
   if (WEXITSTATUS(rc) == 2)
     throw core::InputError("plot: not every input could be drawn (the lines above say which and why)");
   if (WEXITSTATUS(rc) != 0)
-    throw core::InputError("plotting failed (exit " + std::to_string(WEXITSTATUS(rc)) +
-                           "); the message above names the file");
+    throw core::InputError("plotting " + names + " failed (exit " + std::to_string(WEXITSTATUS(rc)) + " of " +
+                           script.string() + "); the message above says why");
   return 0;
 }
 

@@ -14,6 +14,7 @@ import os
 import shutil
 import sys
 import tempfile
+import traceback
 
 try:
     import h5py
@@ -24,7 +25,38 @@ except ImportError as e:  # a missing Debian package: one line, exit 2, no trace
     print(f"error: stockline plot needs python3-h5py and python3-matplotlib: {e}", file=sys.stderr)
     sys.exit(2)
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plots"))
+PLOTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "plots")
+sys.path.insert(0, PLOTS)
+
+# A missing attribute is reported by h5py as "component not found"; say which attribute of which object.
+_attr_getitem = h5py.AttributeManager.__getitem__
+
+
+def _named_attr_getitem(self, name):
+    try:
+        return _attr_getitem(self, name)
+    except KeyError:
+        try:
+            where = h5py.h5i.get_name(self._id).decode("utf-8", "replace")
+        except Exception:
+            where = "?"
+        raise KeyError(f"missing attribute '{name}' of {where}") from None
+
+
+h5py.AttributeManager.__getitem__ = _named_attr_getitem
+
+
+def describe(e):
+    """One line for a failure while drawing: the error and the line of the figure module that met it."""
+    where = ""
+    for fr in reversed(traceback.extract_tb(e.__traceback__)):
+        if os.path.dirname(os.path.abspath(fr.filename)) in (PLOTS, os.path.dirname(PLOTS)):
+            line = (fr.line or "").strip()
+            if not line.startswith("raise"):
+                where = f" (at {os.path.basename(fr.filename)}:{fr.lineno}: {line})"
+            break
+    msg = str(e.args[0] if isinstance(e, KeyError) and e.args else e).strip() or "no detail"
+    return f"{type(e).__name__}: {msg}{where}"
 
 
 ACCEPTS = ("stockline HDF5 result files (.h5 with a root attribute 'kind', e.g. from simulate, refit --report, "
@@ -51,10 +83,14 @@ def _kind(f):
             kind = h.attrs.get("kind", None)
     except OSError as e:
         return None, f"cannot be opened as HDF5 ({e})"
+    except Exception as e:  # a damaged root attribute table or `kind` of an unreadable type
+        return None, f"cannot read its 'kind' attribute ({describe(e)})"
     if isinstance(kind, bytes):
-        kind = kind.decode()
+        kind = kind.decode("utf-8", "replace")
     if kind is None:
         return None, "has no 'kind' attribute; not a stockline result file"
+    if not isinstance(kind, str):
+        return None, f"its 'kind' attribute is not a string ({type(kind).__name__}); not a stockline result file"
     if kind == "snapshot":
         return None, "is a particle snapshot (open the .xdmf beside it in ParaView)"
     return str(kind), None
@@ -94,7 +130,7 @@ def main():
             try:
                 plot_file(mod, f, out, kinds if takes_context else None)
             except Exception as e:  # a bad or unexpected file: one line naming it, exit 2, no traceback
-                print(f"error: {f}: cannot plot: {type(e).__name__}: {e}", file=sys.stderr)
+                print(f"error: {f}: cannot plot a '{kind}' result: {describe(e)}", file=sys.stderr)
                 status = 2
     return status
 
@@ -127,6 +163,8 @@ def plot_file(mod, f, out, context):
     stage = tempfile.mkdtemp(prefix=".plot-", dir=out)
     try:
         pngs = list(mod.plot(f, stage, context=context) if context is not None else mod.plot(f, stage))
+        if not pngs:
+            raise ValueError("the file holds nothing that this kind's figures draw (wrong or empty result)")
         for png in pngs:
             final = os.path.join(out, os.path.basename(png))
             os.replace(png, final)

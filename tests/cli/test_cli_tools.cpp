@@ -138,3 +138,47 @@ TEST(CliTools, PlotRefusesCsvFoldersAndSnapshotsWithExit2) {
     EXPECT_NE(r.output.find("plot draws stockline HDF5 result files"), std::string::npos) << r.output;
   }
 }
+
+// A damaged or wrong-schema result: exit 2 naming the file and what is wrong, no traceback, no figure.
+TEST(CliTools, PlotOnDamagedOrWrongSchemaResultsExits2WithoutFigures) {
+  const fs::path d = scratch("plot-damaged");
+  std::vector<std::pair<fs::path, std::string>> cases;  // file, text the message must hold
+  {
+    // A charging-like file that says it is a calibration history: it has no evaluations to draw.
+    stockline::core::H5Writer w(d / "not_a_history.h5");
+    w.attr("/", "kind", std::string("calibration"));
+    const std::vector<double> x = {1.0, 2.0};
+    w.write("/circles/x", x, "m", "positions");
+    w.commit();
+    cases.emplace_back(d / "not_a_history.h5", "/evaluations/phase");
+  }
+  {
+    // A refit report whose /cases is a dataset instead of a group of cases.
+    stockline::core::H5Writer w(d / "cases_dataset.h5");
+    w.attr("/", "kind", std::string("refit"));
+    const std::vector<double> x = {1.0, 2.0, 3.0};
+    w.write("/cases", x, "1", "not a group");
+    w.commit();
+    cases.emplace_back(d / "cases_dataset.h5", "cases");
+  }
+  {
+    // The stored refit report cut to its first 3 000 bytes.
+    std::ifstream in(kSrc + "/tests/golden/data/refit.h5", std::ios::binary);
+    std::string head(3000, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    std::ofstream(d / "truncated.h5", std::ios::binary) << head;
+    cases.emplace_back(d / "truncated.h5", "truncated.h5");
+  }
+  for (const auto& [f, what] : cases) {
+    const fs::path png = d / ("png_" + f.stem().string());
+    const CliResult r = run_stockline("plot " + f.string() + " --out " + png.string());
+    EXPECT_EQ(r.code, 2) << f << "\n" << r.output;
+    EXPECT_NE(r.output.find(f.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+    std::size_t figures = 0;
+    if (fs::exists(png))
+      for (const auto& e : fs::recursive_directory_iterator(png)) figures += e.path().extension() == ".png";
+    EXPECT_EQ(figures, 0u) << f;
+  }
+}

@@ -34,7 +34,8 @@ def plot(h5file, out_dir):
         target = float(h.attrs.get("target_angle_deg", np.nan))
         algorithm = style.attr(h, "algorithm", "")
         if "evaluations/phase" not in h:
-            return out
+            raise KeyError("no dataset /evaluations/phase: not a calibration history, or no evaluation "
+                           "recorded yet")
         phase = _strings(h["evaluations/phase"])
         mean = h["evaluations/mean_angle_deg"][()]
         se = h["evaluations/stderr_deg"][()]
