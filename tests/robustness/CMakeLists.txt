@@ -20,3 +20,15 @@ if(Python3_Interpreter_FOUND AND TARGET h5_same)
                    --part outputs --part disk --part kill --report ${CMAKE_CURRENT_BINARY_DIR}/corpus.json)
   set_tests_properties(robustness.corpus PROPERTIES LABELS "robustness;slow" TIMEOUT 7200)
 endif()
+# Under the asan preset (address + undefined sanitizers): every data-file case and a seeded sample of 1 500
+# mutated configs, the bad outputs; a sanitizer report in any process counts as a failure (its text under
+# asan-logs/). Only in the asan build tree, label `asan`, so never part of the default suite:
+#   cmake --build --preset asan --target stockline make_bad_h5 read_all_h5 h5_same
+#   ctest --preset asan-robustness
+if(STOCKLINE_SANITIZE AND Python3_Interpreter_FOUND AND TARGET h5_same)
+  add_test(NAME robustness.asan
+           COMMAND ${Python3_EXECUTABLE} ${_args} --work ${CMAKE_CURRENT_BINARY_DIR}/asan --part configs --part data
+                   --part outputs --limit-configs 1500 --limit-data 0 --no-plot --seed 2027
+                   --sanitizer-logs ${CMAKE_CURRENT_BINARY_DIR}/asan-logs --report ${CMAKE_CURRENT_BINARY_DIR}/asan.json)
+  set_tests_properties(robustness.asan PROPERTIES LABELS "asan;robustness;slow" TIMEOUT 10800)
+endif()

@@ -20,6 +20,7 @@
 //     empty-group PATH        the group loses every member
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,6 +123,24 @@ int main(int argc, char** argv) {
       ok = a >= 0 && (arr ? H5Awrite(a, H5T_NATIVE_DOUBLE, dv) : H5Awrite(a, H5T_NATIVE_INT, &iv)) >= 0;
       if (a >= 0) H5Aclose(a);
       H5Sclose(sp);
+    } else if (op == "attr-text") {
+      // ARG is NAME=VALUE: a string attribute with another value (a `kind` naming another result kind).
+      const auto eq = arg.find('=');
+      if (eq == std::string::npos) {
+        ok = false;
+      } else {
+        const std::string value = arg.substr(eq + 1);
+        H5Adelete_by_name(f, path.c_str(), arg.substr(0, eq).c_str(), H5P_DEFAULT);
+        hid_t t = H5Tcopy(H5T_C_S1);
+        H5Tset_size(t, std::max<std::size_t>(1, value.size()));
+        hid_t sp = H5Screate(H5S_SCALAR);
+        hid_t a = H5Acreate_by_name(f, path.c_str(), arg.substr(0, eq).c_str(), t, sp, H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT);
+        ok = a >= 0 && H5Awrite(a, t, value.c_str()) >= 0;
+        if (a >= 0) H5Aclose(a);
+        H5Sclose(sp);
+        H5Tclose(t);
+      }
     } else if (op != "attr-delete") {
       ok = false;
     }

@@ -15,7 +15,10 @@ Parts (--part, repeatable):
   kill      SIGKILL at random points of simulate, calibrate, study accuracy and study sweep: no partial
             file, no orphan process, the rerun ends with the result of an uninterrupted run.
   kill-simulate  the simulate case of `kill` only.
---limit N samples N inputs of the configs and data parts (the fast part of the default test run).
+--limit N samples N inputs of the configs and data parts (the fast part of the default test run);
+--limit-configs and --limit-data set it for one part, --seed draws another sample.
+--sanitizer-logs DIR runs every command with sanitizer options that stop it at the first report and write
+the report to DIR (a binary of the asan preset); each report counts as a crash.
 Prints a summary and writes it as JSON (--report); exits 1 when any check fails.
 """
 import argparse
@@ -47,6 +50,7 @@ class Tally:
         self.partial = 0
         self.overwritten = 0
         self.unnamed = 0
+        self.reports = 0
         self.skipped = []
 
     def fail(self, what, why, out=""):
@@ -62,6 +66,7 @@ class Tally:
         self.partial += other.partial
         self.overwritten += other.overwritten
         self.unnamed += other.unnamed
+        self.reports += other.reports
         self.skipped += other.skipped
 
 
@@ -73,19 +78,53 @@ def sha(path):
         return None
 
 
+# --sanitizer-logs DIR: every command runs with these options (the binary built with the asan preset); a
+# report of AddressSanitizer, UndefinedBehaviorSanitizer or LeakSanitizer, in the command or in any process
+# it starts, stops that process with exit code 86 and is written to DIR/<case>.<pid>, whose text is then
+# added to the command's output (and so counted as a crash, and as a sanitizer report).
+SANITIZER_LOGS = None
+SANITIZER_EXIT = 86
+_case_ids = iter(range(1, 1 << 40))
+
+
+def sanitizer_env(prefix):
+    common = "halt_on_error=1:exitcode=%d:log_path=%s:print_summary=1" % (SANITIZER_EXIT, prefix)
+    return {"ASAN_OPTIONS": common + ":abort_on_error=0:detect_leaks=1:allocator_may_return_null=0",
+            "UBSAN_OPTIONS": common + ":print_stacktrace=1",
+            "LSAN_OPTIONS": common}
+
+
+def sanitizer_reports(prefix):
+    d, stem = os.path.dirname(prefix), os.path.basename(prefix) + "."
+    return sorted(os.path.join(d, f) for f in os.listdir(d) if f.startswith(stem))
+
+
 def run(cmd, cwd=None, timeout=120, env=None):
     e = dict(os.environ)
     e.setdefault("OMP_NUM_THREADS", "1")
+    prefix = None
+    if SANITIZER_LOGS:
+        prefix = os.path.join(SANITIZER_LOGS, "case%06d" % next(_case_ids))
+        e.update(sanitizer_env(prefix))
+        with open(prefix + ".cmd", "w") as h:  # which command a report belongs to
+            h.write(" ".join(cmd) + "\n")
     if env:
         e.update(env)
     try:
         p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout,
                            env=e, stdin=subprocess.DEVNULL)
-        return p.returncode, p.stdout.decode("utf-8", "replace")
+        code, out = p.returncode, p.stdout.decode("utf-8", "replace")
     except subprocess.TimeoutExpired as x:
-        return "timeout", (x.stdout or b"").decode("utf-8", "replace")
+        code, out = "timeout", (x.stdout or b"").decode("utf-8", "replace")
     except OSError as x:
-        return "not-run", str(x)
+        code, out = "not-run", str(x)
+    if prefix:
+        reports = [r for r in sanitizer_reports(prefix) if not r.endswith(".cmd")]
+        for r in reports:
+            out += "\n[sanitizer report %s]\n" % r + open(r, errors="replace").read()
+        if not reports:
+            os.remove(prefix + ".cmd")
+    return code, out
 
 
 def temps_in(folder):
@@ -113,7 +152,9 @@ def check_case(t, what, cmd, allowed, names, inputs=(), out_dir=None, cwd=None, 
     if code == "not-run":
         t.fail(what, "could not be started", out)
         return code, out
-    if code < 0 or code >= 128 or any(m in out for m in CRASH_MARKS):
+    if "[sanitizer report " in out:
+        t.reports += 1
+    if code < 0 or code >= 128 or code == SANITIZER_EXIT or any(m in out for m in CRASH_MARKS):
         t.crashes += 1
         t.fail(what, "crash (exit %s)" % code, out)
     elif code == 1:
@@ -223,7 +264,7 @@ def part_configs(args, t, limit):
             cases.append((rel, label, mutated, key))
     total = len(cases)
     if limit and limit < total:
-        cases = rng.sample(cases, limit)
+        cases = (random.Random(args.seed) if args.seed is not None else rng).sample(cases, limit)
     jobs = []
     for n, (rel, label, mutated, key) in enumerate(cases):
         d = os.path.dirname(os.path.join(work, rel))
@@ -375,17 +416,37 @@ def csv_variants(src, rng, dest_dir):
     return res
 
 
+# Every kind `plot` draws (tools/plots/).
+KINDS = ("charging", "growth", "refit", "validation", "calibration", "repose", "trajectory", "accuracy-study",
+         "design")
+
+
 def part_data(args, t, limit):
     rng = random.Random(77)
     work = os.path.join(args.work, "data")
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
+    # The files to damage are written by the binary under test (the golden cases' commands), so that they
+    # are in the file format it writes; the stored golden files stand in for one that fails to run.
     gold = os.path.join(args.src, "tests", "golden", "data")
     srcs = {k: os.path.join(work, "good_%s.h5" % k) for k in ("charging", "growth", "refit", "validation")}
-    shutil.copy(os.path.join(gold, "charging-periodic.h5"), srcs["charging"])
-    shutil.copy(os.path.join(gold, "growth.h5"), srcs["growth"])
-    shutil.copy(os.path.join(gold, "refit.h5"), srcs["refit"])
-    shutil.copy(os.path.join(gold, "validate.h5"), srcs["validation"])
+    made = {
+        "charging": ([args.stockline, "simulate", os.path.join(args.src, "tests", "dem_scenes", "data", "tiny-charging.toml"),
+                      "--threads", "2", "-q", "--out", srcs["charging"]], "charging-periodic.h5"),
+        "growth": ([args.stockline, "growth", os.path.join(args.src, "configs", "growth", "wu2024-scaled-furnace.toml"), "-q",
+                    "--out", srcs["growth"]], "growth.h5"),
+        "refit": ([args.stockline, "refit", os.path.join(args.src, "tests", "fit", "data", "wu2024_16cases.csv"), "-q",
+                   "--out", os.path.join(work, "good_refit.toml"), "--report", srcs["refit"]], "refit.h5"),
+    }
+    for k, (cmd, golden) in made.items():
+        code, out = run(cmd, timeout=900)
+        if code != 0 or "[sanitizer report " in out:
+            t.fail("make %s result" % k, "exit %s; the stored golden file is used" % code, out)
+            shutil.copy(os.path.join(gold, golden), srcs[k])
+    code, out = run([args.stockline, "validate", srcs["growth"], srcs["charging"], "-q", "--out", srcs["validation"]])
+    if code != 0 or "[sanitizer report " in out:
+        t.fail("make validation result", "exit %s; the stored golden file is used" % code, out)
+        shutil.copy(os.path.join(gold, "validate.h5"), srcs["validation"])
     calib_cfg = os.path.join(args.src, "configs", "calibration", "analytic_demo.toml")
     srcs["calibration"] = os.path.join(work, "good_calibration.h5")
     code, out = run([args.stockline, "calibrate", calib_cfg, "--out", srcs["calibration"], "-q"], timeout=300)
@@ -396,19 +457,21 @@ def part_data(args, t, limit):
 
     # Each command writes into a folder of its own: the commands of one variant run side by side, and what
     # one of them wrote must not count as left behind by another.
+    # Every damaged file of every kind is also given to `plot` (its PNGs in a folder of their own).
     def commands(kind, x, out_dir):
+        plot = ["plot", x, "--out", os.path.join(out_dir, "plot")]
         if kind == "charging":
             return [["refit", x, "--out", os.path.join(out_dir, "refit", "c.toml")],
                     ["validate", srcs["growth"], x, "--out", os.path.join(out_dir, "validate", "v.h5")],
                     ["growth", growth_cfg, "--set", "trajectory.dem_file=%s" % x, "--out",
-                     os.path.join(out_dir, "growth", "g.h5")]]
+                     os.path.join(out_dir, "growth", "g.h5")], plot]
         if kind == "growth":
-            return [["validate", x, srcs["charging"], "--out", os.path.join(out_dir, "v.h5")]]
+            return [["validate", x, srcs["charging"], "--out", os.path.join(out_dir, "validate", "v.h5")], plot]
         if kind == "calibration":
             h = os.path.join(out_dir, "history.h5")
             shutil.copy(x, h)
             return [["calibrate", calib_cfg, "--out", h, "-q"]]
-        return [["plot", x, "--out", out_dir]]
+        return [plot]
 
     jobs = []
     for kind, src in srcs.items():
@@ -422,9 +485,26 @@ def part_data(args, t, limit):
                 t.skipped.append("%s: %s not made (%s)" % (kind, label, out.strip()[:100]))
                 continue
             variants.append((label, p))
+        # Wrong schema: the file's `kind` names another kind of result (plot then looks for objects that
+        # are not there).
+        for other in KINDS:
+            if other == kind:
+                continue
+            p = os.path.join(vdir, "kind_%s.h5" % other.replace("-", "_"))
+            code, out = run([args.bad_h5, "make", src, p, "attr-text", "/", "kind=" + other])
+            if code != 0:
+                t.skipped.append("%s: kind=%s not made (%s)" % (kind, other, out.strip()[:100]))
+                continue
+            variants.append(("kind=%s" % other, p))
         variants += byte_variants(src, rng, 30 if kind in ("charging", "calibration") else 10, vdir, kind)
         for label, p in variants:
-            for cmd in commands(kind, p, os.path.join(vdir, "out_" + os.path.basename(p))) if kind != "calibration" else [None]:
+            if kind == "calibration":
+                cmds = [None, ["plot", p, "--out", os.path.join(vdir, "out_" + os.path.basename(p), "plot")]]
+            else:
+                cmds = commands(kind, p, os.path.join(vdir, "out_" + os.path.basename(p)))
+            for cmd in cmds:
+                if cmd and cmd[0] == "plot" and args.no_plot:
+                    continue
                 jobs.append((kind, label, p, cmd))
     csv_src = os.path.join(args.src, "tests", "fit", "data", "wu2024_16cases.csv")
     cdir = os.path.join(work, "csv")
@@ -433,7 +513,7 @@ def part_data(args, t, limit):
         jobs.append(("csv", label, p, ["refit", p, "--out", os.path.join(cdir, "out_" + os.path.basename(p), "c.toml")]))
     total = len(jobs)
     if limit and limit < total:
-        jobs = rng.sample(jobs, limit)
+        jobs = (random.Random(args.seed) if args.seed is not None else rng).sample(jobs, limit)
     # Every damaged HDF5 file of the chosen jobs, read object by object (read_all_h5): each read returns or
     # is an InputError.
     h5_files = sorted({j[2] for j in jobs if j[2].endswith(".h5")})
@@ -442,8 +522,10 @@ def part_data(args, t, limit):
             tt = Tally()
             tt.inputs += 1
             code, out = run([args.read_all, f], timeout=120)
+            if "[sanitizer report " in out:
+                tt.reports += 1
             if code != 0 or any(m in out for m in CRASH_MARKS):
-                if code != 1:
+                if code != 1 or "[sanitizer report " in out:
                     tt.crashes += 1
                 tt.fail("read_all_h5 %s" % os.path.relpath(f, work), "exit %s" % code, out)
             return tt
@@ -459,14 +541,20 @@ def part_data(args, t, limit):
         os.makedirs(out_dir, exist_ok=True)
         if cmd is None:  # calibration: the history is resumed from a copy
             cmd = commands(kind, p, out_dir)[0]
-        elif cmd[0] != "plot":
+        elif cmd[0] == "plot":
+            out_dir = cmd[cmd.index("--out") + 1]
+            os.makedirs(out_dir, exist_ok=True)
+        else:
             out_dir = os.path.dirname(cmd[cmd.index("--out") + 1])
             os.makedirs(out_dir, exist_ok=True)
         inputs = [p] + [c for c in cmd if c in srcs.values()]
-        allowed = {0, 2, 3}
-        check_case(tt, "%s %s [%s] %s" % (kind, cmd[0], label, os.path.basename(p)), [args.stockline] + cmd, allowed,
-                   [os.path.basename(p), "history.h5"], inputs=inputs if kind != "calibration" else [p],
-                   out_dir=out_dir, timeout=120)
+        # plot has no physical failure; a file whose kind names another result is bad input whatever it holds.
+        allowed = {0, 2, 3} if cmd[0] != "plot" else ({2} if label.startswith("kind=") else {0, 2})
+        what = "%s %s [%s] %s" % (kind, cmd[0], label, os.path.basename(p))
+        code, out = check_case(tt, what, [args.stockline] + cmd, allowed, [os.path.basename(p), "history.h5"],
+                               inputs=inputs if kind != "calibration" else [p], out_dir=out_dir, timeout=120)
+        if cmd[0] == "plot" and code == 0 and not any(f.endswith(".png") for f in os.listdir(out_dir)):
+            tt.fail(what, "exit 0 without drawing a figure", out)
         return tt
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
@@ -636,6 +724,8 @@ def kill_and_rerun(args, t, name, cmd, cwd, wait_for, compare, rng, tries=6, max
         t.inputs += 1
         e = dict(os.environ)
         e.setdefault("OMP_NUM_THREADS", "1")
+        if SANITIZER_LOGS:
+            e.update(sanitizer_env(os.path.join(SANITIZER_LOGS, "killed%06d" % next(_case_ids))))
         p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=e)
         t0 = time.time()
         while p.poll() is None and not wait_for() and time.time() - t0 < 600:
@@ -799,9 +889,24 @@ def main():
     ap.add_argument("--work", default=None)
     ap.add_argument("--part", action="append", default=[])
     ap.add_argument("--limit", type=int, default=0)
+    ap.add_argument("--limit-configs", type=int, default=None, help="--limit of the configs part only (0: all)")
+    ap.add_argument("--limit-data", type=int, default=None, help="--limit of the data part only (0: all)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--report", default=None)
+    ap.add_argument("--sanitizer-logs", default=None,
+                    help="folder for sanitizer reports: run the commands with ASAN/UBSAN/LSAN options that stop "
+                         "at the first report and write it there (a --stockline built with the asan preset)")
+    ap.add_argument("--no-plot", action="store_true",
+                    help="data part without its plot cases (under the sanitizers: plot's work is done by Python, "
+                         "which they do not instrument)")
+    ap.add_argument("--seed", type=int, default=None,
+                    help="seed of the --limit sample of the configs and data parts (default: fixed seeds)")
     args = ap.parse_args()
+    global SANITIZER_LOGS
+    if args.sanitizer_logs:
+        SANITIZER_LOGS = os.path.abspath(args.sanitizer_logs)
+        shutil.rmtree(SANITIZER_LOGS, ignore_errors=True)
+        os.makedirs(SANITIZER_LOGS)
     args.stockline = os.path.abspath(args.stockline)
     args.bad_h5 = os.path.abspath(args.bad_h5)
     args.read_all = os.path.abspath(args.read_all) if args.read_all else None
@@ -816,9 +921,9 @@ def main():
         p0 = time.time()
         tt = Tally()
         if part == "configs":
-            part_configs(args, tt, args.limit)
+            part_configs(args, tt, args.limit if args.limit_configs is None else args.limit_configs)
         elif part == "data":
-            part_data(args, tt, args.limit)
+            part_data(args, tt, args.limit if args.limit_data is None else args.limit_data)
         elif part == "outputs":
             part_outputs(args, tt)
         elif part == "disk":
@@ -831,6 +936,7 @@ def main():
         t.merge(tt)
     summary = {"inputs": t.inputs, "exit_codes": t.by_code, "crashes": t.crashes, "exit1_on_bad_input": t.exit1,
                "partial_files": t.partial, "overwritten_inputs": t.overwritten, "unnamed": t.unnamed,
+               "sanitizer_reports": t.reports if SANITIZER_LOGS else None,
                "failures": len(t.failures), "notes": t.skipped, "wall_s": round(time.time() - t0, 1),
                "parts": parts}
     for what, why, out in t.failures[:40]:
