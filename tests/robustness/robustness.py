@@ -474,16 +474,16 @@ def part_data(args, t, limit):
         return [plot]
 
     jobs = []
+    to_make = {}
     for kind, src in srcs.items():
         vdir = os.path.join(work, kind)
         os.makedirs(vdir)
+        # The files that make_bad_h5 makes are made only once the jobs are chosen (to_make), so that a sample
+        # (--limit) costs only the files it uses.
         variants = []
         for k, (label, op) in enumerate(h5_variants(args, src, rng, 12 if kind in ("charging", "calibration") else 5)):
             p = os.path.join(vdir, "v%04d.h5" % k)
-            code, out = run([args.bad_h5, "make", src, p] + op)
-            if code != 0:
-                t.skipped.append("%s: %s not made (%s)" % (kind, label, out.strip()[:100]))
-                continue
+            to_make[p] = (kind, label, [src, p] + op)
             variants.append((label, p))
         # Wrong schema: the file's `kind` names another kind of result (plot then looks for objects that
         # are not there).
@@ -491,10 +491,7 @@ def part_data(args, t, limit):
             if other == kind:
                 continue
             p = os.path.join(vdir, "kind_%s.h5" % other.replace("-", "_"))
-            code, out = run([args.bad_h5, "make", src, p, "attr-text", "/", "kind=" + other])
-            if code != 0:
-                t.skipped.append("%s: kind=%s not made (%s)" % (kind, other, out.strip()[:100]))
-                continue
+            to_make[p] = (kind, "kind=%s" % other, [src, p, "attr-text", "/", "kind=" + other])
             variants.append(("kind=%s" % other, p))
         variants += byte_variants(src, rng, 30 if kind in ("charging", "calibration") else 10, vdir, kind)
         for label, p in variants:
@@ -514,6 +511,20 @@ def part_data(args, t, limit):
     total = len(jobs)
     if limit and limit < total:
         jobs = (random.Random(args.seed) if args.seed is not None else rng).sample(jobs, limit)
+
+    def make(p):
+        kind, label, argv = to_make[p]
+        code, out = run([args.bad_h5, "make"] + argv)
+        return p, code == 0, "%s: %s not made (%s)" % (kind, label, out.strip()[:100])
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
+        needed = sorted({j[2] for j in jobs if j[2] in to_make})
+        unmade = set()
+        for p, ok, why in ex.map(make, needed):
+            if not ok:
+                unmade.add(p)
+                t.skipped.append(why)
+    jobs = [j for j in jobs if j[2] not in unmade]
     # Every damaged HDF5 file of the chosen jobs, read object by object (read_all_h5): each read returns or
     # is an InputError.
     h5_files = sorted({j[2] for j in jobs if j[2].endswith(".h5")})
