@@ -67,6 +67,8 @@ TEST(Demo, RunsEndToEndAndTheModelBeatsTheBaselines) {
   EXPECT_TRUE(vs.at("floor_known").get<bool>());
   const double floor = vs.at("mean_er_circle").at("floor").get<double>();
   const double one_step = vs.at("mean_er_circle").at("self-adaption 1step").get<double>();
+  // Grown one step on the DEM's previous line, the model beats taking that line as the prediction.
+  EXPECT_LT(one_step, vs.at("mean_er_circle").at("do-nothing").get<double>());
   auto pct = [](double x) {
     std::ostringstream o;
     o << std::fixed << std::setprecision(1) << 100.0 * x << " %";
