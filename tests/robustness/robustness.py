@@ -51,6 +51,7 @@ class Tally:
         self.overwritten = 0
         self.unnamed = 0
         self.reports = 0
+        self.suppressed = 0
         self.skipped = []
 
     def fail(self, what, why, out=""):
@@ -67,6 +68,7 @@ class Tally:
         self.overwritten += other.overwritten
         self.unnamed += other.unnamed
         self.reports += other.reports
+        self.suppressed += other.suppressed
         self.skipped += other.skipped
 
 
@@ -87,11 +89,17 @@ SANITIZER_EXIT = 86
 _case_ids = iter(range(1, 1 << 40))
 
 
+# lsan.supp: the leaks shown to be inside libhdf5 and harmless, with the reason beside each; they are matched
+# by function, so allocation stacks are unwound in full (libhdf5 has no frame pointers).
+LSAN_SUPPRESSIONS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "lsan.supp")
+
+
 def sanitizer_env(prefix):
     common = "halt_on_error=1:exitcode=%d:log_path=%s:print_summary=1" % (SANITIZER_EXIT, prefix)
-    return {"ASAN_OPTIONS": common + ":abort_on_error=0:detect_leaks=1:allocator_may_return_null=0",
+    return {"ASAN_OPTIONS": common + ":abort_on_error=0:detect_leaks=1:allocator_may_return_null=0"
+                                     ":fast_unwind_on_malloc=0",
             "UBSAN_OPTIONS": common + ":print_stacktrace=1",
-            "LSAN_OPTIONS": common}
+            "LSAN_OPTIONS": common + ":suppressions=" + LSAN_SUPPRESSIONS}
 
 
 def sanitizer_reports(prefix):
@@ -120,8 +128,17 @@ def run(cmd, cwd=None, timeout=120, env=None):
         code, out = "not-run", str(x)
     if prefix:
         reports = [r for r in sanitizer_reports(prefix) if not r.endswith(".cmd")]
+        real = 0
         for r in reports:
-            out += "\n[sanitizer report %s]\n" % r + open(r, errors="replace").read()
+            text = open(r, errors="replace").read()
+            if re.search(r"ERROR: |runtime error:", text):
+                out += "\n[sanitizer report %s]\n" % r + text
+                real += 1
+            else:  # only LeakSanitizer's list of the suppressions it used (lsan.supp)
+                out += "\n[sanitizer suppressed %s]\n" % r
+        if not real:
+            for r in reports:
+                os.rename(r, r + ".suppressed")
         if not reports:
             os.remove(prefix + ".cmd")
     return code, out
@@ -154,6 +171,8 @@ def check_case(t, what, cmd, allowed, names, inputs=(), out_dir=None, cwd=None, 
         return code, out
     if "[sanitizer report " in out:
         t.reports += 1
+    if "[sanitizer suppressed " in out:
+        t.suppressed += 1
     if code < 0 or code >= 128 or code == SANITIZER_EXIT or any(m in out for m in CRASH_MARKS):
         t.crashes += 1
         t.fail(what, "crash (exit %s)" % code, out)
@@ -948,6 +967,7 @@ def main():
     summary = {"inputs": t.inputs, "exit_codes": t.by_code, "crashes": t.crashes, "exit1_on_bad_input": t.exit1,
                "partial_files": t.partial, "overwritten_inputs": t.overwritten, "unnamed": t.unnamed,
                "sanitizer_reports": t.reports if SANITIZER_LOGS else None,
+               "cases_with_suppressed_leaks": t.suppressed if SANITIZER_LOGS else None,
                "failures": len(t.failures), "notes": t.skipped, "wall_s": round(time.time() - t0, 1),
                "parts": parts}
     for what, why, out in t.failures[:40]:
