@@ -118,3 +118,87 @@ for reading in ("circle", "cumulative"):
                                                 for c in cols) + ",,,")
 PY
 }
+
+# dem_stage DIR SEED RESULT.h5 [TIME]: a DEM charging result made elsewhere (not by dem_run) staged as DIR/sSEED
+# for the functions here: DIR/sSEED.h5 links to RESULT.h5; DIR/sSEED.json holds what they read of a `simulate
+# --json` summary (the bulk density, each circle's packing height and angles), taken from the result's HDF5;
+# DIR/sSEED.time the run's user / system / wall seconds from TIME: a log ending in `/usr/bin/time -v` output
+# or a "%U %S %e" file as dem_run writes it (without TIME: "nan nan nan").
+dem_stage() {
+  local dir=$1 s=$2 h5 tf=${4:-}
+  h5=$(realpath "$3")
+  mkdir -p "$dir"
+  ln -sfn "$h5" "$dir/s$s.h5"
+  python3 - "$h5" "$s" <<'PY' > "$dir/s$s.json"
+import json, subprocess, sys
+h5, seed = sys.argv[1], int(sys.argv[2])
+def value(obj, attr=False):
+    txt = subprocess.run(["h5dump", "-m", "%.17g", "-y", "-w", "0", "-a" if attr else "-d", obj, h5],
+                         check=True, capture_output=True, text=True).stdout
+    return float(txt.split("DATA {", 1)[1].split("}", 1)[0].strip())
+n = int(value("/circles_done", True))
+circles = [{"packing_height_m": value(f"/circles/{k:03d}/packing_height"),
+            "phi_in_deg": value(f"/circles/{k:03d}/phi_in"), "phi_out_deg": value(f"/circles/{k:03d}/phi_out")}
+           for k in range(1, n + 1)]
+print(json.dumps({"bulk_density_kg_per_m3": value("/bulk_density_kg_per_m3", True), "circles": circles,
+                  "circles_done": n, "out": h5, "seed": seed}))
+PY
+  if [ -z "$tf" ]; then
+    echo "nan nan nan" > "$dir/s$s.time"
+  elif grep -q 'User time (seconds):' "$tf"; then
+    awk -F': ' '/User time \(seconds\)/ {u = $2} /System time \(seconds\)/ {s = $2}
+      /Elapsed \(wall clock\)/ {n = split($NF, p, ":"); e = 0; for (i = 1; i <= n; i++) e = 60 * e + p[i]}
+      END {print u, s, e}' "$tf" > "$dir/s$s.time"
+  else
+    cp "$tf" "$dir/s$s.time"
+  fi
+}
+
+# cross_validate DEMDIR OUTDIR SEED...: each seed in turn the reference, the laws refitted on the other seeds
+# (out of sample), the model on the reference's program, edges, density and initial line, the floor from the
+# other seeds (`validate --replica`); everything into OUTDIR/refSEED/ (v.json, v.h5, v.txt); on stdout every
+# circle and the means of each reference as CSV (circles_csv with the reference seed first).
+cross_validate() {
+  local dem=$1 base=$2 s t first=1 out
+  shift 2
+  for s in "$@"; do
+    local others=() reps=()
+    for t in "$@"; do [ "$t" != "$s" ] && others+=("$t") && reps+=("$dem/s$t.h5"); done
+    out=$base/ref$s
+    mkdir -p "$out"
+    refit_laws "$dem" "${others[@]}"
+    growth_cfg "$dem/s$s.h5" > "$out/growth.toml"
+    "$bin" growth "$out/growth.toml" -q --out "$out/model.h5" > /dev/null 2> "$out/growth.txt"
+    "$bin" validate "$out/model.h5" "$dem/s$s.h5" --replica "${reps[@]}" --out "$out/v.h5" --json \
+      > "$out/v.json" 2> "$out/v.txt"
+    if [ $first = 1 ]; then
+      circles_csv "$out/v.json" | sed "1s/^/reference_seed,/; 2,\$s/^/$s,/"
+      first=0
+    else
+      circles_csv "$out/v.json" "$s,"
+    fi
+  done
+}
+
+# means_csv LABEL LABEL_VALUE:CPU_S:VALIDATE.json ...: the means of each `validate --json` answer, both readings
+# of V, one row per answer and reading, as CSV on stdout: LABEL (the first column's name, e.g. N or
+# reference_seed), the reading, the reference's CPU seconds, every mean Er and the largest floor and split floor.
+means_csv() {
+  python3 - "$@" <<'PY'
+import json, sys
+cols = ["floor", "floor-1step", "floor-split", "floor-split-1step", "do-nothing", "self-adaption free",
+        "self-adaption 1step", "one-line free", "one-line 1step", "two-line free", "two-line 1step"]
+name = lambda c: c.replace(" ", "_").replace("-", "_") + "_pct"
+print(sys.argv[1] + ",reading,reference_cpu_s," + ",".join(name(c) for c in cols)
+      + ",max_floor_pct,max_floor_split_pct")
+for arg in sys.argv[2:]:
+    label, cpu, path = arg.split(":", 2)
+    j = json.load(open(path))
+    for reading in ("circle", "cumulative"):
+        m, er = j["mean_er_" + reading], j["er_" + reading]
+        mx = lambda c: f"{100 * max(er[c]):.1f}" if c in er else "nan"
+        print(f"{label},{reading},{float(cpu):.0f},"
+              + ",".join(f"{100 * m[c]:.1f}" if c in m and m[c] is not None else "nan" for c in cols)
+              + f",{mx('floor')},{mx('floor-split')}")
+PY
+}

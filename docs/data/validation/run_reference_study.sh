@@ -52,54 +52,19 @@ done
 } > "$here/quick-NA-3-quarter-circles.csv"
 
 # ---- full size distribution, 10 deg sector: each seed the reference, laws from the others ----
-out=$out0/full
-first=1
-for s in "${fseeds[@]}"; do
-  others=()
-  for t in "${fseeds[@]}"; do [ "$t" != "$s" ] && others+=("$t"); done
-  mkdir -p "$out/ref$s"
-  out=$out0/full/ref$s
-  refit_laws "$out0/full/dem" "${others[@]}"
-  growth_cfg "$out0/full/dem/s$s.h5" > "$out/growth.toml"
-  "$bin" growth "$out/growth.toml" -q --out "$out/model.h5" > /dev/null
-  reps=()
-  for t in "${others[@]}"; do reps+=("$out0/full/dem/s$t.h5"); done
-  "$bin" validate "$out/model.h5" "$out0/full/dem/s$s.h5" --replica "${reps[@]}" --out "$out/v.h5" --json \
-    > "$out/v.json" 2> "$out/v.txt"
-  if [ $first = 1 ]; then
-    circles_csv "$out/v.json" | sed "1s/^/reference_seed,/; 2,\$s/^/$s,/"
-    first=0
-  else
-    circles_csv "$out/v.json" "$s,"
-  fi
-  out=$out0/full
-done > "$here/full-NA-3-sector-circles.csv"
-# Means per reference size (quarter) and per reference seed (full), both readings, with the CPU cost.
-python3 - "$out0" "$here" "${#q[@]}" "${fseeds[@]}" <<'PY'
-import csv, json, sys
-out, here, nq, fseeds = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
-cols = ["floor", "floor-1step", "floor-split", "floor-split-1step", "do-nothing", "self-adaption free",
-        "self-adaption 1step", "one-line free", "one-line 1step", "two-line free", "two-line 1step"]
-name = lambda c: c.replace(" ", "_").replace("-", "_") + "_pct"
-def row(j, reading):
-    m, er = j["mean_er_" + reading], j["er_" + reading]
-    mx = lambda c: f"{100 * max(er[c]):.1f}" if c in er else "nan"
-    return (",".join(f"{100 * m[c]:.1f}" if c in m and m[c] is not None else "nan" for c in cols)
-            + f",{mx('floor')},{mx('floor-split')}")
-cpu = lambda f: [float(r["cpu_s"]) for r in csv.DictReader(open(f))]
-qc = cpu(f"{here}/quick-NA-3-quarter-dem-runs.csv")
-with open(f"{here}/quick-NA-3-quarter-floors.csv", "w") as f:
-    f.write("N,reading,reference_cpu_s," + ",".join(name(c) for c in cols) + ",max_floor_pct,max_floor_split_pct\n")
-    for n in range(1, nq + 1):
-        j = json.load(open(f"{out}/quarter/v-N{n}.json"))
-        for r in ("circle", "cumulative"):
-            f.write(f"{n},{r},{sum(qc[:n]):.0f}," + row(j, r) + "\n")
-fc = dict(zip(fseeds, cpu(f"{here}/full-NA-3-sector-dem-runs.csv")))
-with open(f"{here}/full-NA-3-sector-means.csv", "w") as f:
-    f.write("reference_seed,reading,reference_cpu_s," + ",".join(name(c) for c in cols) + ",max_floor_pct,max_floor_split_pct\n")
-    for s in fseeds:
-        j = json.load(open(f"{out}/full/ref{s}/v.json"))
-        for r in ("circle", "cumulative"):
-            f.write(f"{s},{r},{fc[s]:.0f}," + row(j, r) + "\n")
-PY
-echo "study written to $out0; summaries in $here"
+cross_validate "$out0/full/dem" "$out0/full" "${fseeds[@]}" > "$here/full-NA-3-sector-circles.csv"
+out=$out0
+# Means per reference size (quarter; the CPU of the N quarters) and per reference seed (full), both readings.
+mapfile -t qc < <(tail -n +2 "$here/quick-NA-3-quarter-dem-runs.csv" | cut -d, -f2)
+args=()
+cum=0
+for n in $(seq 1 ${#q[@]}); do
+  cum=$(python3 -c "print($cum + ${qc[n - 1]})")
+  args+=("$n:$cum:$out/quarter/v-N$n.json")
+done
+means_csv N "${args[@]}" > "$here/quick-NA-3-quarter-floors.csv"
+mapfile -t fc < <(tail -n +2 "$here/full-NA-3-sector-dem-runs.csv" | cut -d, -f2)
+args=()
+for i in "${!fseeds[@]}"; do args+=("${fseeds[i]}:${fc[i]}:$out/full/ref${fseeds[i]}/v.json"); done
+means_csv reference_seed "${args[@]}" > "$here/full-NA-3-sector-means.csv"
+echo "study written to $out; summaries in $here"
