@@ -4,6 +4,8 @@
 //   pour     a polydisperse coke stream from a box source into a box with a wall rotating about z (EPSD
 //            rolling, insertion, moving wall, re-sorts and rebuilds), 0.12 s
 //   settled  800 particles dropped into a box and left to settle, 0.25 s, then 2 000 more steps
+//   active   the active set: 1 800 particles settle in a box beside a turning ramp (freezes, wall wakes),
+//            then a stream pours onto the bed (speed and force wakes, the depth rule), 0.23 s
 // The thread count comes from OMP_NUM_THREADS.
 #include <cstdio>
 #include <cstring>
@@ -63,11 +65,46 @@ void settled(const char* out) {
   sim.write_checkpoint(out);
 }
 
+void active(const char* out) {
+  SimulationSettings s;
+  s.seed = 17;
+  s.active_set.enabled = true;
+  s.active_set.every_steps = 10;
+  s.active_set.wake_depth_m = 0.003;
+  Simulation sim(s);
+  const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
+  const MaterialId steel = sim.add_material({"steel", 70e9, 0.3, 7800});
+  sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
+  sim.set_interaction(coke, steel, {0.17, 0.50, 0.30, 0.64});
+  box(sim, 0.04, steel);
+  // A shallow ramp in the x+ side of the box turning slowly about a vertical axis: particles on it keep
+  // moving and frozen particles it reaches wake.
+  const WallId ramp = sim.add_wall({PlaneWall{{0.025, 0, 0}, {-0.3, 0, 1}}, Motion::fixed(), steel, "ramp"});
+  sim.set_wall_motion(ramp, Motion::rotation({0.04, 0, 0}, {0, 0, 1}, 0.3));
+  sim.fill_region(BoxRegion{{-0.04, -0.04, 0.0}, {0.02, 0.04, 0.04}}, SizeDistribution::coke_table2(1.2),
+                  coke, 1800, 9);
+  sim.run(0.15);
+  SourceSpec src;
+  src.region = BoxRegion{{-0.02, -0.02, 0.05}, {0.02, 0.02, 0.07}};
+  src.sizes = SizeDistribution::coke_table2(1.2);
+  src.material = coke;
+  src.mass_rate_kg_per_s = 0.1;
+  src.total_mass_kg = 0.004;
+  src.velocity = {0.0, 0, -0.5};
+  src.velocity_jitter_m_per_s = 0.05;
+  sim.add_source(src);
+  sim.run(0.23);
+  std::fprintf(stderr, "golden_engine active: %zu particles, %zu frozen, %lld freezes, %lld wakes\n",
+               sim.particles().size(), sim.frozen_count(), static_cast<long long>(sim.freeze_events()),
+               static_cast<long long>(sim.wake_events()));
+  sim.write_checkpoint(out);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::fprintf(stderr, "usage: golden_engine pour|settled OUT.h5\n");
+    std::fprintf(stderr, "usage: golden_engine pour|settled|active OUT.h5\n");
     return 2;
   }
   try {
@@ -75,6 +112,8 @@ int main(int argc, char** argv) {
       pour(argv[2]);
     else if (std::strcmp(argv[1], "settled") == 0)
       settled(argv[2]);
+    else if (std::strcmp(argv[1], "active") == 0)
+      active(argv[2]);
     else {
       std::fprintf(stderr, "golden_engine: unknown scene %s\n", argv[1]);
       return 2;
