@@ -189,6 +189,12 @@ struct ThreadPartition {
   std::vector<std::int64_t> ranges;
   std::vector<std::uint32_t> xrow_start, xcol_start, xcol_slot;
   std::vector<Vec3> pair_f, pair_tj;  // per cross slot: force on i and torque on j
+  // Active set: the frozen tail [tail_from, n) (Impl::pass_end at the rebuild, for n = tail_size
+  // particles) has empty rows and no walls; of it only the particles listed as some row's partner
+  // (tail_touched, ascending) can receive a force. The others keep the force of their weight and no
+  // torque, set once at the rebuild, and the force pass skips them. tail_from = -1: no tail.
+  std::size_t tail_from = static_cast<std::size_t>(-1), tail_size = 0;
+  std::vector<std::uint32_t> tail_touched;
 };
 
 // What the last force evaluation found (force_kernel.cpp).
@@ -292,6 +298,7 @@ struct Simulation::Impl {
   void carry_history();
   // force_kernel.cpp
   void partition_work();
+  void set_frozen_tail();  // at a rebuild, after the partition
   void evaluate_forces(double dt_hist, bool kick);
   // periodic.cpp
   void wrap_periodic();

@@ -61,6 +61,10 @@ struct PassInput {
   detail::Periodic per;
   const std::uint8_t* __restrict frozen = nullptr;  // p.flags with the active set on, else null
   std::int64_t rows_end = 0;  // beyond: frozen particles with empty rows (Impl::pass_end)
+  // With a valid frozen tail (ThreadPartition::tail_from == rows_end): its particles that can receive a
+  // force, ascending; the rest of the tail is neither zeroed nor summed.
+  const std::uint32_t* tail = nullptr;
+  std::size_t ntail = 0;
   std::size_t nwalls;
   const WallRuntime* walls;
   std::uint64_t* wkey = nullptr;
@@ -276,7 +280,16 @@ struct ThreadPass {
   // there in row order, so the result does not depend on timing), else to the pair's cross slot.
   void run(std::int64_t i_lo, std::int64_t i_hi) {
     hi = static_cast<std::uint32_t>(i_hi);
-    for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
+    if (in.tail) {
+      for (std::int64_t i = i_lo, ie = std::min(i_hi, in.rows_end); i < ie; ++i)
+        in.fo[i] = Vec3{}, in.to[i] = Vec3{};
+      const std::uint32_t* t0 =
+          std::lower_bound(in.tail, in.tail + in.ntail, static_cast<std::uint32_t>(i_lo));
+      for (const std::uint32_t* t = t0; t < in.tail + in.ntail && *t < hi; ++t)
+        in.fo[*t] = Vec3{}, in.to[*t] = Vec3{};
+    } else {
+      for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
+    }
     for (std::int64_t i = i_lo, ie = std::min(i_hi, in.rows_end); i < ie; ++i) {
       const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
       const double ri = in.rad[i], mi = in.mass[i];
@@ -315,6 +328,8 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   in.per = s.periodic;
   if (s.active.on) in.frozen = p.flags.data();
   in.rows_end = static_cast<std::int64_t>(s.pass_end());
+  const bool tail = s.active.on && s.part.tail_from == s.pass_end() && s.part.tail_size == p.size();
+  if (tail) in.tail = s.part.tail_touched.data(), in.ntail = s.part.tail_touched.size();
   in.nwalls = s.walls.size();
   in.walls = s.walls.data();
 
@@ -371,14 +386,20 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     const double wake2 = s.active.wake_force2;
     const bool marks = s.active.wake_mark.size() == static_cast<std::size_t>(n);
     bool any_wake = false;
+    // With a frozen tail only [0, rows_end) and the tail's touched particles are visited (k beyond rows_end
+    // indexes the touched list); every particle is done on its own, so the partition does not matter.
+    const std::int64_t ne = tail ? in.rows_end + static_cast<std::int64_t>(in.ntail) : n;
+    const std::uint32_t* __restrict tt = in.tail;
+    const std::int64_t re = in.rows_end;
 #pragma omp parallel for schedule(static) num_threads(team) reduction(|| : any_wake) if (n > kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t k = 0; k < ne; ++k) {
+      const std::int64_t i = tail && k >= re ? static_cast<std::int64_t>(tt[k - re]) : k;
       const bool fz = (fl[i] & ParticleStore::kFrozen) != 0;
       Vec3 F = fz ? fo[i] : fo[i] + g * mass[i], T = to[i];
       if (gather)
-        for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-          F -= pf[xsl[k]];
-          T += ptj[xsl[k]];
+        for (std::uint32_t c = xcs[i]; c < xcs[i + 1]; ++c) {
+          F -= pf[xsl[c]];
+          T += ptj[xsl[c]];
         }
       if (fz) {
         if (marks && norm2(F) > wake2) {
@@ -501,6 +522,34 @@ void Simulation::Impl::partition_work() {
   detail::transpose(partner, n, part.xcol_start, part.xcol_slot);
   part.pair_f.resize(partner.size());
   part.pair_tj.resize(partner.size());
+  set_frozen_tail();
+}
+
+// The frozen tail of the force pass (ThreadPartition::tail_touched): the particles from pass_end() on that
+// are some row's partner. The others get now what the pass would give them at every step, their weight
+// and no torque (0 + g m, the same arithmetic), and are skipped until the next rebuild.
+void Simulation::Impl::set_frozen_tail() {
+  const std::size_t n = p.size();
+  part.tail_from = static_cast<std::size_t>(-1);
+  part.tail_touched.clear();
+  if (!active.on || n != active.end_of_size) return;
+  const std::size_t pe = pass_end();
+  if (pe >= n) return;
+  std::vector<std::uint8_t> listed(n - pe, 0);
+  const std::size_t np = nl.row_start.size() == n + 1 ? nl.row_start[n] : 0;
+  for (std::size_t q = 0; q < np; ++q)
+    if (const std::uint32_t j = nl.nbr[q]; j >= pe && j < n) listed[j - pe] = 1;
+  const Vec3 g = settings.gravity;
+  for (std::size_t i = pe; i < n; ++i) {
+    if (listed[i - pe]) {
+      part.tail_touched.push_back(static_cast<std::uint32_t>(i));
+    } else {
+      p.f[i] = Vec3{} + g * p.mass[i];
+      p.t[i] = Vec3{};
+    }
+  }
+  part.tail_from = pe;
+  part.tail_size = n;
 }
 
 }  // namespace stockline::dem

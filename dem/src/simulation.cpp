@@ -214,7 +214,7 @@ std::size_t Simulation::memory_bytes() const {
   const detail::NeighbourList& nl = s.nl;
   m += b(nl.row_start) + b(nl.nbr) + b(nl.col_start) + b(nl.col_pair) + b(nl.pair_active) + b(s.part.pair_f) +
        b(s.part.pair_tj) + b(s.part.xrow_start) + b(s.part.xcol_start) + b(s.part.xcol_slot) +
-       b(nl.grid.cell_of) + b(nl.grid.cell_start) + b(nl.grid.cell_items);
+       b(s.part.tail_touched) + b(nl.grid.cell_of) + b(nl.grid.cell_start) + b(nl.grid.cell_items);
   // Scratch kept between rebuilds counts too.
   m += s.p.scratch_bytes() + b(nl.index_of_id);
   m += b(s.active.rest_s) + b(s.active.wake_mark);
