@@ -236,8 +236,14 @@ void Simulation::Impl::apply_wakes() {
   active.wake_pending = false;
   const std::size_t n = std::min(p.size(), active.wake_mark.size());
   const bool depth = prepare_depth();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!active.wake_mark[i]) continue;
+  // Pass 2 marks only the particles it visits: with a frozen tail, [0, pass_end) and the tail's listed
+  // particles (ascending, so the order of the wakes is the same as that of a scan of all).
+  const bool tail = part.tail_from == pass_end() && part.tail_size == p.size();
+  const std::size_t head = tail ? std::min(n, part.tail_from) : n;
+  const std::size_t nt = tail ? part.tail_touched.size() : 0;
+  for (std::size_t k = 0; k < head + nt; ++k) {
+    const std::size_t i = k < head ? k : part.tail_touched[k - head];
+    if (i >= n || !active.wake_mark[i]) continue;
     active.wake_mark[i] = 0;
     if (!frozen(p, i) || (depth && deep(i))) continue;
     p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);

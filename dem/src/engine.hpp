@@ -195,6 +195,10 @@ struct ThreadPartition {
   // torque, set once at the rebuild, and the force pass skips them. tail_from = -1: no tail.
   std::size_t tail_from = static_cast<std::size_t>(-1), tail_size = 0;
   std::vector<std::uint32_t> tail_touched;
+  // Whether every particle has one material, found at the rebuild for uniform_size particles
+  // (particles_mutable, which may change materials, resets uniform_size).
+  bool uniform = false;
+  std::size_t uniform_size = static_cast<std::size_t>(-1);
 };
 
 // What the last force evaluation found (force_kernel.cpp).
@@ -299,6 +303,7 @@ struct Simulation::Impl {
   // force_kernel.cpp
   void partition_work();
   void set_frozen_tail();  // at a rebuild, after the partition
+  bool all_one_material() const;
   void evaluate_forces(double dt_hist, bool kick);
   // periodic.cpp
   void wrap_periodic();

@@ -444,12 +444,9 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
 }  // namespace
 
 void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
-  // One material for all particles (a scan of 2 bytes per particle, checked at every evaluation since
-  // materials may be changed between steps).
-  const MaterialId* mat = p.material.data();
-  const std::size_t n = p.size();
-  bool uniform = n > 0;
-  for (std::size_t i = 1; i < n; ++i) uniform &= mat[i] == mat[0];
+  // One material for all particles: found at the rebuild, or here when the particles changed since (a scan
+  // of 2 bytes per particle; at every step it was 7 % of a mostly frozen 60 000-particle bed's step).
+  const bool uniform = part.uniform_size == p.size() ? part.uniform : all_one_material();
   std::visit(
       [&](auto& L) {
         using Law = typename std::decay_t<decltype(L)>::LawType;
@@ -523,6 +520,16 @@ void Simulation::Impl::partition_work() {
   part.pair_f.resize(partner.size());
   part.pair_tj.resize(partner.size());
   set_frozen_tail();
+  part.uniform = all_one_material();
+  part.uniform_size = n;
+}
+
+bool Simulation::Impl::all_one_material() const {
+  const MaterialId* mat = p.material.data();
+  const std::size_t n = p.size();
+  bool uniform = n > 0;
+  for (std::size_t i = 1; i < n; ++i) uniform &= mat[i] == mat[0];
+  return uniform;
 }
 
 // The frozen tail of the force pass (ThreadPartition::tail_touched): the particles from pass_end() on that

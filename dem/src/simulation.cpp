@@ -186,6 +186,7 @@ const ParticleStore& Simulation::particles() const { return impl_->p; }
 ParticleStore& Simulation::particles_mutable() {
   impl_->health.input_since_check = true;
   impl_->active.end_of_size = static_cast<std::size_t>(-1);  // flags may change: loop over all
+  impl_->part.uniform_size = static_cast<std::size_t>(-1);   // and materials: scan them again
   return impl_->p;
 }
 double Simulation::time() const { return impl_->time; }
