@@ -494,7 +494,8 @@ void Simulation::Impl::partition_work() {
              (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
     };
     double total = 0.0;
-    for (std::size_t i = 0; i < n; ++i) total += weight(i);
+    if (T > 1)
+      for (std::size_t i = 0; i < n; ++i) total += weight(i);
     double acc = 0.0;
     int t = 1;
     for (std::size_t i = 0; i < n && t < T; ++i) {
@@ -508,7 +509,8 @@ void Simulation::Impl::partition_work() {
   part.xrow_start.assign(n + 1, 0);
   std::vector<std::uint32_t> partner;  // second particle of each slot
   std::size_t t = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  // One range: no cross pairs (every partner is local).
+  for (std::size_t i = 0; i < n && ranges.size() > 2; ++i) {
     while (static_cast<std::int64_t>(i) >= ranges[t + 1]) ++t;
     const auto hi = static_cast<std::uint32_t>(ranges[t + 1]);
     part.xrow_start[i] = static_cast<std::uint32_t>(partner.size());
