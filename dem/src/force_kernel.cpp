@@ -489,7 +489,11 @@ void Simulation::Impl::partition_work() {
     detail::with_history(law, [&](auto& L) {
       if (L.wall_key.size() == n * kWallSlots) wkey = L.wall_key.data();
     });
+    // The active set's frozen tail (beyond pass_end: empty rows, no walls) costs next to nothing in this
+    // pass: weighted as a particle, a large frozen bed took most of the second thread's share.
+    const std::size_t tail = active.on && n == active.end_of_size ? pass_end() : n;
     auto weight = [&](std::size_t i) {
+      if (i >= tail) return 0.0;
       return kParticleWeight + (row_start[i + 1] - row_start[i]) +
              (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
     };
