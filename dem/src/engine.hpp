@@ -157,10 +157,11 @@ struct NeighbourList {
   bool needs_rebuild = true;
   std::int64_t rebuild_count = 0;
   CellGrid grid;
-  // Scratch kept between calls: the per-block partner buffers, the particle index by stable id (for
-  // carrying the history).
+  // Scratch kept between calls: the per-block partner buffers (their size is the room kept, not the
+  // partners found), the particle index by stable id (for carrying the history).
   std::vector<std::vector<std::uint32_t>> found;
   std::vector<std::uint32_t> index_of_id;
+  std::vector<double> soa;  // the search's positions x, y, z and radii, n each (AVX-512 builds)
 
   // Maps every stable id in `id` to its index. The map is only ever grown: entries of ids no longer present
   // fail the check against `id` in index_of.

@@ -8,6 +8,14 @@
 
 #include "engine.hpp"
 
+// The candidate test of the pair search in AVX-512 (compiled with -march=native on a CPU that has it).
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define STOCKLINE_SEARCH_AVX512 1
+#else
+#define STOCKLINE_SEARCH_AVX512 0
+#endif
+
 namespace stockline::dem {
 
 using detail::kParallelMin;
@@ -233,7 +241,30 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
   const std::uint8_t* const flags = active.on ? p.flags.data() : nullptr;
   const std::size_t nc = static_cast<std::size_t>(nx) * ny * nz;
   const std::size_t groups = g.groups;
-  auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+  // The partners of row i are appended to out[used..), out grown as needed (its size is the room kept
+  // between calls, `used` what is filled).
+  auto room = [](std::vector<std::uint32_t>& out, std::size_t need) {
+    if (out.size() < need) out.resize(std::max(need, 2 * out.size()));
+    return out.data();
+  };
+#if STOCKLINE_SEARCH_AVX512
+  // The positions and radii as separate arrays, for the vector loop over a run of candidates.
+  if (contiguous) {
+    nl.soa.resize(4 * n);
+    double* sv = nl.soa.data();
+    for (std::size_t k = 0; k < n; ++k) {
+      sv[k] = pos[k].x;
+      sv[n + k] = pos[k].y;
+      sv[2 * n + k] = pos[k].z;
+      sv[3 * n + k] = p.radius[k];
+    }
+  }
+  const double* __restrict sx = nl.soa.data();
+  const double* __restrict sy = sx + n;
+  const double* __restrict sz = sy + n;
+  const double* __restrict sr = sz + n;
+#endif
+  auto visit_row = [&](std::size_t i, std::vector<std::uint32_t>& out, std::size_t& used) {
     const std::uint8_t* __restrict frz = flags && (flags[i] & ParticleStore::kFrozen) ? flags : nullptr;
     if (frz && contiguous) return;
     const Vec3 xi = pos[i];
@@ -252,59 +283,93 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
       const double lo = k * h, hi = lo + h;
       return c < lo ? lo - c : (c > hi ? c - hi : 0.0);
     };
+    // Squared gaps in x of the cells x0..x1, once per particle (cut <= h: at most 4 cells).
+    double gx2_tab[4];
+    for (int x = x0; x <= x1 && x - x0 < 4; ++x) gx2_tab[x - x0] = gap(a.x, x) * gap(a.x, x);
+    auto gx2 = [&](int x) { return x - x0 < 4 ? gx2_tab[x - x0] : gap(a.x, x) * gap(a.x, x); };
+    // The rows of cells (z, y) within the cut-off, in increasing order, from row (zs, ys) on; body(row, gyz2)
+    // gets the index of the row's cell x = 0 and the squared gap in y and z.
+    auto rows = [&](int zs, int ys, auto&& body) {
+      for (int z = zs; z <= z1; ++z) {
+        const double gz = gap(a.z, z), gz2 = gz * gz;
+        if (gz2 > cut2) continue;
+        for (int y = z == zs ? ys : y0; y <= y1; ++y) {
+          const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
+          if (gyz2 > cut2) continue;
+          body((static_cast<std::size_t>(z) * ny + y) * nx, gyz2);
+        }
+      }
+    };
     const auto first = static_cast<std::uint32_t>(i) + 1;
     const Vec3* __restrict xs = pos.data();
     const double* __restrict rs = p.radius.data();
     if (contiguous) {
-      // The cells x0..x1 of a row of cells are adjacent in the index order: one run per group.
-      for (std::size_t base = 0; base < groups * nc; base += nc)
-        for (int z = z0; z <= z1; ++z) {
-          const double gz = gap(a.z, z), gz2 = gz * gz;
-          if (gz2 > cut2) continue;
-          for (int y = y0; y <= y1; ++y) {
-            const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
-            if (gyz2 > cut2) continue;
-            const std::size_t row = base + (static_cast<std::size_t>(z) * ny + y) * nx;
-            std::uint32_t k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
-            for (int x = x0; x <= x1 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; ++x)
-              k0 = cell_start[row + x + 1];
-            for (int x = x1; x >= x0 && gyz2 + gap(a.x, x) * gap(a.x, x) > cut2; --x)
-              k1 = cell_start[row + x];
-            k0 = std::max(k0, first);
-            if (k0 >= k1) continue;
-            std::size_t m = out.size();
-            out.resize(m + (k1 - k0));
-            std::uint32_t* __restrict o = out.data();
-            for (std::uint32_t j = k0; j < k1; ++j) {
-              const double rr = ri + rs[j];
-              o[m] = j;
-              m += norm2(xs[j] - xi) < rr * rr;
-            }
-            out.resize(m);
+      // The cells x0..x1 of a row of cells are adjacent in the index order: one run per group. In the
+      // group of i, the rows before i's own hold only indices below i and are not visited.
+      const std::size_t cyz = g.cell_of[i] / static_cast<std::size_t>(nx);
+      const int cz = static_cast<int>(cyz / static_cast<std::size_t>(ny));
+      const int cy = static_cast<int>(cyz % static_cast<std::size_t>(ny));
+      for (std::size_t base = 0; base < groups * nc; base += nc) {
+        const bool own = base == 0;
+        const int zs = own ? std::max(z0, cz) : z0;
+        const int ys = own && zs == cz ? std::max(y0, cy) : y0;
+        rows(zs, ys, [&](std::size_t r, double gyz2) {
+          const std::size_t row = base + r;
+          int xa = x0, xb = x1;
+          while (xa <= xb && gyz2 + gx2(xa) > cut2) ++xa;
+          while (xb >= xa && gyz2 + gx2(xb) > cut2) --xb;
+          const std::uint32_t k0 = std::max(cell_start[row + xa], first), k1 = cell_start[row + xb + 1];
+          if (k0 >= k1) return;
+          std::uint32_t* __restrict o = room(out, used + (k1 - k0) + 8);
+          std::size_t m = used;
+#if STOCKLINE_SEARCH_AVX512
+          // Eight candidates at a time, the same operations in the same order as the scalar loop.
+          const __m512d vx = _mm512_set1_pd(xi.x), vy = _mm512_set1_pd(xi.y), vz = _mm512_set1_pd(xi.z);
+          const __m512d vr = _mm512_set1_pd(ri);
+          __m256i vj = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k0)),
+                                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+          for (std::uint32_t j = k0; j < k1; j += 8) {
+            const __mmask8 lm = k1 - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (k1 - j)) - 1u);
+            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sx + j), vx);
+            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sy + j), vy);
+            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sz + j), vz);
+            const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                             _mm512_mul_pd(dz, dz));
+            const __m512d rr = _mm512_add_pd(vr, _mm512_maskz_loadu_pd(lm, sr + j));
+            const __mmask8 keep = _mm512_mask_cmp_pd_mask(lm, d2, _mm512_mul_pd(rr, rr), _CMP_LT_OQ);
+            // Compressed in a register and stored whole (a compressing store to memory is slow on some CPUs);
+            // the lanes past the kept ones fall in the padding and are overwritten or cut.
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + m), _mm256_maskz_compress_epi32(keep, vj));
+            m += static_cast<std::size_t>(__builtin_popcount(keep));
+            vj = _mm256_add_epi32(vj, _mm256_set1_epi32(8));
           }
-        }
+#else
+          for (std::uint32_t j = k0; j < k1; ++j) {
+            const double rr = ri + rs[j];
+            o[m] = j;
+            m += norm2(xs[j] - xi) < rr * rr;
+          }
+#endif
+          used = m;
+        });
+      }
       return;
     }
-    for (int z = z0; z <= z1; ++z) {
-      const double gz = gap(a.z, z), gz2 = gz * gz;
-      if (gz2 > cut2) continue;
-      for (int y = y0; y <= y1; ++y) {
-        const double gy = gap(a.y, y), gyz2 = gz2 + gy * gy;
-        if (gyz2 > cut2) continue;
-        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-        for (int x = x0; x <= x1; ++x) {
-          const double gx = gap(a.x, x);
-          if (gyz2 + gx * gx > cut2) continue;
-          for (std::size_t cc = row + x; cc < groups * nc; cc += nc)
-            for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
-              const std::uint32_t j = cell_items[k];
-              if (j < first || (frz && (frz[j] & ParticleStore::kFrozen))) continue;
-              const double rr = ri + rs[j];
-              if (norm2(xs[j] - xi) < rr * rr) out.push_back(j);
+    rows(z0, y0, [&](std::size_t row, double gyz2) {
+      for (int x = x0; x <= x1; ++x) {
+        if (gyz2 + gx2(x) > cut2) continue;
+        for (std::size_t cc = row + x; cc < groups * nc; cc += nc)
+          for (std::uint32_t k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            if (j < first || (frz && (frz[j] & ParticleStore::kFrozen))) continue;
+            const double rr = ri + rs[j];
+            if (norm2(xs[j] - xi) < rr * rr) {
+              room(out, used + 1)[used] = j;
+              ++used;
             }
-        }
+          }
       }
-    }
+    });
   };
   // Blocks of rows, many per thread, taken dynamically: the cost of a row is its cell search, which the
   // force pass's partition does not weigh (a sparse falling column searches as many cells per particle as
@@ -315,26 +380,32 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
   std::vector<std::int64_t> bounds(static_cast<std::size_t>(nblocks) + 1);
   for (int t = 0; t <= nblocks; ++t) bounds[static_cast<std::size_t>(t)] = ni * t / nblocks;
   nl.found.resize(static_cast<std::size_t>(nblocks));
-  for (auto& f : nl.found) f.clear();
+  std::vector<std::size_t> found_used(static_cast<std::size_t>(nblocks), 0);
   auto block = [&](int t) { return bounds[static_cast<std::size_t>(t)]; };
   std::uint32_t* row_start = nl.row_start.data();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (int t = 0; t < nblocks; ++t) {
     auto& out = nl.found[static_cast<std::size_t>(t)];
-    out.reserve(static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
+    room(out, static_cast<std::size_t>(block(t + 1) - block(t)) * 8);
+    std::size_t used = 0;
     for (std::int64_t i = block(t); i < block(t + 1); ++i) {
-      const std::size_t b = out.size();
-      visit_row(static_cast<std::size_t>(i), out);
-      if (!contiguous) std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
-      row_start[i + 1] = static_cast<std::uint32_t>(out.size() - b);
+      const std::size_t b = used;
+      visit_row(static_cast<std::size_t>(i), out, used);
+      if (!contiguous)
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(b),
+                  out.begin() + static_cast<std::ptrdiff_t>(used));
+      row_start[i + 1] = static_cast<std::uint32_t>(used - b);
     }
+    found_used[static_cast<std::size_t>(t)] = used;
   }
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   nl.nbr.resize(row_start[n]);
 #pragma omp parallel for schedule(static, 1) num_threads(nthreads)
-  for (int t = 0; t < nblocks; ++t)
-    std::copy(nl.found[static_cast<std::size_t>(t)].begin(), nl.found[static_cast<std::size_t>(t)].end(),
+  for (int t = 0; t < nblocks; ++t) {
+    const auto& f = nl.found[static_cast<std::size_t>(t)];
+    std::copy(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(found_used[static_cast<std::size_t>(t)]),
               nl.nbr.begin() + row_start[block(t)]);
+  }
 }
 
 // Carry contact history over by stable ids.

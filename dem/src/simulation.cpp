@@ -217,7 +217,7 @@ std::size_t Simulation::memory_bytes() const {
        b(s.part.pair_tj) + b(s.part.xrow_start) + b(s.part.xcol_start) + b(s.part.xcol_slot) +
        b(s.part.tail_touched) + b(nl.grid.cell_of) + b(nl.grid.cell_start) + b(nl.grid.cell_items);
   // Scratch kept between rebuilds counts too.
-  m += s.p.scratch_bytes() + b(nl.index_of_id);
+  m += s.p.scratch_bytes() + b(nl.index_of_id) + b(nl.soa);
   m += b(s.active.rest_s) + b(s.active.wake_mark);
   for (const auto& f : nl.found) m += b(f);
   std::visit(
