@@ -33,6 +33,13 @@ void transpose(const std::vector<std::uint32_t>& second, std::size_t n, std::vec
   for (std::size_t k = 0; k < second.size(); ++k) items[fill[second[k]]++] = static_cast<std::uint32_t>(k);
 }
 
+// Capacity for `need` elements and a quarter more: a list that grows from one rebuild to the next (the heap
+// forming) is then not reallocated, its fresh pages faulted in and zeroed again, at every rebuild.
+template <class V>
+void reserve_ahead(V& v, std::size_t need) {
+  if (v.capacity() < need) v.reserve(need + need / 4);
+}
+
 }  // namespace detail
 
 void Simulation::Impl::snapshot_history() {
@@ -82,8 +89,48 @@ void Simulation::Impl::reorder(const std::vector<std::uint32_t>& order) {
   }
   detail::with_history(law, [&](auto& L) {
     if (L.wall_key.size() != n_old * kWallSlots) return;
-    p.permute_like(L.wall_key, kWallSlots);
-    p.permute_like(L.wall_state, kWallSlots);
+    if (order.size() != n_old) {
+      p.permute_like(L.wall_key, kWallSlots);
+      p.permute_like(L.wall_state, kWallSlots);
+      return;
+    }
+    // A permutation moves only the particles with wall history: an empty slot (key 0) holds State{} (the
+    // force pass empties slots so), so every other particle's slots are equal and need not move. The
+    // moved slots are read out, emptied at their old place and written at the new one.
+    using State = typename std::decay_t<decltype(L)>::State;
+    struct Moved {
+      std::size_t to, from;
+      std::uint64_t key[kWallSlots];
+      State state[kWallSlots];
+    };
+    std::vector<Moved> moved;
+    std::uint64_t* key = L.wall_key.data();
+    State* state = L.wall_state.data();
+    for (std::size_t k = 0; k < n_old; ++k) {
+      const std::size_t o = order[k];
+      if (o == k) continue;
+      const std::uint64_t* ko = key + o * kWallSlots;
+      bool any = false;
+      for (int s = 0; s < kWallSlots; ++s) any |= ko[s] != 0;
+      if (!any) continue;
+      Moved& m = moved.emplace_back();
+      m.to = k;
+      m.from = o;
+      for (int s = 0; s < kWallSlots; ++s) {
+        m.key[s] = ko[s];
+        m.state[s] = state[o * kWallSlots + s];
+      }
+    }
+    for (const Moved& m : moved)
+      for (int s = 0; s < kWallSlots; ++s) {
+        key[m.from * kWallSlots + s] = 0;
+        state[m.from * kWallSlots + s] = State{};
+      }
+    for (const Moved& m : moved)
+      for (int s = 0; s < kWallSlots; ++s) {
+        key[m.to * kWallSlots + s] = m.key[s];
+        state[m.to * kWallSlots + s] = m.state[s];
+      }
   });
   nl.needs_rebuild = true;
 }
@@ -201,6 +248,7 @@ void Simulation::Impl::rebuild(bool from_ref) {
     nl.col_start.clear();
     nl.col_pair.clear();
   }
+  detail::reserve_ahead(nl.pair_active, nl.row_start[n]);
   nl.pair_active.assign(nl.row_start[n], 0);
   if (active.on) {
     set_wake_force();
@@ -416,6 +464,7 @@ void Simulation::Impl::carry_history() {
     using LD = std::decay_t<decltype(L)>;
     using State = typename LD::State;
     using Law = typename LD::LawType;
+    detail::reserve_ahead(L.pair_state, np);
     L.pair_state.assign(np, State{});
     if (L.carried.empty()) return;
     // Each carried contact looks up its two particles by id and its partner in the (short, sorted) row of
