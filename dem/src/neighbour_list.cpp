@@ -49,12 +49,10 @@ void Simulation::Impl::snapshot_history() {
     using Law = typename LD::LawType;
     if (!nl.valid) return;
     const std::size_t n = nl.row_start.empty() ? 0 : nl.row_start.size() - 1;
-    // In blocks of rows, one per thread, joined in row order (the same list as one pass).
-    const int T = static_cast<std::int64_t>(n) > kParallelMin ? omp_get_max_threads() : 1;
-    std::vector<std::vector<typename LD::Carried>> part_c(static_cast<std::size_t>(T));
-#pragma omp parallel for schedule(static, 1) num_threads(T)
-    for (int t = 0; t < T; ++t) {
-      auto& out = part_c[static_cast<std::size_t>(t)];
+    // The contacts of the rows of block t of T, in row order, each in canonical form: the smaller id
+    // relative to the other, in its own frame (periodic images: the list holds i's view of j's image k, so
+    // the smaller id's view is rotated by -k).
+    auto each = [&](int t, int T, auto&& put) {
       for (std::size_t i = n * static_cast<std::size_t>(t) / T; i < n * static_cast<std::size_t>(t + 1) / T;
            ++i)
         for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
@@ -62,17 +60,38 @@ void Simulation::Impl::snapshot_history() {
           const std::uint64_t a = p.id[i], b = p.id[nl.nbr[q]];
           State s = L.pair_state[q];
           if (a < b) {
-            out.push_back({{a, b}, s});
+            put(typename LD::Carried{{a, b}, s});
           } else {
-            // Canonical form: the smaller id relative to the other, in its own frame (periodic images:
-            // the list holds i's view of j's image k, so the smaller id's view is rotated by -k).
             Law::negate(s);
             if (periodic.on && nl.pair_image[q]) detail::rotate_state<Law>(s, periodic, -nl.pair_image[q]);
-            out.push_back({{b, a}, s});
+            put(typename LD::Carried{{b, a}, s});
           }
         }
+    };
+    // Straight into the carried list, which keeps its room between rebuilds; with threads, one block of
+    // rows each, counted first and then written at their offsets (the same list as one pass).
+    const int T = static_cast<std::int64_t>(n) > kParallelMin ? omp_get_max_threads() : 1;
+    if (T == 1) {
+      each(0, 1, [&](const typename LD::Carried& c) { L.carried.push_back(c); });
+    } else {
+      std::vector<std::size_t> at(static_cast<std::size_t>(T) + 1, 0);
+#pragma omp parallel for schedule(static, 1) num_threads(T)
+      for (int t = 0; t < T; ++t) {
+        std::size_t k = 0;
+        const std::uint32_t q0 = nl.row_start[n * static_cast<std::size_t>(t) / T],
+                            q1 = nl.row_start[n * static_cast<std::size_t>(t + 1) / T];
+        for (std::uint32_t q = q0; q < q1; ++q) k += nl.pair_active[q] != 0;
+        at[static_cast<std::size_t>(t) + 1] = k;
+      }
+      at[0] = L.carried.size();
+      for (int t = 0; t < T; ++t) at[static_cast<std::size_t>(t) + 1] += at[static_cast<std::size_t>(t)];
+      L.carried.resize(at[static_cast<std::size_t>(T)]);
+#pragma omp parallel for schedule(static, 1) num_threads(T)
+      for (int t = 0; t < T; ++t) {
+        std::size_t k = at[static_cast<std::size_t>(t)];
+        each(t, T, [&](const typename LD::Carried& c) { L.carried[k++] = c; });
+      }
     }
-    for (auto& c : part_c) L.carried.insert(L.carried.end(), c.begin(), c.end());
   });
   nl.valid = false;
 }
