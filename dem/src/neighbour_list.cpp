@@ -390,19 +390,22 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
           std::uint32_t* __restrict o = room(out, used + (k1 - k0) + 8);
           std::size_t m = used;
 #if STOCKLINE_SEARCH_AVX512
-          // Eight candidates at a time, the same operations in the same order as the scalar loop.
+          // Eight candidates at a time, the same operations in the same order as the scalar loop. The
+          // arrays are read through local copies of their pointers: the vector store may alias anything,
+          // and would make the compiler load the captured pointers again after each store.
+          const double *const px = sx, *const py = sy, *const pz = sz, *const pr = sr;
           const __m512d vx = _mm512_set1_pd(xi.x), vy = _mm512_set1_pd(xi.y), vz = _mm512_set1_pd(xi.z);
           const __m512d vr = _mm512_set1_pd(ri);
           __m256i vj = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k0)),
                                         _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
           for (std::uint32_t j = k0; j < k1; j += 8) {
             const __mmask8 lm = k1 - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (k1 - j)) - 1u);
-            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sx + j), vx);
-            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sy + j), vy);
-            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, sz + j), vz);
+            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, px + j), vx);
+            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, py + j), vy);
+            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lm, pz + j), vz);
             const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                              _mm512_mul_pd(dz, dz));
-            const __m512d rr = _mm512_add_pd(vr, _mm512_maskz_loadu_pd(lm, sr + j));
+            const __m512d rr = _mm512_add_pd(vr, _mm512_maskz_loadu_pd(lm, pr + j));
             const __mmask8 keep = _mm512_mask_cmp_pd_mask(lm, d2, _mm512_mul_pd(rr, rr), _CMP_LT_OQ);
             // Compressed in a register and stored whole (a compressing store to memory is slow on some CPUs);
             // the lanes past the kept ones fall in the padding and are overwritten or cut.
