@@ -1,7 +1,15 @@
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/stockline/core/version.hpp @ONLY)
+# The version header, rewritten at every build when the git revision changed (cmake/write_version.cmake).
+set(_version_hpp ${CMAKE_CURRENT_BINARY_DIR}/generated/stockline/core/version.hpp)
+configure_file(version.hpp.in ${_version_hpp} @ONLY)
+add_custom_target(stockline_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
+          -DOUT=${_version_hpp} -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${_version_hpp}
+  VERBATIM)
 stockline_module(core
   SOURCES src/config.cpp src/store.cpp src/progress.cpp src/charging_result.cpp src/landing.cpp
           src/contact_file.cpp src/phi0_table_file.cpp src/format.cpp src/angle_law_file.cpp src/chute.cpp
           src/random.cpp src/signature.cpp
   DEPS tomlplusplus::tomlplusplus stockline::hdf5 nlohmann_json::nlohmann_json)
 target_include_directories(stockline_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(stockline_core stockline_version)
