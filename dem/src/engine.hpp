@@ -142,6 +142,7 @@ struct CellGrid {
   // 1, or 2 with the active set: cell_start then counts the active particles' cells (0..nc-1) and after
   // them the frozen particles' (nc..2 nc-1), and cell_items lists them in that order.
   std::size_t groups = 1;
+  bool finite = true;  // every position was finite at the last build (else the run has failed)
 };
 
 // The Verlet half list (CSR by the smaller index), its transpose and what the rebuild keeps between calls

@@ -362,6 +362,15 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     max_ratio = std::max(max_ratio, t.max_ratio);
   }
 
+  // The range of thread tid of nt in pass 2 without the active set: its partition range (the particles of
+  // its pass 1, whose data is in its core's cache: 6-8 % off the 2-thread pour), or everything on thread 0
+  // when the runtime gave fewer threads than the partition has ranges.
+  auto range_of = [&](int tid, int nt) -> std::pair<std::int64_t, std::int64_t> {
+    if (part_fits && nt == team)
+      return {ranges[static_cast<std::size_t>(tid)], ranges[static_cast<std::size_t>(tid) + 1]};
+    return tid == 0 ? std::pair<std::int64_t, std::int64_t>{0, n}
+                    : std::pair<std::int64_t, std::int64_t>{0, 0};
+  };
   // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
   // second half kick.
   const Vec3 g = s.settings.gravity;
@@ -387,7 +396,9 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     const bool marks = s.active.wake_mark.size() == static_cast<std::size_t>(n);
     bool any_wake = false;
     // With a frozen tail only [0, rows_end) and the tail's touched particles are visited (k beyond rows_end
-    // indexes the touched list); every particle is done on its own, so the partition does not matter.
+    // indexes the touched list); every particle is done on its own, so the split does not matter. Static
+    // chunks here, not the partition's ranges: the partition gives the frozen tail (its touched particles
+    // and the drift's nothing) to the last thread, which made 2 threads 5 % slower on the quarter.
     const std::int64_t ne = tail ? in.rows_end + static_cast<std::int64_t>(in.ntail) : n;
     const std::uint32_t* __restrict tt = in.tail;
     const std::int64_t re = in.rows_end;
@@ -419,19 +430,22 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     }
     s.active.wake_pending = any_wake;
   } else {
-#pragma omp parallel for schedule(static) num_threads(team) if (n > kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
-      Vec3 F = fo[i] + g * mass[i], T = to[i];
-      if (gather)
-        for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-          F -= pf[xsl[k]];
-          T += ptj[xsl[k]];
+#pragma omp parallel num_threads(team) if (n > kParallelMin)
+    {
+      const auto [lo, hi] = range_of(omp_get_thread_num(), omp_get_num_threads());
+      for (std::int64_t i = lo; i < hi; ++i) {
+        Vec3 F = fo[i] + g * mass[i], T = to[i];
+        if (gather)
+          for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+            F -= pf[xsl[k]];
+            T += ptj[xsl[k]];
+          }
+        fo[i] = F;
+        to[i] = T;
+        if (kick) {
+          vo[i] += F * (h * im[i]);
+          wo[i] += T * (h * ii[i]);
         }
-      fo[i] = F;
-      to[i] = T;
-      if (kick) {
-        vo[i] += F * (h * im[i]);
-        wo[i] += T * (h * ii[i]);
       }
     }
   }

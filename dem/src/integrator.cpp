@@ -83,27 +83,50 @@ double Simulation::Impl::drift() {
   const double* __restrict ii = p.inv_inertia.data();
   const Vec3* __restrict xr = nl.x_ref.size() == p.size() ? nl.x_ref.data() : nullptr;
   const double step = dt;
-  if (active.on) {
-    // Frozen particles are not integrated (the same arithmetic as below for the others).
-    const std::uint8_t* __restrict fl = p.flags.data();
-    const auto m = static_cast<std::int64_t>(moving_end());
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (m > kParallelMin)
-    for (std::int64_t i = 0; i < m; ++i) {
-      if (fl[i] & ParticleStore::kFrozen) continue;
-      v[i] += f[i] * (h * im[i]);
-      w[i] += t[i] * (h * ii[i]);
-      x[i] += v[i] * step;
-      if (xr) disp2 = std::max(disp2, norm2(x[i] - xr[i]));
-    }
-    return disp2;
-  }
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
+  // Without the active set each thread takes its range of the force pass's partition (the particles it
+  // evaluated and kicked: their data stays in its core's cache; 6-8 % off the 2-thread pour); with it, and
+  // without a partition for these particles, static chunks (the partition gives the frozen tail, nothing to
+  // drift, to the last thread). Every particle is done on its own, so the split does not change a bit.
+  const std::vector<std::int64_t>& R = part.ranges;
+  const int T = static_cast<int>(R.size()) - 1;
+  const bool by_range = !active.on && T > 1 && R.back() == n;
+  const std::uint8_t* __restrict fl = active.on ? p.flags.data() : nullptr;
+  const auto m = static_cast<std::int64_t>(active.on ? moving_end() : p.size());
+  auto one = [&](std::int64_t i, double& d2) {
     v[i] += f[i] * (h * im[i]);
     w[i] += t[i] * (h * ii[i]);
     x[i] += v[i] * step;
-    if (xr) disp2 = std::max(disp2, norm2(x[i] - xr[i]));
+    if (xr) d2 = std::max(d2, norm2(x[i] - xr[i]));
+  };
+  if (by_range) {
+#pragma omp parallel num_threads(T) reduction(max : disp2) if (m > kParallelMin)
+    {
+      const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+      std::int64_t lo = 0, hi = 0;
+      if (nt == T)
+        lo = R[static_cast<std::size_t>(tid)], hi = std::min(R[static_cast<std::size_t>(tid) + 1], m);
+      else if (tid == 0)
+        hi = m;
+      if (fl) {
+        // Frozen particles are not integrated.
+        for (std::int64_t i = lo; i < hi; ++i)
+          if (!(fl[i] & ParticleStore::kFrozen)) one(i, disp2);
+      } else {
+        for (std::int64_t i = lo; i < hi; ++i) one(i, disp2);
+      }
+    }
+    return disp2;
   }
+  if (fl) {
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (m > kParallelMin)
+    for (std::int64_t i = 0; i < m; ++i) {
+      if (fl[i] & ParticleStore::kFrozen) continue;
+      one(i, disp2);
+    }
+    return disp2;
+  }
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (m > kParallelMin)
+  for (std::int64_t i = 0; i < m; ++i) one(i, disp2);
   return disp2;
 }
 
@@ -135,6 +158,7 @@ bool Simulation::Impl::do_step() {
   if (!initialised) init();
   if (!last.valid) {
     if (nl.needs_rebuild || !nl.valid) rebuild(false);
+    if (summary.status != RunStatus::kOk) return false;
     update_walls(time);
     evaluate_forces(0.0, false);
     last.valid = true;
@@ -147,6 +171,7 @@ bool Simulation::Impl::do_step() {
   if (!remove_lost()) return false;
   if (active.on) update_active_set();
   if (nl.needs_rebuild || !nl.valid || disp2 > 0.25 * skin * skin) rebuild(false);
+  if (summary.status != RunStatus::kOk) return false;  // the rebuild found the run broken
   update_walls(time);
   evaluate_forces(dt, true);
   if (settings.health.every_steps > 0 && steps % settings.health.every_steps == 0) return health_check();

@@ -169,6 +169,25 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
     }
   }
   g.rmax = rmax;
+  // A particle with a non-finite position (a run that blew up between health checks, with no domain to
+  // leave) fails the run here with its name; the grid is then one cell, so that nothing below indexes out
+  // of it before the run stops.
+  const bool finite = std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) &&
+                      std::isfinite(hi.x) && std::isfinite(hi.y) && std::isfinite(hi.z);
+  if (!finite) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = pos[i];
+      if (std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z)) continue;
+      fail(RunStatus::kDiverged,
+           "particle id " + std::to_string(p.id[i]) + " has a non-finite position (" + detail::fmt(x.x) +
+               ", " + detail::fmt(x.y) + ", " + detail::fmt(x.z) +
+               ") m: the run diverged (a time step too large for the contact stiffness, "
+               "or particles placed deep inside each other or a wall)");
+      break;
+    }
+    lo = hi = Vec3{};
+  }
+  g.finite = finite;
   // Cells of the largest cut-off (2 r_max + skin). Measured on the heap benchmark (coke radii 0.6-2.65 mm,
   // 20 000 particles, 30 000 steps): cells of half or a third of it, with the search pruned to the cells its
   // cut-off sphere touches, test fewer candidates but run 25 % slower overall (more cells to visit, worse
@@ -196,9 +215,9 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   g.cell_of.resize(n);
   g.cell_start.assign(g.groups * nc + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const int cx = std::min(g.nx - 1, static_cast<int>((pos[i].x - lo.x) / h));
-    const int cy = std::min(g.ny - 1, static_cast<int>((pos[i].y - lo.y) / h));
-    const int cz = std::min(g.nz - 1, static_cast<int>((pos[i].z - lo.z) / h));
+    const int cx = finite ? std::min(g.nx - 1, static_cast<int>((pos[i].x - lo.x) / h)) : 0;
+    const int cy = finite ? std::min(g.ny - 1, static_cast<int>((pos[i].y - lo.y) / h)) : 0;
+    const int cz = finite ? std::min(g.nz - 1, static_cast<int>((pos[i].z - lo.z) / h)) : 0;
     g.cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx);
     ++g.cell_start[key(i) + 1];
   }
@@ -257,8 +276,15 @@ void Simulation::Impl::rebuild(bool from_ref) {
     build_grid(nl.x_ref);
   }
   const std::vector<Vec3>& pos = from_ref ? nl.x_ref : p.x;
-  search_pairs(pos);
-  if (periodic.on) add_periodic_pairs(pos);
+  if (nl.grid.finite) {
+    search_pairs(pos);
+    if (periodic.on) add_periodic_pairs(pos);
+  } else {
+    // The run has failed (build_grid): an empty list, so that nothing searches cells from a NaN position.
+    nl.row_start.assign(n + 1, 0);
+    nl.nbr.clear();
+    nl.pair_image.clear();
+  }
   // Transpose: for each j, the pairs where it is the second particle, in pair order (only the periodic
   // wrap needs it).
   if (periodic.on) {
