@@ -59,16 +59,7 @@ if(STOCKLINE_NATIVE)
 endif()
 add_library(stockline::warnings ALIAS stockline_warnings)
 
-# Version and git revision, recorded in every output file.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE STOCKLINE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-execute_process(COMMAND git status --porcelain --untracked-files=no WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE _git_dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT STOCKLINE_GIT_REVISION)
-  set(STOCKLINE_GIT_REVISION "unknown")
-elseif(_git_dirty)
-  string(APPEND STOCKLINE_GIT_REVISION "-dirty")
-endif()
+# Version and git revision, recorded in every output file: core/CMakeLists.txt (cmake/write_version.cmake).
 
 # One helper to declare a module library: stockline_module(NAME SOURCES... DEPS...)
 function(stockline_module name)

@@ -26,27 +26,43 @@ void box(Simulation& sim, double half, MaterialId m) {
   sim.add_wall({PlaneWall{{0, half, 0}, {0, -1, 0}}, Motion::fixed(), m, "y+"});
 }
 
-void pour(const char* out) {
-  SimulationSettings s;
-  s.seed = 11;
-  Simulation sim(s);
+// Coke and steel with the interaction parameters of the engine scenes.
+struct CokeSteel {
+  MaterialId coke, steel;
+};
+CokeSteel coke_and_steel(Simulation& sim) {
   const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
   const MaterialId steel = sim.add_material({"steel", 70e9, 0.3, 7800});
   sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
   sim.set_interaction(coke, steel, {0.17, 0.50, 0.30, 0.64});
+  return {coke, steel};
+}
+
+// A coke stream released from a box region (Table 2 sizes times `scale`, 0.05 m/s velocity jitter).
+void add_coke_stream(Simulation& sim, MaterialId coke, const BoxRegion& region, double scale, double rate,
+                     double total, const Vec3& velocity) {
+  SourceSpec src;
+  src.region = region;
+  src.sizes = SizeDistribution::coke_table2(scale);
+  src.material = coke;
+  src.mass_rate_kg_per_s = rate;
+  src.total_mass_kg = total;
+  src.velocity = velocity;
+  src.velocity_jitter_m_per_s = 0.05;
+  sim.add_source(src);
+}
+
+void pour(const char* out) {
+  SimulationSettings s;
+  s.seed = 11;
+  Simulation sim(s);
+  const auto [coke, steel] = coke_and_steel(sim);
   box(sim, 0.04, steel);
   // A tilted plate turning about the vertical axis under the stream: moving-wall contacts.
   const WallId plate = sim.add_wall({PlaneWall{{0, 0, 0.02}, {0.2, 0, 1}}, Motion::fixed(), steel, "plate"});
   sim.set_wall_motion(plate, Motion::rotation({0, 0, 0}, {0, 0, 1}, 3.0));
-  SourceSpec src;
-  src.region = BoxRegion{{-0.015, -0.015, 0.07}, {0.015, 0.015, 0.1}};
-  src.sizes = SizeDistribution::coke_table2(1.5);
-  src.material = coke;
-  src.mass_rate_kg_per_s = 0.4;
-  src.total_mass_kg = 0.03;
-  src.velocity = {0.1, 0, -0.5};
-  src.velocity_jitter_m_per_s = 0.05;
-  sim.add_source(src);
+  add_coke_stream(sim, coke, BoxRegion{{-0.015, -0.015, 0.07}, {0.015, 0.015, 0.1}}, 1.5, 0.4, 0.03,
+                  {0.1, 0, -0.5});
   sim.run(0.12);
   sim.write_checkpoint(out);
 }
@@ -72,10 +88,7 @@ void active(const char* out) {
   s.active_set.every_steps = 10;
   s.active_set.wake_depth_m = 0.003;
   Simulation sim(s);
-  const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
-  const MaterialId steel = sim.add_material({"steel", 70e9, 0.3, 7800});
-  sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
-  sim.set_interaction(coke, steel, {0.17, 0.50, 0.30, 0.64});
+  const auto [coke, steel] = coke_and_steel(sim);
   box(sim, 0.04, steel);
   // A shallow ramp in the x+ side of the box turning slowly about a vertical axis: particles on it keep
   // moving and frozen particles it reaches wake.
@@ -84,15 +97,8 @@ void active(const char* out) {
   sim.fill_region(BoxRegion{{-0.04, -0.04, 0.0}, {0.02, 0.04, 0.04}}, SizeDistribution::coke_table2(1.2),
                   coke, 1800, 9);
   sim.run(0.15);
-  SourceSpec src;
-  src.region = BoxRegion{{-0.02, -0.02, 0.05}, {0.02, 0.02, 0.07}};
-  src.sizes = SizeDistribution::coke_table2(1.2);
-  src.material = coke;
-  src.mass_rate_kg_per_s = 0.1;
-  src.total_mass_kg = 0.004;
-  src.velocity = {0.0, 0, -0.5};
-  src.velocity_jitter_m_per_s = 0.05;
-  sim.add_source(src);
+  add_coke_stream(sim, coke, BoxRegion{{-0.02, -0.02, 0.05}, {0.02, 0.02, 0.07}}, 1.2, 0.1, 0.004,
+                  {0.0, 0, -0.5});
   sim.run(0.23);
   std::fprintf(stderr, "golden_engine active: %zu particles, %zu frozen, %lld freezes, %lld wakes\n",
                sim.particles().size(), sim.frozen_count(), static_cast<long long>(sim.freeze_events()),
