@@ -159,10 +159,13 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   const std::size_t n = p.size();
   Vec3 lo{0, 0, 0}, hi{0, 0, 0};
   double rmax = 0.0;
+  // Every position is tested: std::min and std::max pass a NaN over unless it comes first.
+  bool finite = true;
   if (n) {
     lo = hi = pos[0];
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& x = pos[i];
+      finite &= std::isfinite(x.x + x.y + x.z);
       lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
       hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
       rmax = std::max(rmax, p.radius[i]);
@@ -172,12 +175,10 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   // A particle with a non-finite position (a run that blew up between health checks, with no domain to
   // leave) fails the run here with its name; the grid is then one cell, so that nothing below indexes out
   // of it before the run stops.
-  const bool finite = std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) &&
-                      std::isfinite(hi.x) && std::isfinite(hi.y) && std::isfinite(hi.z);
   if (!finite) {
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& x = pos[i];
-      if (std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z)) continue;
+      if (std::isfinite(x.x + x.y + x.z)) continue;
       fail(RunStatus::kDiverged,
            "particle id " + std::to_string(p.id[i]) + " has a non-finite position (" + detail::fmt(x.x) +
                ", " + detail::fmt(x.y) + ", " + detail::fmt(x.z) +

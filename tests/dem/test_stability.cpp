@@ -189,25 +189,28 @@ TEST(DemStability, CoincidentCentres) {
 }
 
 // A particle whose position became non-finite (a blow-up between health checks, no domain set) fails the
-// run with its id at the next rebuild, instead of sizing the cell grid from a NaN bounding box.
+// run with its id at the next rebuild, instead of sizing the cell grid from a NaN bounding box; whether it
+// comes first in the arrays (the box starts from it) or later (a min/max passes a NaN over).
 TEST(DemStability, NonFinitePositionFailsTheRunWithTheParticle) {
-  SimulationSettings s;
-  s.gravity = {0, 0, 0};
-  s.health.every_steps = 0;  // the health check would name it too; here the rebuild must
-  Simulation sim(s);
-  const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
-  const ParticleId bad = sim.add_particle({{0, 0, 0}, {}, {}, 1e-3, a});
-  sim.add_particle({{0.01, 0, 0}, {}, {}, 1e-3, a});
-  ASSERT_TRUE(sim.step());
-  ParticleStore& p = sim.particles_mutable();
-  const std::size_t k = p.id[0] == bad ? 0 : 1;
-  p.x[k] = {std::nan(""), 0.0, 0.0};
-  p.v[1 - k] = {0.0, 0.0, 5.0};  // moves past half the skin within a few steps: a rebuild
-  RunSummary r = sim.run(sim.time() + 0.01);
-  EXPECT_EQ(r.status, RunStatus::kDiverged) << r.message;
-  EXPECT_NE(r.message.find("particle id " + std::to_string(bad) + " has a non-finite position"),
-            std::string::npos)
-      << r.message;
+  for (const bool first : {true, false}) {
+    SimulationSettings s;
+    s.gravity = {0, 0, 0};
+    s.health.every_steps = 0;  // the health check would name it too; here the rebuild must
+    Simulation sim(s);
+    const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+    for (int k = 0; k < 3; ++k) sim.add_particle({{0.01 * k, 0, 0}, {}, {}, 1e-3, a});
+    ASSERT_TRUE(sim.step());
+    ParticleStore& p = sim.particles_mutable();
+    const std::size_t k = first ? 0 : p.size() - 1;
+    const ParticleId bad = p.id[k];
+    p.x[k] = {std::nan(""), 0.0, 0.0};
+    p.v[first ? 1 : 0] = {0.0, 0.0, 5.0};  // moves past half the skin within a few steps: a rebuild
+    const RunSummary r = sim.run(sim.time() + 0.01);
+    EXPECT_EQ(r.status, RunStatus::kDiverged) << (first ? "first: " : "last: ") << r.message;
+    EXPECT_NE(r.message.find("particle id " + std::to_string(bad) + " has a non-finite position"),
+              std::string::npos)
+        << r.message;
+  }
 }
 
 // A sphere resting on a mesh at a shared edge or vertex feels the same force as on a plane (one contact,
