@@ -238,7 +238,7 @@ void Simulation::Impl::apply_wakes() {
   const bool depth = prepare_depth();
   // Pass 2 marks only the particles it visits: with a frozen tail, [0, pass_end) and the tail's listed
   // particles (ascending, so the order of the wakes is the same as that of a scan of all).
-  const bool tail = part.tail_from == pass_end() && part.tail_size == p.size();
+  const bool tail = frozen_tail_valid();
   const std::size_t head = tail ? std::min(n, part.tail_from) : n;
   const std::size_t nt = tail ? part.tail_touched.size() : 0;
   for (std::size_t k = 0; k < head + nt; ++k) {

@@ -338,6 +338,10 @@ struct Simulation::Impl {
     return active.on && p.size() == active.end_of_size ? std::max(active.end, active.rows_end) : p.size();
   }
   void set_moving_end();  // at a rebuild
+  // The partition's frozen tail (ThreadPartition::tail_touched) belongs to the particles as they are now.
+  bool frozen_tail_valid() const {
+    return active.on && part.tail_from == pass_end() && part.tail_size == p.size();
+  }
   // integrator.cpp
   bool do_step();
   double drift();  // first half kick and drift; returns the largest squared displacement since the build

@@ -328,7 +328,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   in.per = s.periodic;
   if (s.active.on) in.frozen = p.flags.data();
   in.rows_end = static_cast<std::int64_t>(s.pass_end());
-  const bool tail = s.active.on && s.part.tail_from == s.pass_end() && s.part.tail_size == p.size();
+  const bool tail = s.frozen_tail_valid();
   if (tail) in.tail = s.part.tail_touched.data(), in.ntail = s.part.tail_touched.size();
   in.nwalls = s.walls.size();
   in.walls = s.walls.data();

@@ -104,20 +104,15 @@ double Simulation::Impl::drift() {
       const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
       std::int64_t lo = 0, hi = 0;
       if (nt == T)
-        lo = R[static_cast<std::size_t>(tid)], hi = std::min(R[static_cast<std::size_t>(tid) + 1], m);
+        lo = R[static_cast<std::size_t>(tid)], hi = R[static_cast<std::size_t>(tid) + 1];
       else if (tid == 0)
         hi = m;
-      if (fl) {
-        // Frozen particles are not integrated.
-        for (std::int64_t i = lo; i < hi; ++i)
-          if (!(fl[i] & ParticleStore::kFrozen)) one(i, disp2);
-      } else {
-        for (std::int64_t i = lo; i < hi; ++i) one(i, disp2);
-      }
+      for (std::int64_t i = lo; i < hi; ++i) one(i, disp2);
     }
     return disp2;
   }
   if (fl) {
+    // Frozen particles are not integrated.
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (m > kParallelMin)
     for (std::int64_t i = 0; i < m; ++i) {
       if (fl[i] & ParticleStore::kFrozen) continue;
