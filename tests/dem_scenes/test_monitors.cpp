@@ -8,6 +8,7 @@
 
 #include "stockline/dem/monitors/columns.hpp"
 #include "stockline/dem/monitors/landing.hpp"
+#include "stockline/dem/monitors/release_clearance.hpp"
 #include "stockline/dem/monitors/surface.hpp"
 
 using namespace stockline::dem::monitors;
@@ -240,4 +241,59 @@ TEST(CapturePlane, RecordsCrossingRadiusOnce) {
   hit = plane.observe(ids, v, vx, vy, vz, 1.1);
   EXPECT_TRUE(hit.empty());
   EXPECT_EQ(plane.radii().size(), 1u);
+}
+
+// The heap under a release region: the highest top of the slow particles centred in its footprint, against
+// the region's bottom; a particle outside the footprint, or a fast one (the stream), does not count; the
+// region that comes closest decides; in a periodic sector a particle near one side counts through its
+// image for a region at the other side.
+TEST(ReleaseClearance, HighestSlowParticleInTheFootprintAgainstTheBottom) {
+  Cloud c;
+  c.add(0.150, 0.000, 0.010, 0.004);  // 0: in region 0's footprint, top 14 mm
+  c.add(0.150, 0.004, 0.014, 0.003);  // 1: in it, top 17 mm
+  c.add(0.160, 0.000, 0.030, 0.004);  // 2: 10 mm off the axis, outside the 6 mm footprint
+  c.add(0.149, 0.000, 0.020, 0.004);  // 3: in it, top 24 mm, but fast (the stream)
+  std::vector<double> speed = {0.0, 0.01, 0.0, 1.5};
+  const std::vector<ReleaseRegion> one = {{0.150, 0.0, 0.006, 0.018, 0.034}};
+  ReleaseClearance k = release_clearance(c.view(), speed, one, 0.5, 0.0);
+  EXPECT_NEAR(k.heap_top_z, 0.017, 1e-12);
+  EXPECT_NEAR(k.heap_r, std::hypot(0.150, 0.004), 1e-12);
+  EXPECT_NEAR(k.clearance_m, 0.001, 1e-12);
+  EXPECT_FALSE(k.reached());
+  // Without the speed filter the stream's particle is taken for the heap and reaches the bottom.
+  k = release_clearance(c.view(), {}, one, 0.5, 0.0);
+  EXPECT_NEAR(k.heap_top_z, 0.024, 1e-12);
+  EXPECT_TRUE(k.reached());
+  // Particle 1 slightly higher: its top above the bottom has reached it.
+  c.z[1] = 0.0151;
+  EXPECT_TRUE(release_clearance(c.view(), speed, one, 0.5, 0.0).reached());
+  c.z[1] = 0.014;
+  // Two regions: the second, over particle 2 with a lower bottom, comes closest.
+  const std::vector<ReleaseRegion> two = {one[0], {0.160, 0.0, 0.006, 0.030, 0.046}};
+  k = release_clearance(c.view(), speed, two, 0.5, 0.0);
+  EXPECT_EQ(k.region, 1u);
+  EXPECT_NEAR(k.clearance_m, -0.004, 1e-12);
+  EXPECT_TRUE(k.reached());
+  // An empty footprint: the heap is the base level.
+  const std::vector<ReleaseRegion> bare = {{0.100, 0.050, 0.006, 0.018, 0.034}};
+  k = release_clearance(c.view(), speed, bare, 0.5, 0.002);
+  EXPECT_NEAR(k.heap_top_z, 0.002, 1e-15);
+  EXPECT_NEAR(k.clearance_m, 0.016, 1e-15);
+  EXPECT_FALSE(k.found);
+  // The bare base is never the heap, even at or above a region's bottom.
+  EXPECT_FALSE(release_clearance(c.view(), speed, bare, 0.5, 0.020).reached());
+}
+
+TEST(ReleaseClearance, PeriodicImagesCountAcrossTheSides) {
+  // A 10 deg periodic sector; a region at 0.5 deg, a particle at 9.7 deg: its image at -0.3 deg is 2.1 mm
+  // from the region's axis at r = 150 mm.
+  const double span = 10.0 * kPi / 180.0, r = 0.150, a_reg = 0.5 * kPi / 180.0, a_p = 9.7 * kPi / 180.0;
+  Cloud c;
+  c.add(r * std::cos(a_p), r * std::sin(a_p), 0.020, 0.004);
+  const std::vector<ReleaseRegion> g = {{r * std::cos(a_reg), r * std::sin(a_reg), 0.003, 0.018, 0.034}};
+  EXPECT_FALSE(release_clearance(c.view(), {}, g, 0.5, 0.0).reached());
+  const ReleaseClearance k = release_clearance(c.view(), {}, g, 0.5, 0.0, span);
+  EXPECT_TRUE(k.reached());
+  EXPECT_NEAR(k.heap_top_z, 0.024, 1e-12);
+  EXPECT_NEAR(k.heap_r, r, 1e-12);
 }
