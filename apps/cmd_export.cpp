@@ -55,6 +55,7 @@ void provenance_lines(std::ostream& o, const core::H5Reader& r, const core::Char
   for (const char* a : {"stockline_version", "git_revision", "config_source"})
     if (r.has_attr("/", a)) o << "# " << a << " = " << r.attr_string("/", a) << "\n";
   if (!f.status.empty()) o << "# status = " << f.status << "\n";
+  if (const std::string s = f.short_of_request(); !s.empty()) o << "# short = " << s << "\n";
   if (r.has_attr("/", "seed")) o << "# seed = " << num(r.attr_double("/", "seed")) << "\n";
 }
 
@@ -94,6 +95,8 @@ std::vector<fs::path> export_charging_csv(const fs::path& file, const fs::path& 
   // The charging contract's reader (core/charging_result.hpp): units, lengths and stock lines checked.
   const core::ChargingResultFile f = core::read_charging(file);
   const core::H5Reader r(file);
+  if (const std::string s = f.short_of_request(); !s.empty())
+    std::cerr << "warning: " << file.string() << ": " << s << "; the tables hold the circles charged\n";
   fs::create_directories(dir);
   const std::string stem = file.stem().string();
   std::vector<fs::path> written;

@@ -5,12 +5,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
 
 #include "common.hpp"
+#include "stockline/core/charging_result.hpp"
 #include "stockline/fit/inputs.hpp"
 #include "stockline/fit/refit.hpp"
 
@@ -108,6 +110,24 @@ int run_refit(const RefitOpts& o) {
   note_inputs(o.inputs);
   std::vector<fit::CaseData> cases = fit::read_inputs(o.inputs, o.skip_nonfinite);
   check_case_values(cases);
+  // A charging run that stopped short (charge.when_full): its points end at a lower packing height than the
+  // run asked for would have reached, so the law above it is extrapolated from this case.
+  for (const auto& in : o.inputs) {
+    const std::filesystem::path p(in);
+    if (p.extension() != ".h5" && p.extension() != ".hdf5") continue;
+    const core::ChargingResultFile f = core::read_charging(p);
+    const std::string s = f.short_of_request();
+    if (s.empty()) continue;
+    double h_max = 0.0;
+    for (const auto& c : f.circles)
+      if (c.packing_height_m && std::isfinite(*c.packing_height_m))
+        h_max = std::max(h_max, *c.packing_height_m);
+    char h[96];
+    std::snprintf(h, sizeof h, "%.1f mm (%.3g m at the law's scale)", 1e3 * h_max,
+                  h_max * f.length_scale.value_or(1.0));
+    std::cerr << "warning: " << in << ": " << s << "; its points reach a packing height of " << h
+              << ": the law above that is extrapolated for this case\n";
+  }
   for (const auto& c : cases)
     if (c.skipped > 0 && !o.common.quiet)
       std::cerr << "note: " << c.where << ": " << c.skipped

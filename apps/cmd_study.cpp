@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "stockline/core/charging_result.hpp"
 #include "study_accuracy.hpp"
 
 #if STOCKLINE_HAVE_DEM
@@ -83,6 +84,22 @@ bool finished_case(const std::filesystem::path& out, const core::Config& cfg) {
   }
 }
 
+// A charging result that holds fewer circles than its case asked for (the heap reached the chute tip, or a
+// failed circle): one sentence for the sweep's summary, else empty (also for other kinds and no file).
+std::string short_case(const std::filesystem::path& out) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(out, ec)) return "";
+  try {
+    {
+      core::H5Reader h(out);
+      if (!h.has_attr("/", "kind") || h.attr_string("/", "kind") != "charging") return "";
+    }
+    return core::read_charging(out).short_of_request();
+  } catch (const core::InputError&) {
+    return "";
+  }
+}
+
 int run_sweep(const std::string& file, std::optional<int> case_index, const CommonOptions& o) {
   core::Config sweep_cfg = core::Config::load_file(file);
   core::Section root = sweep_cfg.root();
@@ -109,6 +126,7 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
   Ranks ranks;
   std::vector<int> codes(n, -1);
   nlohmann::json cases = nlohmann::json::array();
+  std::vector<std::string> short_cases;  // this rank's
   for (std::size_t i = 0; i < n; ++i) {
     if (case_index && static_cast<std::size_t>(*case_index) != i) continue;
     if (!case_index && static_cast<int>(i % static_cast<std::size_t>(ranks.size)) != ranks.rank) continue;
@@ -145,6 +163,12 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
     }
     j["case_index"] = i;
     j["case_file"] = sweep.cases[i].string();
+    // A case that stopped short still wrote its circles (charge.when_full): said here, and in the summary.
+    if (const std::string shortfall = short_case(out); !shortfall.empty() && codes[i] != 2) {
+      j["short"] = shortfall;
+      short_cases.push_back("case " + std::to_string(i) + " (" + sweep.cases[i].filename().string() +
+                            "): " + shortfall);
+    }
     cases.push_back(j);
   }
   ranks.combine(codes);
@@ -161,6 +185,12 @@ int run_sweep(const std::string& file, std::optional<int> case_index, const Comm
       std::cerr << "[sweep " << sweep.name << "] " << ran << " of " << n << " cases run on " << ranks.size
                 << " rank(s); outputs in " << out_dir.string() << "\n";
     }
+  }
+  // Each rank names its own short cases (a warning: also under --quiet), one line each.
+  for (const auto& c : short_cases) {
+    std::ostringstream line;
+    line << "warning: [sweep " << sweep.name << "] " << c << "\n";
+    std::cerr << line.str() << std::flush;
   }
   return worst == 3 ? static_cast<int>(core::ExitCode::kPhysicsFailed)
                     : (worst == 2 ? static_cast<int>(core::ExitCode::kBadInput) : 0);

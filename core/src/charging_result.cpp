@@ -9,6 +9,27 @@ namespace stockline::core {
 
 double ChargingResultFile::ring_factor() const { return sector_deg ? 360.0 / *sector_deg : 1.0; }
 
+std::string ChargingResultFile::short_of_request() const {
+  const auto done = static_cast<std::int64_t>(circles.size());
+  if (!circles_requested || *circles_requested <= done) return "";
+  std::string s =
+      "charged " + std::to_string(done) + " of " + std::to_string(*circles_requested) + " circles";
+  if (stop_reason == "heap_at_chute") {
+    s += ": circle " + (stop_circle ? std::to_string(*stop_circle) : std::to_string(done + 1)) +
+         " could not be charged (the heap reached the chute's release region";
+    if (stop_heap_top_mm && stop_release_z_min_mm) {
+      char b[96];
+      std::snprintf(b, sizeof b, ": %.1f mm against its bottom at %.1f mm", *stop_heap_top_mm,
+                    *stop_release_z_min_mm);
+      s += b;
+    }
+    s += ")";
+  } else if (!status.empty() && status != "ok") {
+    s += " (status " + status + ")";
+  }
+  return s;
+}
+
 namespace {
 
 void put(H5Writer& w, const std::string& path, const std::optional<double>& v, std::string_view units,
@@ -42,6 +63,15 @@ void write_charging(H5Writer& w, const ChargingResultFile& r) {
   w.attr("/", "status", r.status);
   w.attr("/", "status_message", r.status_message);
   if (r.circles_done) w.attr("/", "circles_done", *r.circles_done);
+  if (r.circles_requested) w.attr("/", "circles_requested", *r.circles_requested);
+  if (!r.stop_reason.empty()) w.attr("/", "stop_reason", r.stop_reason);
+  if (r.stop_circle) w.attr("/", "stop_circle", *r.stop_circle);
+  put_attr(w, "stop_heap_top_mm", r.stop_heap_top_mm);
+  put_attr(w, "stop_heap_r_mm", r.stop_heap_r_mm);
+  put_attr(w, "stop_release_z_min_mm", r.stop_release_z_min_mm);
+  put_attr(w, "stop_release_z_max_mm", r.stop_release_z_max_mm);
+  put_attr(w, "stop_release_r_mm", r.stop_release_r_mm);
+  put_attr(w, "stop_chute_tip_z_mm", r.stop_chute_tip_z_mm);
   if (r.rings) w.attr("/", "rings", *r.rings);
   if (r.monitor_radial) w.attr("/", "monitor_radial", *r.monitor_radial);
   if (r.monitor_circumferential) w.attr("/", "monitor_circumferential", *r.monitor_circumferential);
@@ -159,6 +189,15 @@ ChargingResultFile read_charging(const std::filesystem::path& file) {
   if (r.sector_deg && !(*r.sector_deg > 0.0 && *r.sector_deg <= 360.0))
     in.fail("root attribute sector_deg = " + std::to_string(*r.sector_deg) + " is outside (0, 360]");
   r.circles_done = in.count("circles_done");
+  r.circles_requested = in.count("circles_requested");
+  r.stop_reason = in.text("stop_reason");
+  r.stop_circle = in.count("stop_circle");
+  r.stop_heap_top_mm = in.attr("stop_heap_top_mm");
+  r.stop_heap_r_mm = in.attr("stop_heap_r_mm");
+  r.stop_release_z_min_mm = in.attr("stop_release_z_min_mm");
+  r.stop_release_z_max_mm = in.attr("stop_release_z_max_mm");
+  r.stop_release_r_mm = in.attr("stop_release_r_mm");
+  r.stop_chute_tip_z_mm = in.attr("stop_chute_tip_z_mm");
   r.rings = in.count("rings");
   r.monitor_radial = in.count("monitor_radial");
   r.monitor_circumferential = in.count("monitor_circumferential");

@@ -166,6 +166,7 @@ StockLineSet read_charging_lines(const std::filesystem::path& file) {
   // A DEM run of a sector charges sector_deg / 360 of the ring: its masses are scaled to the full ring, which
   // is what the axisymmetric model and Eq. 16 (2 pi r) describe.
   s.sector_factor = f.ring_factor();
+  s.short_of_request = f.short_of_request();
   s.initial_r = f.initial_r;
   s.initial_z = f.initial_z;
   for (const auto& c : f.circles) {

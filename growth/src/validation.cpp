@@ -169,6 +169,20 @@ Validation validate(const ValidationInputs& in) {
   for (const auto& r : in.reference_runs) v.reference_files.push_back(r.file.string());
   const StockLineSet ref = ensemble_mean(in.reference_runs);
   v.models = in.order;
+  // A reference run that stopped short (charge.when_full) or holds fewer circles than another: the
+  // reference mean, so every comparison, ends at its last circle.
+  for (const auto& r : in.reference_runs) {
+    if (!r.short_of_request.empty())
+      v.warnings.push_back("reference " + r.file.string() + ": " + r.short_of_request +
+                           "; the comparison covers at most its circles");
+    if (r.circles.size() > ref.circles.size() && in.reference_runs.size() > 1)
+      v.warnings.push_back("reference " + r.file.string() + " has " + std::to_string(r.circles.size()) +
+                           " circles, another reference run only " + std::to_string(ref.circles.size()) +
+                           ": the reference mean covers the first " + std::to_string(ref.circles.size()));
+  }
+  for (const auto& r : in.replica_runs)
+    if (!r.short_of_request.empty())
+      v.warnings.push_back("replica " + r.file.string() + ": " + r.short_of_request);
   std::size_t n = ref.circles.size();
   for (const auto& m : in.order) n = std::min(n, in.free_run.at(m).circles.size());
   v.circles = n;

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "../cli/run_cli.hpp"
 #include "stockline/core/store.hpp"
@@ -112,6 +113,169 @@ TEST(Scenes, ChargingInAPeriodicSector) {
   double added = 0;
   for (std::size_t k = 0; k < z1.size(); ++k) added += z2[k] - z1[k];
   EXPECT_GT(added, 0.0);
+}
+
+// The root attributes by which a run that stopped when the heap reached the chute tip differs from a run of
+// the same config asked for the circles it charged (everything else: bit for bit).
+const std::string kStopAttributes =
+    " --skip config_text --skip status_message --skip circles_requested --skip stop_reason --skip "
+    "stop_circle "
+    "--skip stop_heap_top_mm --skip stop_heap_r_mm --skip stop_release_z_min_mm --skip stop_release_z_max_mm "
+    "--skip stop_release_r_mm --skip stop_chute_tip_z_mm ";
+
+int h5_same(const std::string& args, const fs::path& a, const fs::path& b) {
+  const std::string cmd =
+      std::string(STOCKLINE_H5_SAME) + args + " " + a.string() + " " + b.string() + " > /dev/null";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// tiny-charging-full.toml: the chute tip 24.6 mm above the bed, 8 circles asked for. Before a circle the
+// heap under the release region (z 16.6-32.5 mm) is checked: once it has reached the region's bottom the
+// run ends with the circles charged, a complete result of those circles equal to a run asked for them, with
+// the stop recorded; "stop" exits 0 with a warning, "fail" writes the same circles and exits 3.
+TEST(Scenes, ChargingStopsWhenTheHeapReachesTheChuteTip) {
+  const fs::path d = scratch("when-full");
+  const std::string cmd = "simulate " + kData + "tiny-charging-full.toml --threads 1 -q ";
+  auto r = run_stockline(cmd + "--out " + (d / "stop.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(
+      r.output.find("warning: tiny-full: the heap has reached the chute's release region before circle"),
+      std::string::npos)
+      << r.output;
+  for (const char* fix : {"furnace.pivot_above_zero_mm", "chute.inclination_deg", "charge.circles"})
+    EXPECT_NE(r.output.find(fix), std::string::npos) << fix << ": " << r.output;
+  EXPECT_FALSE(fs::exists(d / "stop.h5.resume"));
+  int k = 0;
+  {
+    H5Reader a(d / "stop.h5");
+    EXPECT_EQ(a.attr_string("/", "status"), "ok");
+    EXPECT_EQ(a.attr_string("/", "stop_reason"), "heap_at_chute");
+    EXPECT_EQ(a.attr_double("/", "circles_requested"), 8.0);
+    k = static_cast<int>(a.attr_double("/", "circles_done"));
+    // The heap of these circles (about 4 mm each) reaches the region's bottom at 16.6 mm within a few.
+    EXPECT_GE(k, 2);
+    EXPECT_LE(k, 6);
+    EXPECT_EQ(a.attr_double("/", "stop_circle"), k + 1.0);
+    EXPECT_EQ(a.list("/circles").size(), static_cast<std::size_t>(k));
+    const double lo = a.attr_double("/", "stop_release_z_min_mm"),
+                 hi = a.attr_double("/", "stop_release_z_max_mm");
+    const double tip = a.attr_double("/", "stop_chute_tip_z_mm"),
+                 heap = a.attr_double("/", "stop_heap_top_mm");
+    EXPECT_NEAR(tip, 120.0 + 117.0 - 259.3 * std::cos(35.0 * std::numbers::pi / 180.0), 0.1);
+    EXPECT_LT(lo, tip);
+    EXPECT_GT(hi, tip);
+    EXPECT_GE(heap, lo);
+    EXPECT_LT(heap, hi + 10.0);
+    EXPECT_GT(a.attr_double("/", "stop_heap_r_mm"), 80.0);
+    EXPECT_NE(a.attr_string("/", "status_message").find("circle " + std::to_string(k + 1) + " of 8"),
+              std::string::npos);
+  }
+  // The same config asked for k circles: charges them all (the check passed before each) and writes the
+  // same file but for the stop's attributes and the config text, bit for bit.
+  r = run_stockline(cmd + "--set charge.circles=" + std::to_string(k) + " --out " + (d / "k.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  {
+    H5Reader b(d / "k.h5");
+    EXPECT_FALSE(b.has_attr("/", "stop_reason"));
+    EXPECT_FALSE(b.has_attr("/", "circles_requested"));
+    EXPECT_EQ(b.list("/circles").size(), static_cast<std::size_t>(k));
+  }
+  EXPECT_EQ(h5_same(kStopAttributes, d / "stop.h5", d / "k.h5"), 0);
+  EXPECT_NE(h5_same("", d / "stop.h5", d / "k.h5"), 0);  // the comparison does see the stop
+  // "fail": the same circles written, status heap_at_chute, exit 3 with the message.
+  r = run_stockline(cmd + "--set charge.when_full=fail --out " + (d / "fail.h5").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("heap_at_chute"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("furnace.pivot_above_zero_mm"), std::string::npos) << r.output;
+  {
+    H5Reader f(d / "fail.h5");
+    EXPECT_EQ(f.attr_string("/", "status"), "heap_at_chute");
+    EXPECT_EQ(f.attr_double("/", "circles_done"), static_cast<double>(k));
+  }
+  EXPECT_EQ(h5_same(" --skip status --skip config_text --skip status_message", d / "fail.h5", d / "stop.h5"),
+            0);
+  // The readers take the short result and say what is missing where it matters.
+  r = run_stockline("export " + (d / "stop.h5").string() + " -q --csv " + (d / "csv").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
+  {
+    std::ifstream csv(d / "csv" / "stop_circles.csv");
+    const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("# short = charged " + std::to_string(k) + " of 8 circles"), std::string::npos)
+        << text;
+  }
+  r = run_stockline("refit " + (d / "stop.h5").string() + " --skip-nonfinite -q --out " +
+                    (d / "laws.toml").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("the law above that is extrapolated"), std::string::npos) << r.output;
+  r = run_stockline("growth " + std::string(STOCKLINE_SOURCE_DIR) +
+                    "/configs/growth/wu2024-scaled-furnace.toml -q --out " + (d / "model.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_stockline("validate " + (d / "model.h5").string() + " " + (d / "stop.h5").string() + " -q --out " +
+                    (d / "v.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: reference " + (d / "stop.h5").string() + ": charged"), std::string::npos)
+      << r.output;
+  // The key is documented where check-config prints the resolved config.
+  r = run_stockline("check-config " + kData + "tiny-charging-full.toml");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("when_full = \"stop\""), std::string::npos) << r.output;
+  r = run_stockline("check-config " + kData + "tiny-charging-full.toml --set charge.when_full=later");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("when_full"), std::string::npos) << r.output;
+}
+
+// The heap grows into the release region during a circle (3 x the mass per circle, the tip 19.6 mm above
+// the bed): its source finds no room, the circle is discarded and the run ends with the circle before it,
+// equal to a run asked for that one circle.
+TEST(Scenes, ChargingStopsDuringACircleAndDiscardsIt) {
+  const fs::path d = scratch("when-full-during");
+  const std::string cmd =
+      "simulate " + kData +
+      "tiny-charging-full.toml --threads 1 -q --set furnace.pivot_above_zero_mm=112 --set "
+      "charge.mass_per_circle_kg=0.45 ";
+  auto r = run_stockline(cmd + "--out " + (d / "stop.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("during circle 2 of 8"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is discarded"), std::string::npos) << r.output;
+  {
+    H5Reader a(d / "stop.h5");
+    EXPECT_EQ(a.attr_double("/", "circles_done"), 1.0);
+    EXPECT_EQ(a.attr_double("/", "stop_circle"), 2.0);
+  }
+  r = run_stockline(cmd + "--set charge.circles=1 --out " + (d / "one.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(h5_same(kStopAttributes, d / "stop.h5", d / "one.h5"), 0);
+}
+
+// A sweep goes on after a case that stopped early and names it in its summary (also under --quiet); with
+// "fail" the sweep exits 3, the other case still runs, and the stopped case's circles are written.
+TEST(Scenes, SweepGoesOnAfterACaseThatStoppedAndNamesIt) {
+  const fs::path d = scratch("sweep-full");
+  auto r = run_stockline("study sweep " + kData + "tiny-sweep-full.toml --threads 1 -q --json --out " +
+                         (d / "stop").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: [sweep tiny-sweep-full] case 0 (tiny-charging-full.toml): charged "),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("could not be charged (the heap reached the chute's release region"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("case 1 (tiny-charging.toml): charged"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"short\""), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(d / "stop" / "tiny-charging.h5"));
+  EXPECT_TRUE(fs::exists(d / "stop" / "tiny-charging-full.h5"));
+  r = run_stockline("study sweep " + kData +
+                    "tiny-sweep-full.toml --threads 1 -q --set charge.when_full=fail --out " +
+                    (d / "fail").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("case 0 (tiny-charging-full.toml): charged "), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(d / "fail" / "tiny-charging-full.h5"));
+  H5Reader b(d / "fail" / "tiny-charging.h5");
+  EXPECT_EQ(b.attr_string("/", "status"), "ok");
+  EXPECT_EQ(b.list("/circles").size(), 2u);
 }
 
 TEST(Scenes, SweepOnTwoRanksEqualsSerialSweep) {

@@ -1,10 +1,12 @@
-// h5_same A B: exits 0 when two HDF5 files hold the same objects with the same bytes, 1 (naming the first
-// difference) when not, 2 when a file cannot be read. Every group, dataset and attribute is compared by
-// name, datatype class and size, shape and raw bytes (NaN payloads included; strings as their text, fixed- or
-// variable-length alike), in both directions. What is
-// allowed to differ between two runs of the same inputs is skipped: the provenance attributes that name the
-// build, the time and the command line, and wall-clock measurements and what follows from them alone
-// (kVolatile; the accuracy study's /pareto flags compare the settings' wall times).
+// h5_same [--skip NAME]... A B: exits 0 when two HDF5 files hold the same objects with the same bytes, 1
+// (naming the first difference) when not, 2 when a file cannot be read. Every group, dataset and attribute is
+// compared by name, datatype class and size, shape and raw bytes (NaN payloads included; strings as their
+// text, fixed- or variable-length alike), in both directions. What is allowed to differ between two runs of
+// the same inputs is skipped: the provenance attributes that name the build, the time and the command line,
+// and wall-clock measurements and what follows from them alone (kVolatile; the accuracy study's /pareto flags
+// compare the settings' wall times). `--skip NAME` skips more names the same way (an attribute, dataset or
+// group of that name, wherever it is), e.g. the root attributes by which a charging run that stopped early
+// differs from a run asked for fewer circles.
 #include <hdf5.h>
 
 #include <cstdio>
@@ -16,17 +18,17 @@
 
 namespace {
 
-const std::set<std::string> kVolatile = {"created_utc",
-                                         "git_revision",
-                                         "stockline_version",
-                                         "command",
-                                         "config_source",
-                                         "wall_time",
-                                         "wall_time_s",
-                                         "wall_s",
-                                         "cpu_time_s",
-                                         "particle_steps_per_s",
-                                         "pareto"};
+std::set<std::string> kVolatile = {"created_utc",
+                                   "git_revision",
+                                   "stockline_version",
+                                   "command",
+                                   "config_source",
+                                   "wall_time",
+                                   "wall_time_s",
+                                   "wall_s",
+                                   "cpu_time_s",
+                                   "particle_steps_per_s",
+                                   "pareto"};
 
 struct Blob {
   H5T_class_t cls = H5T_NO_CLASS;
@@ -160,25 +162,34 @@ bool load(const char* file, std::map<std::string, Blob>& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: h5_same A.h5 B.h5\n");
+  std::vector<char*> files;
+  for (int k = 1; k < argc; ++k) {
+    if (std::strcmp(argv[k], "--skip") == 0 && k + 1 < argc)
+      kVolatile.insert(argv[++k]);
+    else
+      files.push_back(argv[k]);
+  }
+  if (files.size() != 2) {
+    std::fprintf(stderr, "usage: h5_same [--skip NAME]... A.h5 B.h5\n");
     return 2;
   }
+  const char* const fa = files[0];
+  const char* const fb = files[1];
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   std::map<std::string, Blob> a, b;
-  if (!load(argv[1], a)) {
-    std::fprintf(stderr, "h5_same: cannot read %s\n", argv[1]);
+  if (!load(fa, a)) {
+    std::fprintf(stderr, "h5_same: cannot read %s\n", fa);
     return 2;
   }
-  if (!load(argv[2], b)) {
-    std::fprintf(stderr, "h5_same: cannot read %s\n", argv[2]);
+  if (!load(fb, b)) {
+    std::fprintf(stderr, "h5_same: cannot read %s\n", fb);
     return 2;
   }
   int differences = 0;
   for (const auto& [path, x] : a) {
     const auto it = b.find(path);
     if (it == b.end()) {
-      if (differences++ < 10) std::fprintf(stderr, "only in %s: %s\n", argv[1], path.c_str());
+      if (differences++ < 10) std::fprintf(stderr, "only in %s: %s\n", fa, path.c_str());
       continue;
     }
     const Blob& y = it->second;
@@ -204,7 +215,7 @@ int main(int argc, char** argv) {
     }
   }
   for (const auto& [path, y] : b)
-    if (!a.count(path) && differences++ < 10) std::fprintf(stderr, "only in %s: %s\n", argv[2], path.c_str());
+    if (!a.count(path) && differences++ < 10) std::fprintf(stderr, "only in %s: %s\n", fb, path.c_str());
   if (differences) {
     std::fprintf(stderr, "h5_same: %d difference(s) over %zu objects\n", differences, a.size());
     return 1;

@@ -12,6 +12,7 @@
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
 #include "stockline/core/units.hpp"
+#include "stockline/dem/monitors/release_clearance.hpp"
 #include "stockline/dem/scenes/scene_common.hpp"
 
 namespace stockline::dem::scenes {
@@ -334,27 +335,93 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   }
   core::Progress progress("charging " + cfg.case_name, cfg.circles, "circles");
   std::size_t n_sources = 0;
-  auto add_circle_sources = [&](int k, double t0) {
+  // The sources of circle k (0-based) starting at t0: one per sub-arc of its ring.
+  auto circle_sources = [&](int k, double t0) {
     const RingSources& rs = ring_sources[ring_of.at(static_cast<std::size_t>(k))];
-    n_sources += static_cast<std::size_t>(rs.K);
+    std::vector<SourceSpec> out;
     for (int j = 0; j < rs.K; ++j) {
       double az = (j + 0.5) / rs.K * s_rad;
       if (cfg.sector_deg < 360.0)
         az = std::clamp(az, std::min(rs.margin, 0.5 * s_rad), std::max(s_rad - rs.margin, 0.5 * s_rad));
-      sim.add_source(tip_source(rs.exit, cfg.feed, cfg.material, mat.particle, az, tangential, rs.W,
-                                rs.sector_mass / rs.K, t0 + j * sweep_s / rs.K, false,
-                                recorded.empty() ? nullptr : &recorded));
+      out.push_back(tip_source(rs.exit, cfg.feed, cfg.material, mat.particle, az, tangential, rs.W,
+                               rs.sector_mass / rs.K, t0 + j * sweep_s / rs.K, false,
+                               recorded.empty() ? nullptr : &recorded));
     }
+    return out;
+  };
+  auto add_circle_sources = [&](int k, double t0) {
+    for (const SourceSpec& sp : circle_sources(k, t0)) {
+      sim.add_source(sp);
+      ++n_sources;
+    }
+  };
+  // Whether circle k (0-based) can be charged: the heap under its release regions against their bottom
+  // (monitors/release_clearance.hpp). Only particles slower than half the chute's exit speed count as the
+  // heap, so that the stream of a circle under way is not taken for it. Returns the stop when the heap has
+  // reached a region; otherwise `note` says where the bed under the regions stands.
+  auto heap_stop = [&](int k, bool during, std::string* note = nullptr) -> std::optional<ChargingStop> {
+    const RingSources& rs = ring_sources[ring_of.at(static_cast<std::size_t>(k))];
+    std::vector<monitors::ReleaseRegion> regions;
+    for (const SourceSpec& sp : circle_sources(k, 0.0)) {
+      const auto& c = std::get<CylinderRegion>(sp.region);
+      regions.push_back({c.base.x, c.base.y, c.radius, c.base.z, c.base.z + c.height});
+    }
+    const Snapshot bed = snapshot(sim);
+    std::vector<double> speed(bed.id.size());
+    for (std::size_t q = 0; q < speed.size(); ++q)
+      speed[q] = std::sqrt(bed.vx[q] * bed.vx[q] + bed.vy[q] * bed.vy[q] + bed.vz[q] * bed.vz[q]);
+    const monitors::ReleaseClearance c = monitors::release_clearance(
+        bed.view(), speed, regions, 0.5 * rs.exit.v_c, 0.0, periodic ? s_rad : 0.0);
+    ChargingStop st;
+    st.circle = k + 1;
+    st.circles_requested = cfg.circles;
+    st.during_circle = during;
+    st.heap_top_m = c.heap_top_z;
+    st.heap_r_m = c.heap_r;
+    st.region_z_lo_m = regions[c.region].z_bottom;
+    st.region_z_hi_m = regions[c.region].z_top;
+    st.region_r_m = rs.exit.rho_t;
+    st.tip_z_m = rs.exit.z_t;
+    const double pivot_above = cfg.chute.pivot_z_m - cfg.stock_line_depth_m / cfg.length_scale;
+    char b[1400];
+    std::snprintf(
+        b, sizeof b,
+        "%s: the heap has reached the chute's release region %s circle %d of %d: the bed under the region "
+        "stands %.1f mm above the initial bed (at r = %.1f mm; the region, at r = %.1f mm, spans z = "
+        "%.2f-%.2f mm, the chute tip at z = %.2f mm), so the chute would plough into the burden. The run "
+        "ends with the %d circle%s charged before it%s (charge.when_full = \"%s\"). Fixes: raise "
+        "furnace.pivot_above_zero_mm (now %.4g mm), a larger %s (the tip sits higher), or fewer "
+        "charge.circles (at most %d here)",
+        cfg.case_name.c_str(), during ? "during" : "before", k + 1, cfg.circles, 1e3 * c.heap_top_z,
+        1e3 * c.heap_r, 1e3 * rs.exit.rho_t, 1e3 * st.region_z_lo_m, 1e3 * st.region_z_hi_m,
+        1e3 * rs.exit.z_t, k, k == 1 ? "" : "s",
+        during ? " (its stream found no room there; the part of the circle charged is discarded)" : "",
+        cfg.when_full.c_str(), 1e3 * pivot_above,
+        cfg.rings.size() > 1 ? "chute_angle_deg in [[charge.rings]]" : "chute.inclination_deg", k);
+    st.message = b;
+    if (!c.reached()) {
+      // Not the heap: what the bed under the region is, for the message of whatever else went wrong.
+      char n[256];
+      std::snprintf(n, sizeof n,
+                    " (the bed under the release region stands at %.1f mm, %.1f mm below its bottom: the "
+                    "heap is not what fills it)",
+                    1e3 * c.heap_top_z, 1e3 * c.clearance_m);
+      if (note) *note = n;
+      return std::nullopt;
+    }
+    return st;
   };
   // Resume: the circles of an earlier run of the same key are measured again from their records, their
   // sources added again, and the state after the last of them is read back.
   const fs::path rdir = resume_dir();
   const int resumed = resumable_circles(rdir, cfg.circles, snaps.enabled());
+  Snapshot last_bed;  // the bed after the last circle charged (a stop measures the bulk density on it)
   if (resumed > 0) {
     for (int k = 1; k <= resumed; ++k) {
-      const CircleRecord rec = read_circle_record(circle_file(rdir, k));
+      CircleRecord rec = read_circle_record(circle_file(rdir, k));
       add_circle_sources(k - 1, rec.t0);
       res.circles.push_back(measure_circle(rec, cfg, grid));
+      if (k == resumed) last_bed = std::move(rec.bed);
     }
     sim.read_checkpoint(state_file(rdir, resumed));
     std::fprintf(stderr, "note: resumed %s after circle %d of %d from %s\n", cfg.case_name.c_str(), resumed,
@@ -366,17 +433,29 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   double cost_done = 0.0, steps_sum = 0.0, particles_per_circle = 0.0;
   RunSummary s;
   for (int k = resumed; k < cfg.circles; ++k) {
+    // The heap may have reached the chute tip in the circles before: then this one cannot be charged.
+    if ((res.stop = heap_stop(k, false))) break;
     const auto circle_t0 = std::chrono::steady_clock::now();
     const double t0 = sim.time();
     const std::int64_t steps0 = sim.summary().steps;
     const ParticleId first_id = sim.particles().next_id;
     chute_t0 = t0;
     snaps.begin_circle(k + 1, first_id);
+    const std::size_t sources_before = n_sources;
     add_circle_sources(k, t0);
-    s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0, &snaps);
-    if (s.ok())
-      s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0,
-                 &snaps);
+    try {
+      s = run_sources(sim, cfg.run, t0 + cfg.run.max_time_s, wall_t0, &snaps);
+      if (s.ok())
+        s = settle(sim, cfg.run, sim.time() + cfg.run.min_settle_s, sim.time() + cfg.run.max_time_s, wall_t0,
+                   &snaps);
+    } catch (const core::InputError& e) {
+      // A source with no room (placement.cpp): the heap grown into the release region during this circle,
+      // or a region too small for its rate (then the error stands, with where the bed is).
+      std::string note;
+      if (!(res.stop = heap_stop(k, true, &note))) throw core::InputError(e.what() + note);
+      n_sources = sources_before;  // the circle is discarded: its sources count for nothing
+      break;
+    }
     if (!s.ok()) {
       snaps.write(sim, "failed");
       break;
@@ -402,6 +481,7 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
       std::error_code ec;
       if (k > 0) fs::remove(state_file(rdir, k), ec);
     }
+    last_bed = std::move(rec.bed);
     const auto& b = res.circles.back();
     const double steps = static_cast<double>(sim.summary().steps - steps0);
     const double n_bed = static_cast<double>(b.particles);
@@ -421,6 +501,11 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     snaps.write(sim, label);
   }
   progress.finish();
+  if (res.stop) {
+    // Not even the first circle charged: there is no result to keep, so the run failed either way.
+    res.fail_when_full = cfg.when_full == "fail" || res.circles.empty();
+    if (!res.fail_when_full) std::fprintf(stderr, "warning: %s\n", res.stop->message.c_str());
+  }
   {
     const SizeDistribution sizes = sizes_of(cfg.material);
     std::vector<std::int64_t> counts(sizes.radii_m.size(), 0);
@@ -431,7 +516,7 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
     res.insertion = insertion_check(sizes.radii_m, sizes.mass_fractions, counts);
   }
   res.status = s.status;
-  res.status_message = s.message;
+  res.status_message = res.stop ? res.stop->message : s.message;
   if (!res.circles.empty()) {
     // Bulk density: mass in the monitored region / volume under the stock line there.
     const auto& last = res.circles.back().columns;
@@ -442,7 +527,8 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
       vol += (last.height[static_cast<std::size_t>(i)] - grid.base_z) * 0.5 * grid.span_rad *
              (ro * ro - ri * ri);
     }
-    Snapshot p = snapshot(sim);
+    // After a stop the engine may hold a circle cut short: the bed of the last circle charged instead.
+    const Snapshot p = res.stop ? std::move(last_bed) : snapshot(sim);
     for (std::size_t q = 0; q < p.id.size(); ++q) {
       const double r = std::hypot(p.x[q], p.y[q]);
       double a = std::atan2(p.y[q], p.x[q]);
@@ -469,9 +555,20 @@ core::ChargingResultFile charging_record(const ChargingConfig& c, const Charging
   f.side = c.side;
   f.feed_mode = c.feed.mode;
   f.contact_from = c.material.contact_from;
-  f.status = to_string(r.status);
+  f.status = r.status_name();
   f.status_message = r.status_message;
   f.circles_done = static_cast<std::int64_t>(r.circles.size());
+  if (static_cast<int>(r.circles.size()) < c.circles) f.circles_requested = c.circles;
+  if (r.stop) {
+    f.stop_reason = "heap_at_chute";
+    f.stop_circle = r.stop->circle;
+    f.stop_heap_top_mm = 1e3 * r.stop->heap_top_m;
+    f.stop_heap_r_mm = 1e3 * r.stop->heap_r_m;
+    f.stop_release_z_min_mm = 1e3 * r.stop->region_z_lo_m;
+    f.stop_release_z_max_mm = 1e3 * r.stop->region_z_hi_m;
+    f.stop_release_r_mm = 1e3 * r.stop->region_r_m;
+    f.stop_chute_tip_z_mm = 1e3 * r.stop->tip_z_m;
+  }
   // A multi-ring program: theta_ch_deg is its first ring's angle; each circle says its own.
   std::vector<double> circle_angle_deg;
   if (c.rings.size() > 1) {

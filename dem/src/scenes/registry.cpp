@@ -44,7 +44,10 @@ SceneOutcome run_scene(core::Section& root, const SceneRequest& rq, Parse parse,
   w.provenance(rq.provenance(o.seed));
   write(w, c, r);
   w.commit();
-  o.status = to_string(r.status);
+  if constexpr (requires { r.status_name(); })
+    o.status = r.status_name();
+  else
+    o.status = to_string(r.status);
   o.message = r.status_message;
   summary(o.summary, c, r);
   for (const auto& m : c.material.warnings) o.summary["warnings"].push_back(m);
@@ -110,6 +113,16 @@ Scene charging_scene() {
         [](nlohmann::json& j, const ChargingConfig& c, const ChargingResult& r) {
           j["case_name"] = c.case_name;
           j["circles_done"] = r.circles.size();
+          j["circles_requested"] = c.circles;
+          if (r.stop)
+            j["stop"] = {{"reason", "heap_at_chute"},
+                         {"circle", r.stop->circle},
+                         {"during_circle", r.stop->during_circle},
+                         {"heap_top_mm", 1e3 * r.stop->heap_top_m},
+                         {"heap_r_mm", 1e3 * r.stop->heap_r_m},
+                         {"release_z_mm", {1e3 * r.stop->region_z_lo_m, 1e3 * r.stop->region_z_hi_m}},
+                         {"chute_tip_z_mm", 1e3 * r.stop->tip_z_m},
+                         {"message", r.stop->message}};
           j["circles"] = nlohmann::json::array();
           for (const auto& ci : r.circles)
             j["circles"].push_back({{"phi_in_deg", nan_safe(ci.flanks.phi_in_deg)},

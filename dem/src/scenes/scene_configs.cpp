@@ -329,6 +329,12 @@ ChargingConfig parse_charging_config(core::Section& root) {
     c.chute.inclination_rad = c.rings.front().inclination_rad;
   }
   c.feed.mass_rate_kg_per_s = c.mass_per_circle_kg * c.chute.omega_rad_per_s / (2.0 * std::numbers::pi);
+  c.when_full = charge.choice_or(
+      "when_full", "stop", {"stop", "fail"},
+      "when the heap reaches the chute's release region before a circle (or during it, when the stream "
+      "finds no room), the circle cannot be charged: \"stop\" ends the run with the circles charged so far "
+      "(exit 0, a warning; the result holds those circles), \"fail\" writes the same result with status "
+      "heap_at_chute and exits 3 (docs/scenes.md)");
   charge.finish();
   auto mon = root.table_or_empty("monitors", "cuboid monitors (seed: 64 radial x 15 circumferential)");
   c.columns.radial =

@@ -41,6 +41,14 @@ struct ChargingResultFile {
   std::optional<double> phi0_deg, theta_ch_deg, stock_line_depth_m, throat_radius_m;
   std::optional<double> bulk_density_kg_per_m3, length_scale, sector_deg;
   std::optional<std::int64_t> circles_done;
+  // Written only by a run that charged fewer circles than asked for: the circles asked for; and, when the
+  // heap reached the chute's release region (stop_reason = "heap_at_chute"), the circle that could not be
+  // charged, the heap under the region (height above the initial bed, at which radius), the region's z
+  // range and centre radius and the chute tip's height, all in mm.
+  std::optional<std::int64_t> circles_requested, stop_circle;
+  std::string stop_reason;
+  std::optional<double> stop_heap_top_mm, stop_heap_r_mm, stop_release_z_min_mm, stop_release_z_max_mm;
+  std::optional<double> stop_release_r_mm, stop_chute_tip_z_mm;
   std::optional<std::int64_t> rings;  // multi-ring programs: the number of rings (theta_ch_deg: the first's)
   // How the monitors measured (absent in older files).
   std::optional<std::int64_t> monitor_radial, monitor_circumferential;
@@ -56,6 +64,10 @@ struct ChargingResultFile {
 
   // 360 / sector_deg (1 without a sector): the factor from the simulated sector to the full ring.
   double ring_factor() const;
+  // Empty when the file holds every circle asked for (or does not say); else one sentence for a reader's
+  // warning, e.g. "charged 10 of 15 circles: circle 11 could not be charged (the heap reached the chute's
+  // release region: 40.4 mm against its bottom at 40.1 mm)".
+  std::string short_of_request() const;
 };
 
 // Writes every member that is set (empty optionals, empty strings of the optional attributes and empty

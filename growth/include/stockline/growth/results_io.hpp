@@ -28,6 +28,9 @@ struct StockLineSet {
   std::vector<CircleLine> circles;
   double bulk_density = 0.0;   // kg/m^3 (0 when absent)
   double sector_factor = 1.0;  // charging files of a sector: 360 / sector_deg, applied to mass_kg (full ring)
+  // Charging files that hold fewer circles than their run asked for (e.g. the heap reached the chute tip):
+  // core::ChargingResultFile::short_of_request(); empty otherwise.
+  std::string short_of_request;
 };
 
 // The model stock lines of every model in a `growth` file, by model name.

@@ -50,6 +50,10 @@ struct ChargingConfig {
   // [[charge.rings]]: the program ring by ring (circles and mass_per_circle_kg then hold the total and the
   // first ring's, chute.inclination_rad the first ring's angle). Empty: one ring of the values above.
   std::vector<ChargeRing> rings;
+  // charge.when_full: what a run does when the heap reaches the chute's release region (the circle cannot
+  // be charged): "stop" ends it with the circles charged so far (exit 0, a warning), "fail" too but with
+  // the status heap_at_chute (exit 3). Either way the result of the charged circles is written.
+  std::string when_full = "stop";
   monitors::ColumnGrid columns;   // [monitors] radial, circumferential, r_min_mm
   monitors::FlankOptions flanks;  // [monitors] flank_from, flank_to
   RunControl run;
@@ -77,6 +81,20 @@ struct CircleResult {
   std::int64_t particles = 0;  // particles in the bed after the circle
 };
 
+// Why a run charged fewer circles than it was asked for: the heap reached the release region of the circle
+// after the last one charged (see monitors/release_clearance.hpp).
+struct ChargingStop {
+  int circle = 0;              // the circle that could not be charged (1-based)
+  int circles_requested = 0;   // charge.circles (or the rings' total)
+  bool during_circle = false;  // found when a source had no room in that circle (discarded), not before it
+  double heap_top_m = 0.0;     // the heap under the release region, above the initial bed
+  double heap_r_m = 0.0;       // at this radius from the axis
+  double region_z_lo_m = 0.0, region_z_hi_m = 0.0;  // the release region's z range
+  double region_r_m = 0.0;  // the release region's centre radius (the chute tip's radius)
+  double tip_z_m = 0.0;     // the chute tip's height above the initial bed
+  std::string message;      // the whole story with the fixes (the warning or the failure message)
+};
+
 struct ChargingResult {
   RunStatus status = RunStatus::kOk;
   std::string status_message;
@@ -86,8 +104,15 @@ struct ChargingResult {
   double bulk_density_kg_per_m3 =
       0.0;  // measured: mass in the monitored region / volume under the stock line
   double wall_time_s = 0.0, dt_s = 0.0;
-  InsertionCheck insertion;  // inserted size classes (every circle) against the configured ones
-  bool ok() const { return status == RunStatus::kOk; }
+  InsertionCheck insertion;  // inserted size classes (every circle charged) against the configured ones
+  std::optional<ChargingStop> stop;  // set when the heap ended the run before the last circle
+  bool fail_when_full = false;       // charge.when_full = "fail": a stop is a failed run (heap_at_chute)
+  bool ok() const { return status == RunStatus::kOk && !(stop && fail_when_full); }
+  // "ok", the engine's failure status, or "heap_at_chute" (a stop with charge.when_full = "fail").
+  std::string status_name() const {
+    if (status != RunStatus::kOk) return to_string(status);
+    return stop && fail_when_full ? "heap_at_chute" : "ok";
+  }
 };
 
 ChargingConfig parse_charging_config(core::Section& root);
