@@ -6,7 +6,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include "contact_batch.hpp"
 #include "engine.hpp"
@@ -342,6 +345,47 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   bool serial = false;
   std::size_t contacts = 0, wall_contacts = 0;
   double max_ratio = 0.0, e_el = 0.0;
+
+  // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
+  // second half kick.
+  const Vec3 g = s.settings.gravity;
+  const double h = 0.5 * s.dt;
+  const std::uint32_t* __restrict xcs = s.part.xcol_start.data();
+  const std::uint32_t* __restrict xsl = s.part.xcol_slot.data();
+  Vec3* __restrict fo = p.f.data();
+  Vec3* __restrict to = p.t.data();
+  const Vec3* __restrict pf = s.part.pair_f.data();
+  const Vec3* __restrict ptj = s.part.pair_tj.data();
+  const double* __restrict mass = p.mass.data();
+  Vec3* __restrict vo = p.v.data();
+  Vec3* __restrict wo = p.w.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+  auto finish = [&](std::int64_t i, bool gather) {
+    Vec3 F = fo[i] + g * mass[i], T = to[i];
+    if (gather)
+      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+        F -= pf[xsl[k]];
+        T += ptj[xsl[k]];
+      }
+    fo[i] = F;
+    to[i] = T;
+    if (kick) {
+      vo[i] += F * (h * im[i]);
+      wo[i] += T * (h * ii[i]);
+    }
+  };
+
+  // Without the active set pass 2 runs in the same region, on pass 1's ranges, with no barrier between the
+  // passes. A particle's forces are complete when its own thread has finished pass 1, except for its cross
+  // slots, which only lower ranges write (rows list j > i). So each thread finishes at once the particles
+  // of its range that receive no cross slot (no other thread reads them in pass 1: a partner in another
+  // range is a receiver), then waits for the lower threads' pass 1 and does its receivers. Thread 0 never
+  // waits. Every particle gets the same operations as in a separate pass, so the result is the same.
+  const bool fuse = !s.active.on && part_fits && team > 1;
+  std::vector<std::atomic<std::uint8_t>> pass1_done(fuse ? static_cast<std::size_t>(team) : 0);
+  for (auto& d : pass1_done) d.store(0, std::memory_order_relaxed);
+  bool fused = false;
 #pragma omp parallel num_threads(team) reduction(+ : contacts, wall_contacts, e_el) reduction(max : max_ratio) if (n > kParallelMin)
   {
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -360,6 +404,25 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     wall_contacts += t.wall_contacts;
     e_el += t.e_el;
     max_ratio = std::max(max_ratio, t.max_ratio);
+    if (fuse && nt == team) {
+      if (tid == 0) fused = true;
+      pass1_done[static_cast<std::size_t>(tid)].store(1, std::memory_order_release);
+      bool receivers = false;
+      for (std::int64_t i = i_lo; i < i_hi; ++i) {
+        if (xcs[i] == xcs[i + 1])
+          finish(i, false);
+        else
+          receivers = true;
+      }
+      if (receivers) {
+        for (int u = 0; u < tid; ++u)
+          for (int spins = 0; !pass1_done[static_cast<std::size_t>(u)].load(std::memory_order_acquire);
+               ++spins)
+            if (spins > 1000) std::this_thread::yield();
+        for (std::int64_t i = i_lo; i < i_hi; ++i)
+          if (xcs[i] != xcs[i + 1]) finish(i, true);
+      }
+    }
   }
 
   // The range of thread tid of nt in pass 2 without the active set: its partition range (the particles of
@@ -371,22 +434,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     return tid == 0 ? std::pair<std::int64_t, std::int64_t>{0, n}
                     : std::pair<std::int64_t, std::int64_t>{0, 0};
   };
-  // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
-  // second half kick.
-  const Vec3 g = s.settings.gravity;
-  const double h = 0.5 * s.dt;
-  const std::uint32_t* __restrict xcs = s.part.xcol_start.data();
-  const std::uint32_t* __restrict xsl = s.part.xcol_slot.data();
   const bool gather = !serial && part_fits;
-  Vec3* __restrict fo = p.f.data();
-  Vec3* __restrict to = p.t.data();
-  const Vec3* __restrict pf = s.part.pair_f.data();
-  const Vec3* __restrict ptj = s.part.pair_tj.data();
-  const double* __restrict mass = p.mass.data();
-  Vec3* __restrict vo = p.v.data();
-  Vec3* __restrict wo = p.w.data();
-  const double* __restrict im = p.inv_mass.data();
-  const double* __restrict ii = p.inv_inertia.data();
   if (s.active.on) {
     // Active set: a frozen particle gets no kick; the force of its active partners (gravity left out)
     // above the threshold marks it to wake (apply_wakes, after this pass).
@@ -429,24 +477,11 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
       }
     }
     s.active.wake_pending = any_wake;
-  } else {
+  } else if (!fused) {
 #pragma omp parallel num_threads(team) if (n > kParallelMin)
     {
       const auto [lo, hi] = range_of(omp_get_thread_num(), omp_get_num_threads());
-      for (std::int64_t i = lo; i < hi; ++i) {
-        Vec3 F = fo[i] + g * mass[i], T = to[i];
-        if (gather)
-          for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-            F -= pf[xsl[k]];
-            T += ptj[xsl[k]];
-          }
-        fo[i] = F;
-        to[i] = T;
-        if (kick) {
-          vo[i] += F * (h * im[i]);
-          wo[i] += T * (h * ii[i]);
-        }
-      }
+      for (std::int64_t i = lo; i < hi; ++i) finish(i, gather);
     }
   }
   s.last.contacts = contacts;
