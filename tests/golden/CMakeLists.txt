@@ -7,8 +7,8 @@ set(_engine none)
 if("dem" IN_LIST STOCKLINE_MODULES)
   add_executable(golden_engine golden_engine.cpp)
   target_link_libraries(golden_engine PRIVATE stockline::dem stockline::warnings)
-  list(APPEND _golden_cases engine-pour-1t engine-pour-2t engine-settled-2t engine-active-1t engine-active-2t
-       charging-periodic)
+  list(APPEND _golden_cases engine-pour-1t engine-pour-2t engine-settled-2t engine-dense-1t engine-dense-2t
+       engine-active-1t engine-active-2t charging-periodic)
   set(_engine $<TARGET_FILE:golden_engine>)
 endif()
 if("growth" IN_LIST STOCKLINE_MODULES)

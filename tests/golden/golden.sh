@@ -25,6 +25,8 @@ case "$case_name" in
   engine-pour-1t) OMP_NUM_THREADS=1 "$engine" pour "$case_name.h5"; outputs=("$case_name.h5") ;;
   engine-pour-2t) OMP_NUM_THREADS=2 "$engine" pour "$case_name.h5"; outputs=("$case_name.h5") ;;
   engine-settled-2t) OMP_NUM_THREADS=2 "$engine" settled "$case_name.h5"; outputs=("$case_name.h5") ;;
+  engine-dense-1t) OMP_NUM_THREADS=1 "$engine" dense "$case_name.h5"; outputs=("$case_name.h5") ;;
+  engine-dense-2t) OMP_NUM_THREADS=2 "$engine" dense "$case_name.h5"; outputs=("$case_name.h5") ;;
   engine-active-1t) OMP_NUM_THREADS=1 "$engine" active "$case_name.h5"; outputs=("$case_name.h5") ;;
   engine-active-2t) OMP_NUM_THREADS=2 "$engine" active "$case_name.h5"; outputs=("$case_name.h5") ;;
   charging-periodic)

@@ -4,6 +4,9 @@
 //   pour     a polydisperse coke stream from a box source into a box with a wall rotating about z (EPSD
 //            rolling, insertion, moving wall, re-sorts and rebuilds), 0.12 s
 //   settled  800 particles dropped into a box and left to settle, 0.25 s, then 2 000 more steps
+//   dense    3 000 particles dropped into a box and left to settle, 0.1 s, then 1 500 steps: the one scene
+//            above the engine's parallel threshold without the active set (two threads split the force
+//            pass and pass forces across their ranges)
 //   active   the active set: 1 800 particles settle in a box beside a turning ramp (freezes, wall wakes),
 //            then a stream pours onto the bed (speed and force wakes, the depth rule), 0.23 s
 // The thread count comes from OMP_NUM_THREADS.
@@ -81,6 +84,19 @@ void settled(const char* out) {
   sim.write_checkpoint(out);
 }
 
+void dense(const char* out) {
+  SimulationSettings s;
+  s.seed = 23;
+  Simulation sim(s);
+  const auto [coke, steel] = coke_and_steel(sim);
+  box(sim, 0.04, steel);
+  sim.fill_region(BoxRegion{{-0.04, -0.04, 0}, {0.04, 0.04, 0.05}}, SizeDistribution::coke_table2(1.2), coke,
+                  3000, 13);
+  sim.run(0.1);
+  for (int k = 0; k < 1500; ++k) sim.step();
+  sim.write_checkpoint(out);
+}
+
 void active(const char* out) {
   SimulationSettings s;
   s.seed = 17;
@@ -110,7 +126,7 @@ void active(const char* out) {
 
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::fprintf(stderr, "usage: golden_engine pour|settled|active OUT.h5\n");
+    std::fprintf(stderr, "usage: golden_engine pour|settled|dense|active OUT.h5\n");
     return 2;
   }
   try {
@@ -118,6 +134,8 @@ int main(int argc, char** argv) {
       pour(argv[2]);
     else if (std::strcmp(argv[1], "settled") == 0)
       settled(argv[2]);
+    else if (std::strcmp(argv[1], "dense") == 0)
+      dense(argv[2]);
     else if (std::strcmp(argv[1], "active") == 0)
       active(argv[2]);
     else {
