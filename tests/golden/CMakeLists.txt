@@ -22,6 +22,11 @@ foreach(c ${_golden_cases})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden.sh ${c} $<TARGET_FILE:stockline> ${_engine}
                    $<TARGET_FILE:h5_same>)
   set_tests_properties(golden.${c} PROPERTIES LABELS golden TIMEOUT 600)
+  # A 2-thread case gets both cores of a `ctest -j2` run: beside another test its threads wait for each
+  # other at every step (the dense scene took 64 s instead of 1.4 s).
+  if(c MATCHES "-2t$" OR c STREQUAL "charging-periodic")
+    set_tests_properties(golden.${c} PROPERTIES PROCESSORS 2)
+  endif()
 endforeach()
 # Regenerate every stored file: cmake --build --preset release --target golden-regenerate
 add_custom_target(golden-regenerate
