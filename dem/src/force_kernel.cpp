@@ -33,8 +33,10 @@ inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
   return (static_cast<std::uint64_t>(wall + 1) << 54) | (feature & ((1ull << 54) - 1));
 }
 
-constexpr double kParticleWeight =
-    0.25;  // partition weight of a particle's own work, in listed pairs (see partition_work)
+// Partition weights in listed pairs (see partition_work): a particle's own work, and a particle in contact
+// with a wall.
+constexpr double kParticleWeight = 0.25;
+constexpr double kWallWeight = 1.0;
 
 // What every thread of the force pass reads: the particle arrays, the list and its partition, the history
 // arrays, the walls. Built once per evaluation.
@@ -293,7 +295,8 @@ struct ThreadPass {
     } else {
       for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
     }
-    for (std::int64_t i = i_lo, ie = std::min(i_hi, in.rows_end); i < ie; ++i) {
+    const std::int64_t ie = std::min(i_hi, in.rows_end);
+    for (std::int64_t i = i_lo; i < ie; ++i) {
       const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
       const double ri = in.rad[i], mi = in.mass[i];
       const MaterialId ma = in.mat[i];
@@ -307,6 +310,79 @@ struct ThreadPass {
     flush_walls();
   }
 };
+
+// Pass 2 of the force evaluation, per particle: the cross slots where it is the second particle (in slot
+// order), gravity, and the second half kick.
+struct Pass2 {
+  Vec3 g;
+  double h;  // half the time step
+  bool kick;
+  const std::uint32_t* xcs;
+  const std::uint32_t* xsl;
+  Vec3* fo;
+  Vec3* to;
+  const Vec3* pf;
+  const Vec3* ptj;
+  const double* mass;
+  Vec3* vo;
+  Vec3* wo;
+  const double* im;
+  const double* ii;
+};
+
+// Which particles of a range pass2_range does: all, those that receive no cross slot, or those that do.
+enum class Pass2Set { kAll, kNoCross, kCross };
+
+template <Pass2Set kSet>
+void pass2_range(const Pass2& P, std::int64_t lo, std::int64_t hi, bool gather) {
+  const Vec3 g = P.g;
+  const double h = P.h;
+  const std::uint32_t* __restrict xcs = P.xcs;
+  const std::uint32_t* __restrict xsl = P.xsl;
+  Vec3* __restrict fo = P.fo;
+  Vec3* __restrict to = P.to;
+  const Vec3* __restrict pf = P.pf;
+  const Vec3* __restrict ptj = P.ptj;
+  const double* __restrict mass = P.mass;
+  Vec3* __restrict vo = P.vo;
+  Vec3* __restrict wo = P.wo;
+  const double* __restrict im = P.im;
+  const double* __restrict ii = P.ii;
+  const bool kick = P.kick;
+  for (std::int64_t i = lo; i < hi; ++i) {
+    if constexpr (kSet == Pass2Set::kNoCross) {
+      if (xcs[i] != xcs[i + 1]) continue;
+    } else if constexpr (kSet == Pass2Set::kCross) {
+      if (xcs[i] == xcs[i + 1]) continue;
+    }
+    Vec3 F = fo[i] + g * mass[i], T = to[i];
+    if (kSet != Pass2Set::kNoCross && gather)
+      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
+        F -= pf[xsl[k]];
+        T += ptj[xsl[k]];
+      }
+    fo[i] = F;
+    to[i] = T;
+    if (kick) {
+      vo[i] += F * (h * im[i]);
+      wo[i] += T * (h * ii[i]);
+    }
+  }
+}
+
+// Pass 2 of thread tid right after its pass 1 (force_kernel): it marks its pass 1 done, finishes the
+// particles of [lo, hi) that receive no cross slot, then waits for the lower threads' pass 1 and finishes
+// the others.
+[[gnu::noinline]] void pass2_fused(const Pass2& P, std::atomic<std::uint8_t>* pass1_done, int tid,
+                                   std::int64_t lo, std::int64_t hi) {
+  pass1_done[tid].store(1, std::memory_order_release);
+  pass2_range<Pass2Set::kNoCross>(P, lo, hi, true);
+  if (P.xcs[hi] == P.xcs[lo]) return;
+  for (int u = 0; u < tid; ++u)
+    for (int spins = 0; !pass1_done[u].load(std::memory_order_acquire); ++spins)
+      if (spins > 1000) std::this_thread::yield();
+  pass2_range<Pass2Set::kCross>(P, lo, hi, true);
+}
 
 template <class Law, bool kPeriodic, bool kUniform>
 void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kick) {
@@ -346,35 +422,12 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   std::size_t contacts = 0, wall_contacts = 0;
   double max_ratio = 0.0, e_el = 0.0;
 
-  // Pass 2, per particle: the cross slots where it is the second particle (in slot order), gravity, and the
-  // second half kick.
-  const Vec3 g = s.settings.gravity;
-  const double h = 0.5 * s.dt;
-  const std::uint32_t* __restrict xcs = s.part.xcol_start.data();
-  const std::uint32_t* __restrict xsl = s.part.xcol_slot.data();
-  Vec3* __restrict fo = p.f.data();
-  Vec3* __restrict to = p.t.data();
-  const Vec3* __restrict pf = s.part.pair_f.data();
-  const Vec3* __restrict ptj = s.part.pair_tj.data();
-  const double* __restrict mass = p.mass.data();
-  Vec3* __restrict vo = p.v.data();
-  Vec3* __restrict wo = p.w.data();
-  const double* __restrict im = p.inv_mass.data();
-  const double* __restrict ii = p.inv_inertia.data();
-  auto finish = [&](std::int64_t i, bool gather) {
-    Vec3 F = fo[i] + g * mass[i], T = to[i];
-    if (gather)
-      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-        F -= pf[xsl[k]];
-        T += ptj[xsl[k]];
-      }
-    fo[i] = F;
-    to[i] = T;
-    if (kick) {
-      vo[i] += F * (h * im[i]);
-      wo[i] += T * (h * ii[i]);
-    }
-  };
+  // Pass 2 (pass2_range) on the particles' arrays.
+  const Pass2 P2{s.settings.gravity,      0.5 * s.dt,          kick,       s.part.xcol_start.data(),
+                 s.part.xcol_slot.data(), p.f.data(),          p.t.data(), s.part.pair_f.data(),
+                 s.part.pair_tj.data(),   p.mass.data(),       p.v.data(), p.w.data(),
+                 p.inv_mass.data(),       p.inv_inertia.data()};
+  const std::uint32_t* __restrict xcs = P2.xcs;
 
   // Without the active set pass 2 runs in the same region, on pass 1's ranges, with no barrier between the
   // passes. A particle's forces are complete when its own thread has finished pass 1, except for its cross
@@ -406,22 +459,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
     max_ratio = std::max(max_ratio, t.max_ratio);
     if (fuse && nt == team) {
       if (tid == 0) fused = true;
-      pass1_done[static_cast<std::size_t>(tid)].store(1, std::memory_order_release);
-      bool receivers = false;
-      for (std::int64_t i = i_lo; i < i_hi; ++i) {
-        if (xcs[i] == xcs[i + 1])
-          finish(i, false);
-        else
-          receivers = true;
-      }
-      if (receivers) {
-        for (int u = 0; u < tid; ++u)
-          for (int spins = 0; !pass1_done[static_cast<std::size_t>(u)].load(std::memory_order_acquire);
-               ++spins)
-            if (spins > 1000) std::this_thread::yield();
-        for (std::int64_t i = i_lo; i < i_hi; ++i)
-          if (xcs[i] != xcs[i + 1]) finish(i, true);
-      }
+      pass2_fused(P2, pass1_done.data(), tid, i_lo, i_hi);
     }
   }
 
@@ -438,6 +476,18 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   if (s.active.on) {
     // Active set: a frozen particle gets no kick; the force of its active partners (gravity left out)
     // above the threshold marks it to wake (apply_wakes, after this pass).
+    const Vec3 g = P2.g;
+    const double h = P2.h;
+    const std::uint32_t* __restrict xsl = P2.xsl;
+    Vec3* __restrict fo = P2.fo;
+    Vec3* __restrict to = P2.to;
+    const Vec3* __restrict pf = P2.pf;
+    const Vec3* __restrict ptj = P2.ptj;
+    const double* __restrict mass = P2.mass;
+    Vec3* __restrict vo = P2.vo;
+    Vec3* __restrict wo = P2.wo;
+    const double* __restrict im = P2.im;
+    const double* __restrict ii = P2.ii;
     const std::uint8_t* __restrict fl = p.flags.data();
     std::uint8_t* __restrict mark = s.active.wake_mark.data();
     const double wake2 = s.active.wake_force2;
@@ -481,7 +531,7 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
 #pragma omp parallel num_threads(team) if (n > kParallelMin)
     {
       const auto [lo, hi] = range_of(omp_get_thread_num(), omp_get_num_threads());
-      for (std::int64_t i = lo; i < hi; ++i) finish(i, gather);
+      pass2_range<Pass2Set::kAll>(P2, lo, hi, gather);
     }
   }
   s.last.contacts = contacts;
@@ -529,11 +579,12 @@ void Simulation::Impl::partition_work() {
     const int T = ni > kParallelMin ? omp_get_max_threads() : 1;
     ranges.assign(static_cast<std::size_t>(T) + 1, ni);
     ranges[0] = 0;
-    // The work of a particle in the force pass is its row (the partner's share is scattered by the row's
-    // owner) and its wall contacts; a particle with wall history (in contact at the last step) counts one
-    // listed pair more. On a heap the particles on the floor come first in cell order: left out, they
-    // all fell to thread 0. The weights were set from the per-thread busy time on the settled heap, 2 threads
-    // (docs/benchmarks-dem.md).
+    // The work of a particle in a step is its row (the partner's share is scattered by the row's owner),
+    // its wall contacts, and its own share of both passes and of the drift, which run on these ranges too;
+    // a particle with wall history (in contact at the last step) counts kWallWeight pairs more. On a heap
+    // the particles on the floor come first in cell order: left out, they all fell to thread 0. The weights
+    // were set from the wall time of 2 threads on the early pour and the settled heap together
+    // (docs/benchmarks-dem.md, "Session 10").
     const std::uint64_t* wkey = nullptr;
     detail::with_history(law, [&](auto& L) {
       if (L.wall_key.size() == n * kWallSlots) wkey = L.wall_key.data();
@@ -544,7 +595,7 @@ void Simulation::Impl::partition_work() {
     auto weight = [&](std::size_t i) {
       if (i >= tail) return 0.0;
       return kParticleWeight + (row_start[i + 1] - row_start[i]) +
-             (wkey && wkey[i * kWallSlots] != 0 ? 1.0 : 0.0);
+             (wkey && wkey[i * kWallSlots] != 0 ? kWallWeight : 0.0);
     };
     double total = 0.0;
     if (T > 1)
