@@ -35,8 +35,8 @@ inline std::uint64_t wall_key(std::uint32_t wall, std::uint64_t feature) {
 
 // Partition weights in listed pairs (see partition_work): a particle's own work, and a particle in contact
 // with a wall.
-constexpr double kParticleWeight = 0.25;
-constexpr double kWallWeight = 1.0;
+constexpr double kParticleWeight = 2.0;
+constexpr double kWallWeight = 4.0;
 
 // What every thread of the force pass reads: the particle arrays, the list and its partition, the history
 // arrays, the walls. Built once per evaluation.
