@@ -295,8 +295,7 @@ struct ThreadPass {
     } else {
       for (std::int64_t i = i_lo; i < i_hi; ++i) in.fo[i] = Vec3{}, in.to[i] = Vec3{};
     }
-    const std::int64_t ie = std::min(i_hi, in.rows_end);
-    for (std::int64_t i = i_lo; i < ie; ++i) {
+    for (std::int64_t i = i_lo, ie = std::min(i_hi, in.rows_end); i < ie; ++i) {
       const Vec3 xi = in.x[i], vi = in.v[i], wi = in.w[i];
       const double ri = in.rad[i], mi = in.mass[i];
       const MaterialId ma = in.mat[i];
@@ -330,11 +329,26 @@ struct Pass2 {
   const double* ii;
 };
 
-// Which particles of a range pass2_range does: all, those that receive no cross slot, or those that do.
-enum class Pass2Set { kAll, kNoCross, kCross };
+// With the active set, what pass 2 also needs: a frozen particle gets no kick, and the force of its active
+// partners (gravity left out) above the threshold marks it to wake (apply_wakes, after the pass). With a
+// frozen tail only [0, rows_end) and the tail's touched particles are visited: k beyond rows_end indexes
+// the touched list.
+struct Pass2Active {
+  const std::uint8_t* flags;
+  std::uint8_t* mark;  // null: no marks kept
+  double wake2;
+  const std::uint32_t* tail;  // null: no frozen tail
+  std::int64_t rows_end;
+};
 
+// Which particles of a range pass2_range does: all, those that receive no cross slot, those that do, or
+// (kActive) all, with the active set's rules.
+enum class Pass2Set { kAll, kNoCross, kCross, kActive };
+
+// Pass 2 over the particles (kActive: the visits) [lo, hi); true when a frozen particle was marked to wake.
 template <Pass2Set kSet>
-void pass2_range(const Pass2& P, std::int64_t lo, std::int64_t hi, bool gather) {
+bool pass2_range(const Pass2& P, std::int64_t lo, std::int64_t hi, bool gather,
+                 const Pass2Active* A = nullptr) {
   const Vec3 g = P.g;
   const double h = P.h;
   const std::uint32_t* __restrict xcs = P.xcs;
@@ -349,18 +363,39 @@ void pass2_range(const Pass2& P, std::int64_t lo, std::int64_t hi, bool gather) 
   const double* __restrict im = P.im;
   const double* __restrict ii = P.ii;
   const bool kick = P.kick;
-  for (std::int64_t i = lo; i < hi; ++i) {
+  constexpr bool kAct = kSet == Pass2Set::kActive;
+  const std::uint8_t* __restrict fl = kAct ? A->flags : nullptr;
+  std::uint8_t* __restrict mark = kAct ? A->mark : nullptr;
+  const double wake2 = kAct ? A->wake2 : 0.0;
+  const std::uint32_t* __restrict tt = kAct ? A->tail : nullptr;
+  const std::int64_t re = kAct ? A->rows_end : 0;
+  bool any_wake = false;
+  for (std::int64_t k = lo; k < hi; ++k) {
+    std::int64_t i = k;
+    bool fz = false;
     if constexpr (kSet == Pass2Set::kNoCross) {
       if (xcs[i] != xcs[i + 1]) continue;
     } else if constexpr (kSet == Pass2Set::kCross) {
       if (xcs[i] == xcs[i + 1]) continue;
+    } else if constexpr (kAct) {
+      if (tt && k >= re) i = static_cast<std::int64_t>(tt[k - re]);
+      fz = (fl[i] & ParticleStore::kFrozen) != 0;
     }
-    Vec3 F = fo[i] + g * mass[i], T = to[i];
+    Vec3 F = fz ? fo[i] : fo[i] + g * mass[i], T = to[i];
     if (kSet != Pass2Set::kNoCross && gather)
-      for (std::uint32_t k = xcs[i]; k < xcs[i + 1]; ++k) {
-        F -= pf[xsl[k]];
-        T += ptj[xsl[k]];
+      for (std::uint32_t c = xcs[i]; c < xcs[i + 1]; ++c) {
+        F -= pf[xsl[c]];
+        T += ptj[xsl[c]];
       }
+    if (kAct && fz) {
+      if (mark && norm2(F) > wake2) {
+        mark[i] = 1;
+        any_wake = true;
+      }
+      fo[i] = F + g * mass[i];
+      to[i] = T;
+      continue;
+    }
     fo[i] = F;
     to[i] = T;
     if (kick) {
@@ -368,6 +403,7 @@ void pass2_range(const Pass2& P, std::int64_t lo, std::int64_t hi, bool gather) 
       wo[i] += T * (h * ii[i]);
     }
   }
+  return any_wake;
 }
 
 // Pass 2 of thread tid right after its pass 1 (force_kernel): it marks its pass 1 done, finishes the
@@ -427,7 +463,6 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
                  s.part.xcol_slot.data(), p.f.data(),          p.t.data(), s.part.pair_f.data(),
                  s.part.pair_tj.data(),   p.mass.data(),       p.v.data(), p.w.data(),
                  p.inv_mass.data(),       p.inv_inertia.data()};
-  const std::uint32_t* __restrict xcs = P2.xcs;
 
   // Without the active set pass 2 runs in the same region, on pass 1's ranges, with no barrier between the
   // passes. A particle's forces are complete when its own thread has finished pass 1, except for its cross
@@ -474,57 +509,20 @@ void force_kernel(Simulation::Impl& s, LawData<Law>& L, double dt_hist, bool kic
   };
   const bool gather = !serial && part_fits;
   if (s.active.on) {
-    // Active set: a frozen particle gets no kick; the force of its active partners (gravity left out)
-    // above the threshold marks it to wake (apply_wakes, after this pass).
-    const Vec3 g = P2.g;
-    const double h = P2.h;
-    const std::uint32_t* __restrict xsl = P2.xsl;
-    Vec3* __restrict fo = P2.fo;
-    Vec3* __restrict to = P2.to;
-    const Vec3* __restrict pf = P2.pf;
-    const Vec3* __restrict ptj = P2.ptj;
-    const double* __restrict mass = P2.mass;
-    Vec3* __restrict vo = P2.vo;
-    Vec3* __restrict wo = P2.wo;
-    const double* __restrict im = P2.im;
-    const double* __restrict ii = P2.ii;
-    const std::uint8_t* __restrict fl = p.flags.data();
-    std::uint8_t* __restrict mark = s.active.wake_mark.data();
-    const double wake2 = s.active.wake_force2;
+    // Static chunks here, not the partition's ranges: the partition gives the frozen tail (its touched
+    // particles and the drift's nothing) to the last thread, which made 2 threads 5 % slower on the quarter.
+    // Every particle is done on its own, so the split does not matter.
     const bool marks = s.active.wake_mark.size() == static_cast<std::size_t>(n);
-    bool any_wake = false;
-    // With a frozen tail only [0, rows_end) and the tail's touched particles are visited (k beyond rows_end
-    // indexes the touched list); every particle is done on its own, so the split does not matter. Static
-    // chunks here, not the partition's ranges: the partition gives the frozen tail (its touched particles
-    // and the drift's nothing) to the last thread, which made 2 threads 5 % slower on the quarter.
+    const Pass2Active A{p.flags.data(), marks ? s.active.wake_mark.data() : nullptr, s.active.wake_force2,
+                        tail ? in.tail : nullptr, in.rows_end};
     const std::int64_t ne = tail ? in.rows_end + static_cast<std::int64_t>(in.ntail) : n;
-    const std::uint32_t* __restrict tt = in.tail;
-    const std::int64_t re = in.rows_end;
-#pragma omp parallel for schedule(static) num_threads(team) reduction(|| : any_wake) if (n > kParallelMin)
-    for (std::int64_t k = 0; k < ne; ++k) {
-      const std::int64_t i = tail && k >= re ? static_cast<std::int64_t>(tt[k - re]) : k;
-      const bool fz = (fl[i] & ParticleStore::kFrozen) != 0;
-      Vec3 F = fz ? fo[i] : fo[i] + g * mass[i], T = to[i];
-      if (gather)
-        for (std::uint32_t c = xcs[i]; c < xcs[i + 1]; ++c) {
-          F -= pf[xsl[c]];
-          T += ptj[xsl[c]];
-        }
-      if (fz) {
-        if (marks && norm2(F) > wake2) {
-          mark[i] = 1;
-          any_wake = true;
-        }
-        fo[i] = F + g * mass[i];
-        to[i] = T;
-        continue;
-      }
-      fo[i] = F;
-      to[i] = T;
-      if (kick) {
-        vo[i] += F * (h * im[i]);
-        wo[i] += T * (h * ii[i]);
-      }
+    bool any_wake = false;
+#pragma omp parallel num_threads(team) reduction(|| : any_wake) if (n > kParallelMin)
+    {
+      const std::int64_t nt = omp_get_num_threads(), tid = omp_get_thread_num();
+      const std::int64_t q = ne / nt, r = ne % nt;
+      const std::int64_t lo = tid * q + std::min(tid, r), hi = lo + q + (tid < r ? 1 : 0);
+      any_wake = pass2_range<Pass2Set::kActive>(P2, lo, hi, gather, &A);
     }
     s.active.wake_pending = any_wake;
   } else if (!fused) {
