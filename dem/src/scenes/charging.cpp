@@ -157,32 +157,6 @@ CircleRecord read_circle_record(const fs::path& file) {
   return r;
 }
 
-// The circles a previous run of the same key finished, read from the resume folder (empty when there is
-// nothing to resume; a folder of another config, seed, program or thread count is removed, said on stderr).
-int resumable_circles(const fs::path& dir, int circles, bool snapshots) {
-  std::error_code ec;
-  const fs::path index = dir / "resume.h5";
-  if (dir.empty() || !fs::exists(index, ec)) return 0;
-  auto start_fresh = [&](const std::string& why) {
-    std::fprintf(stderr, "note: %s: %s; starting the run from the beginning\n", dir.c_str(), why.c_str());
-    fs::remove_all(dir, ec);
-    return 0;
-  };
-  try {
-    core::H5Reader h(index);
-    if (h.attr_string("/", "resume_key") != resume_key())
-      return start_fresh(
-          "the checkpoints were written with another config, seed, program version or thread "
-          "count, so they are not resumed");
-    if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
-    const auto k = static_cast<int>(h.attr_double("/", "circles_done"));
-    if (k < 1 || k > circles) return start_fresh("the checkpoint index is out of range");
-    return k;
-  } catch (const core::InputError& e) {
-    return start_fresh(std::string("unreadable checkpoint index (") + e.what() + ")");
-  }
-}
-
 }  // namespace
 
 std::optional<ReleaseProblem> release_problem(const ChargingConfig& cfg) {
@@ -414,7 +388,7 @@ ChargingResult run_charging(const ChargingConfig& cfg, std::uint64_t seed) {
   // Resume: the circles of an earlier run of the same key are measured again from their records, their
   // sources added again, and the state after the last of them is read back.
   const fs::path rdir = resume_dir();
-  const int resumed = resumable_circles(rdir, cfg.circles, snaps.enabled());
+  const int resumed = detail::resumable_checkpoints(rdir, "", "circles_done", cfg.circles, snaps.enabled());
   Snapshot last_bed;  // the bed after the last circle charged (a stop measures the bulk density on it)
   if (resumed > 0) {
     for (int k = 1; k <= resumed; ++k) {

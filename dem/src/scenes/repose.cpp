@@ -28,30 +28,6 @@ fs::path stage_state(const fs::path& dir, int stage) {
   return dir / ("state_" + std::to_string(stage) + ".h5");
 }
 
-int resumable_stage(const fs::path& dir, int stages, bool snapshots) {
-  std::error_code ec;
-  const fs::path index = dir / "resume.h5";
-  if (dir.empty() || !fs::exists(index, ec)) return 0;
-  auto start_fresh = [&](const std::string& why) {
-    std::fprintf(stderr, "note: %s: %s; starting the run from the beginning\n", dir.c_str(), why.c_str());
-    fs::remove_all(dir, ec);
-    return 0;
-  };
-  try {
-    core::H5Reader h(index);
-    if (h.attr_string("/", "kind") != "repose-resume" || h.attr_string("/", "resume_key") != resume_key())
-      return start_fresh(
-          "the checkpoints were written by another scene, config, seed, program version or thread count, so "
-          "they are not resumed");
-    if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
-    const auto k = static_cast<int>(h.attr_double("/", "stages_done"));
-    if (k < 1 || k > stages) return start_fresh("the checkpoint index is out of range");
-    return k;
-  } catch (const core::InputError& e) {
-    return start_fresh(std::string("unreadable checkpoint index (") + e.what() + ")");
-  }
-}
-
 void checkpoint_stage(const fs::path& dir, const Simulation& sim, int stage) {
   if (dir.empty()) return;
   fs::create_directories(dir);
@@ -139,7 +115,8 @@ ReposeResult run_repose_test(const ReposeConfig& cfg_in, std::uint64_t seed) {
   }
   sim.initialise();
   const fs::path rdir = resume_dir();
-  const int done = resumable_stage(rdir, cylinder ? 3 : 1, snaps.enabled());
+  const int done =
+      detail::resumable_checkpoints(rdir, "repose-resume", "stages_done", cylinder ? 3 : 1, snaps.enabled());
   if (done > 0) {
     sim.read_checkpoint(stage_state(rdir, done));
     std::fprintf(stderr, "note: resumed %s after stage %d of %d from %s\n", cfg.name.c_str(), done,

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include "stockline/core/progress.hpp"
 #include "stockline/core/store.hpp"
@@ -156,6 +158,38 @@ RunSummary run_sources(Simulation& sim, const RunControl& rc, double until_s,
     r.message = "insertion not finished by the time limit " + std::to_string(until_s) + " s";
   }
   return r;
+}
+
+int resumable_checkpoints(const std::filesystem::path& dir, const std::string& kind,
+                          const std::string& done_attr, int most, bool snapshots) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path index = dir / "resume.h5";
+  if (dir.empty() || !fs::exists(index, ec)) return 0;
+  auto start_fresh = [&](const std::string& why) {
+    std::fprintf(stderr, "note: %s: %s; starting the run from the beginning\n", dir.c_str(), why.c_str());
+    fs::remove_all(dir, ec);
+    return 0;
+  };
+  try {
+    core::H5Reader h(index);
+    if (kind.empty()) {
+      if (h.attr_string("/", "resume_key") != resume_key())
+        return start_fresh(
+            "the checkpoints were written with another config, seed, program version or thread "
+            "count, so they are not resumed");
+    } else if (h.attr_string("/", "kind") != kind || h.attr_string("/", "resume_key") != resume_key()) {
+      return start_fresh(
+          "the checkpoints were written by another scene, config, seed, program version or thread count, so "
+          "they are not resumed");
+    }
+    if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
+    const auto k = static_cast<int>(h.attr_double("/", done_attr));
+    if (k < 1 || k > most) return start_fresh("the checkpoint index is out of range");
+    return k;
+  } catch (const core::InputError& e) {
+    return start_fresh(std::string("unreadable checkpoint index (") + e.what() + ")");
+  }
 }
 
 }  // namespace stockline::dem::scenes::detail

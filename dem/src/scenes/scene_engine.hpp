@@ -56,4 +56,12 @@ SourceSpec tip_source(const ChuteExit& e, const FeedConfig& f, const MaterialCon
 // (radial, tangential, vertical) velocities. Throws core::InputError naming the file and what is missing.
 std::vector<Vec3> read_recorded_stream(const std::string& file);
 
+// The checkpoints a previous resumable run of the same key finished, read from the index <dir>/resume.h5:
+// its integer attribute `done_attr` (1 to `most`), or 0 when there is nothing to resume (no dir, no index).
+// `kind` not empty: the index's kind attribute must be it as well. A folder of another key or kind, one with
+// an unreadable or out-of-range index, or any with `snapshots` (a run with particle snapshots is not resumed)
+// is removed and 0 returned, said on stderr.
+int resumable_checkpoints(const std::filesystem::path& dir, const std::string& kind,
+                          const std::string& done_attr, int most, bool snapshots);
+
 }  // namespace stockline::dem::scenes::detail
