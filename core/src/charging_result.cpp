@@ -32,6 +32,36 @@ std::string ChargingResultFile::short_of_request() const {
 
 namespace {
 
+// The scalar datasets of a circle group (/circles/NNN/<name>), in the order they are written: one list for
+// the writer and the reader.
+struct CircleScalar {
+  std::optional<double> ChargingCircle::*field;
+  const char* name;
+  const char* units;
+  const char* description;
+};
+constexpr CircleScalar kCircleScalars[] = {
+    {&ChargingCircle::phi_in_deg, "phi_in", "deg", "inner repose angle (least-squares flank fit)"},
+    {&ChargingCircle::phi_out_deg, "phi_out", "deg", "outer repose angle (least-squares flank fit)"},
+    {&ChargingCircle::packing_height_m, "packing_height", "m", "packing height (apex above the initial bed)"},
+    {&ChargingCircle::r_apex_m, "r_apex", "m", "radius of the apex"},
+    {&ChargingCircle::mass_charged_kg, "mass_charged", "kg",
+     "mass charged in this circle (simulated sector)"},
+    {&ChargingCircle::landing_r_lower_m, "landing_r_lower", "m",
+     "lower edge: mass fraction 3 % (inner side)"},
+    {&ChargingCircle::landing_r_centroid_m, "landing_r_centroid", "m", "radius of the maximum mass fraction"},
+    {&ChargingCircle::landing_r_upper_m, "landing_r_upper", "m",
+     "upper edge: mass fraction 3 % (outer side)"},
+    {&ChargingCircle::apparent_volume_m3, "apparent_volume", "m^3",
+     "volume between this and the previous stock line over the simulated sector"},
+    {&ChargingCircle::wall_time_s, "wall_time", "s", "wall time of this circle"},
+    {&ChargingCircle::simulated_time_s, "simulated_time", "s",
+     "simulated time of this circle (charge + settle)"},
+    {&ChargingCircle::particles, "particles", "1", "particles in the bed after this circle"},
+    {&ChargingCircle::chute_angle_deg, "chute_angle", "deg",
+     "chute angle of this circle (multi-ring program)"},
+};
+
 void put(H5Writer& w, const std::string& path, const std::optional<double>& v, std::string_view units,
          std::string_view description) {
   if (v) w.write_scalar(path, *v, units, description);
@@ -98,20 +128,7 @@ void write_charging(H5Writer& w, const ChargingResultFile& r) {
     put(w, p + "stock_line_z", c.stock_line_z, "m",
         "stock line after this circle: height above the initial bed");
     put(w, p + "mass_fraction", c.mass_fraction, "1", "radial mass fraction of this circle's material");
-    put(w, p + "phi_in", c.phi_in_deg, "deg", "inner repose angle (least-squares flank fit)");
-    put(w, p + "phi_out", c.phi_out_deg, "deg", "outer repose angle (least-squares flank fit)");
-    put(w, p + "packing_height", c.packing_height_m, "m", "packing height (apex above the initial bed)");
-    put(w, p + "r_apex", c.r_apex_m, "m", "radius of the apex");
-    put(w, p + "mass_charged", c.mass_charged_kg, "kg", "mass charged in this circle (simulated sector)");
-    put(w, p + "landing_r_lower", c.landing_r_lower_m, "m", "lower edge: mass fraction 3 % (inner side)");
-    put(w, p + "landing_r_centroid", c.landing_r_centroid_m, "m", "radius of the maximum mass fraction");
-    put(w, p + "landing_r_upper", c.landing_r_upper_m, "m", "upper edge: mass fraction 3 % (outer side)");
-    put(w, p + "apparent_volume", c.apparent_volume_m3, "m^3",
-        "volume between this and the previous stock line over the simulated sector");
-    put(w, p + "wall_time", c.wall_time_s, "s", "wall time of this circle");
-    put(w, p + "simulated_time", c.simulated_time_s, "s", "simulated time of this circle (charge + settle)");
-    put(w, p + "particles", c.particles, "1", "particles in the bed after this circle");
-    put(w, p + "chute_angle", c.chute_angle_deg, "deg", "chute angle of this circle (multi-ring program)");
+    for (const CircleScalar& q : kCircleScalars) put(w, p + q.name, c.*q.field, q.units, q.description);
   }
 }
 
@@ -228,19 +245,7 @@ ChargingResultFile read_charging(const std::filesystem::path& file) {
         c.mass_fraction.size() != r.radial_bins_r.size())
       in.fail(b + "mass_fraction has " + std::to_string(c.mass_fraction.size()) +
               " values, /radial_bins_r has " + std::to_string(r.radial_bins_r.size()));
-    c.phi_in_deg = in.scalar(b + "phi_in", "deg");
-    c.phi_out_deg = in.scalar(b + "phi_out", "deg");
-    c.packing_height_m = in.scalar(b + "packing_height", "m");
-    c.r_apex_m = in.scalar(b + "r_apex", "m");
-    c.mass_charged_kg = in.scalar(b + "mass_charged", "kg");
-    c.landing_r_lower_m = in.scalar(b + "landing_r_lower", "m");
-    c.landing_r_centroid_m = in.scalar(b + "landing_r_centroid", "m");
-    c.landing_r_upper_m = in.scalar(b + "landing_r_upper", "m");
-    c.apparent_volume_m3 = in.scalar(b + "apparent_volume", "m^3");
-    c.wall_time_s = in.scalar(b + "wall_time", "s");
-    c.simulated_time_s = in.scalar(b + "simulated_time", "s");
-    c.particles = in.scalar(b + "particles", "1");
-    c.chute_angle_deg = in.scalar(b + "chute_angle", "deg");
+    for (const CircleScalar& q : kCircleScalars) c.*q.field = in.scalar(b + q.name, q.units);
     r.circles.push_back(std::move(c));
   }
   return r;
