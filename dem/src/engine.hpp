@@ -135,14 +135,23 @@ struct SourceRuntime {
 // Linked cells of the last neighbour build (neighbour_list.cpp).
 struct CellGrid {
   std::vector<std::uint32_t> cell_of, cell_start, cell_items;
+  // The grid's axes, fastest first, as the world axes they are (0 x, 1 y, 2 z): the longest extent of the
+  // particles' box is the slowest, so that the force pass's thread ranges, contiguous in cell order, cut
+  // across it (neighbour_list.cpp). nx, ny, nz and the cell coordinates are along the grid's axes.
+  std::array<int, 3> axis{0, 1, 2};
   int nx = 1, ny = 1, nz = 1;
-  Vec3 lo;            // lower corner of cell (0,0,0), m
+  Vec3 lo;            // lower corner of cell (0,0,0), world axes, m
   double h = 1.0;     // cell edge, m
   double rmax = 0.0;  // largest radius at the last grid build, m
   // 1, or 2 with the active set: cell_start then counts the active particles' cells (0..nc-1) and after
   // them the frozen particles' (nc..2 nc-1), and cell_items lists them in that order.
   std::size_t groups = 1;
   bool finite = true;  // every position was finite at the last build (else the run has failed)
+  // A world vector along the grid's axes.
+  Vec3 to_grid(const Vec3& v) const {
+    const double c[3] = {v.x, v.y, v.z};
+    return {c[axis[0]], c[axis[1]], c[axis[2]]};
+  }
 };
 
 // The Verlet half list (CSR by the smaller index), its transpose and what the rebuild keeps between calls

@@ -199,11 +199,24 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   const double max_cells = std::max<double>(8.0 * static_cast<double>(n), 64.0);
   auto count = [&](double hh) { return (ext.x / hh + 1.0) * (ext.y / hh + 1.0) * (ext.z / hh + 1.0); };
   while (count(h) > max_cells) h *= 1.25;
+  // The axis with the most cells is the slowest in cell order (ties go to z, then y), the other two keep
+  // their world order. The force pass gives each thread a contiguous range of particles in this order
+  // (partition_work), so its cuts are planes across the longest extent. On the settled 20 000-particle heap
+  // (a flat layer, 355 x 349 x 19 mm) 313 contacts cross the median of this order, 2 698 that of the order
+  // with z slowest. A falling column keeps z slowest.
+  const int cells[3] = {static_cast<int>(ext.x / h) + 1, static_cast<int>(ext.y / h) + 1,
+                        static_cast<int>(ext.z / h) + 1};
+  int slow = 2;
+  for (int k = 1; k >= 0; --k)
+    if (cells[k] > cells[slow]) slow = k;
+  for (int k = 0, m = 0; k < 3; ++k)
+    if (k != slow) g.axis[static_cast<std::size_t>(m++)] = k;
+  g.axis[2] = slow;
   g.lo = lo;
   g.h = h;
-  g.nx = static_cast<int>(ext.x / h) + 1;
-  g.ny = static_cast<int>(ext.y / h) + 1;
-  g.nz = static_cast<int>(ext.z / h) + 1;
+  g.nx = cells[g.axis[0]];
+  g.ny = cells[g.axis[1]];
+  g.nz = cells[g.axis[2]];
   const std::size_t nc = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
   // With the active set the cells are counted in two groups, the active particles' cells first and then
   // the frozen particles' (cell_start has 2 nc + 1 entries): the re-sort then puts every frozen particle
@@ -216,9 +229,10 @@ void Simulation::Impl::build_grid(const std::vector<Vec3>& pos) {
   g.cell_of.resize(n);
   g.cell_start.assign(g.groups * nc + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const int cx = finite ? std::min(g.nx - 1, static_cast<int>((pos[i].x - lo.x) / h)) : 0;
-    const int cy = finite ? std::min(g.ny - 1, static_cast<int>((pos[i].y - lo.y) / h)) : 0;
-    const int cz = finite ? std::min(g.nz - 1, static_cast<int>((pos[i].z - lo.z) / h)) : 0;
+    const Vec3 a = g.to_grid(pos[i] - lo);
+    const int cx = finite ? std::min(g.nx - 1, static_cast<int>(a.x / h)) : 0;
+    const int cy = finite ? std::min(g.ny - 1, static_cast<int>(a.y / h)) : 0;
+    const int cz = finite ? std::min(g.nz - 1, static_cast<int>(a.z / h)) : 0;
     g.cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx);
     ++g.cell_start[key(i) + 1];
   }
@@ -364,8 +378,8 @@ void Simulation::Impl::search_pairs(const std::vector<Vec3>& pos) {
     const Vec3 xi = pos[i];
     const double ri = p.radius[i] + skin;
     const double cut = ri + g.rmax;  // farthest centre a partner can have
-    // Cell range of the cut-off sphere, then per cell the distance from xi to the cell box.
-    const Vec3 a = xi - glo;
+    // Cell range of the cut-off sphere, then per cell the distance from xi to the cell box (grid axes).
+    const Vec3 a = g.to_grid(xi - glo);
     const int x0 = std::max(0, static_cast<int>(std::floor((a.x - cut) / h)));
     const int x1 = std::min(nx - 1, static_cast<int>(std::floor((a.x + cut) / h)));
     const int y0 = std::max(0, static_cast<int>(std::floor((a.y - cut) / h)));

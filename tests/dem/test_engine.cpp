@@ -327,3 +327,33 @@ TEST(DemEngine, InPlacePermuteMatchesGather) {
   EXPECT_THROW(p.permute(bad), std::logic_error);
   EXPECT_EQ(p.id, ids);
 }
+
+// The particles are re-sorted into cell order at each rebuild, with the longest extent of their box the
+// slowest axis: the first half of the order (one thread's range of the force pass) is then a slab across
+// that extent. Checked on a flat layer long in y and on a column tall in z: the two halves overlap along
+// the long axis by at most one cell; in any other order they would overlap along nearly all of it.
+TEST(DemEngine, CellOrderPutsTheLongestExtentSlowest) {
+  struct Case {
+    BoxRegion box;
+    int axis;
+  };
+  const Case cases[] = {{BoxRegion{{-0.015, -0.08, 0}, {0.015, 0.08, 0.012}}, 1},
+                        {BoxRegion{{-0.012, -0.012, 0}, {0.012, 0.012, 0.1}}, 2}};
+  for (const Case& c : cases) {
+    SimulationSettings s;
+    s.seed = 3;
+    Simulation sim(s);
+    const MaterialId coke = sim.add_material({"coke", 5e6, 0.22, 1000});
+    sim.set_interaction(coke, coke, {0.18, 0.57, 0.35, 0.32});
+    ASSERT_GT(sim.fill_region(c.box, SizeDistribution::mono(1.5e-3), coke, 1000, 5), 600u);
+    sim.step();  // the first neighbour build, with its re-sort
+    const auto& x = sim.particles().x;
+    auto along = [&](std::size_t i) { return c.axis == 1 ? x[i].y : x[i].z; };
+    const std::size_t half = x.size() / 2;
+    double first_max = -1e9, second_min = 1e9;
+    for (std::size_t i = 0; i < half; ++i) first_max = std::max(first_max, along(i));
+    for (std::size_t i = half; i < x.size(); ++i) second_min = std::min(second_min, along(i));
+    // One cell is 2 r_max + skin, under 5 mm here; the long extents are 160 and 100 mm.
+    EXPECT_LT(first_max - second_min, 0.005) << "axis " << c.axis;
+  }
+}
