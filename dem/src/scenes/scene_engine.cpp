@@ -173,16 +173,14 @@ int resumable_checkpoints(const std::filesystem::path& dir, const std::string& k
   };
   try {
     core::H5Reader h(index);
-    if (kind.empty()) {
-      if (h.attr_string("/", "resume_key") != resume_key())
-        return start_fresh(
-            "the checkpoints were written with another config, seed, program version or thread "
-            "count, so they are not resumed");
-    } else if (h.attr_string("/", "kind") != kind || h.attr_string("/", "resume_key") != resume_key()) {
-      return start_fresh(
-          "the checkpoints were written by another scene, config, seed, program version or thread count, so "
-          "they are not resumed");
-    }
+    // With no kind asked for (the charging index has none) only the key is compared.
+    if ((!kind.empty() && h.attr_string("/", "kind") != kind) ||
+        h.attr_string("/", "resume_key") != resume_key())
+      return start_fresh(kind.empty()
+                             ? "the checkpoints were written with another config, seed, program version "
+                               "or thread count, so they are not resumed"
+                             : "the checkpoints were written by another scene, config, seed, program "
+                               "version or thread count, so they are not resumed");
     if (snapshots) return start_fresh("a run with particle snapshots is not resumed");
     const auto k = static_cast<int>(h.attr_double("/", done_attr));
     if (k < 1 || k > most) return start_fresh("the checkpoint index is out of range");
