@@ -256,4 +256,40 @@ void Simulation::Impl::apply_wakes() {
   }
 }
 
+// A frozen particle stands in for a rigid obstacle, which holds while its contacts keep about the overlap of
+// a static load (at most 0.05 of the smaller radius in the settled charging beds measured). A heavy active
+// particle pressed onto a small frozen one compresses that contact as against a wall (the effective mass is
+// the heavy particle's, not the pair's reduced mass): in CA-4 a 2.3 mm particle overlapped a frozen 0.6 mm
+// one, 3 mm under the surface, by 0.30 of its radius, the health limit. So any frozen particle that an
+// active partner overlaps by more than wake_overlap_ratio of the smaller radius wakes, whatever its depth.
+// Cold path: called after a force pass whose largest overlap (any contact) exceeds the ratio; a serial scan
+// of the listed pairs, waking in index order (deterministic).
+void Simulation::Impl::wake_overlapped() {
+  const std::size_t n = p.size();
+  if (active.frozen == 0 || !nl.valid || nl.row_start.size() != n + 1) return;
+  const double lim = settings.active_set.wake_overlap_ratio;
+  const bool img = periodic.on && nl.pair_image.size() == nl.nbr.size();
+  std::vector<std::size_t> woken;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
+      const std::uint32_t j = nl.nbr[q];
+      if (j >= n || frozen(p, i) == frozen(p, j)) continue;
+      const int k = img ? nl.pair_image[q] : 0;
+      const Vec3 xj = k ? periodic.rot(k, p.x[j]) : p.x[j];
+      const double ri = p.radius[i], rj = p.radius[j];
+      if (ri + rj - norm(p.x[i] - xj) > lim * std::min(ri, rj)) woken.push_back(frozen(p, i) ? i : j);
+    }
+  std::sort(woken.begin(), woken.end());
+  for (const std::size_t i : woken) {
+    if (!frozen(p, i)) continue;  // listed twice
+    p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
+    if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
+    --active.frozen;
+    ++active.wakes;
+    active.end = std::max(active.end, i + 1);
+    nl.needs_rebuild = true;
+    health.input_since_check = true;
+  }
+}
+
 }  // namespace stockline::dem

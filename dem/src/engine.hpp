@@ -334,6 +334,7 @@ struct Simulation::Impl {
   // active_set.cpp
   void update_active_set();        // every step with the active set on, before the rebuild check
   void apply_wakes();              // after the force pass, when pass 2 marked particles to wake
+  void wake_overlapped();          // after the force pass, when an overlap exceeded the wake overlap ratio
   void sort_frozen_history();      // at a rebuild: history of frozen-frozen pairs aside, woken ones back
   void set_wake_force();           // at a rebuild: the pass-2 threshold from the heaviest particle
   bool prepare_depth();            // the depth rule's surface now (false without a depth limit)
@@ -356,6 +357,7 @@ struct Simulation::Impl {
   double drift();  // first half kick and drift; returns the largest squared displacement since the build
   bool remove_lost();
   bool health_check();
+  std::string describe_max_overlap() const;  // the worst contact now, in words
   void fail(RunStatus s, const std::string& msg);
   double potential_energy() const;
 };

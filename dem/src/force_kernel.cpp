@@ -561,6 +561,7 @@ void Simulation::Impl::evaluate_forces(double dt_hist, bool kick) {
       },
       law);
   if (active.wake_pending) apply_wakes();
+  if (active.on && last.max_overlap > settings.active_set.wake_overlap_ratio) wake_overlapped();
 }
 
 // Work partition for the particle loops: one contiguous range per thread, with equal shares of work rather

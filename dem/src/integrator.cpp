@@ -10,6 +10,7 @@
 
 #include "engine.hpp"
 #include "stockline/core/errors.hpp"
+#include "wall_geometry.hpp"
 
 namespace stockline::dem {
 
@@ -26,6 +27,60 @@ double Simulation::Impl::potential_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * dot(settings.gravity, p.x[i]);
   return e;
+}
+
+// Cold path of the overlap check: the contact with the largest overlap ratio, found again by the force pass's
+// own geometry (the listed pairs with their periodic images, and every enabled wall) at the positions of the
+// last force evaluation, described by ids, radii, positions, speeds and whether the active set holds them,
+// so that a diverged run says where and between what it failed.
+std::string Simulation::Impl::describe_max_overlap() const {
+  const std::size_t n = p.size();
+  auto mm = [](double v) { return fmt(v * 1e3); };
+  auto who = [&](std::size_t i) {
+    const Vec3& x = p.x[i];
+    std::string s = "particle id " + std::to_string(p.id[i]) + " (r = " + mm(p.radius[i]) + " mm at (" +
+                    mm(x.x) + ", " + mm(x.y) + ", " + mm(x.z) + ") mm, " + fmt(norm(p.v[i])) + " m/s";
+    if (active.on) {
+      const bool fr = (p.flags[i] & ParticleStore::kFrozen) != 0;
+      s += fr ? ", frozen" : ", active";
+      if (fr && settings.active_set.wake_depth_m > 0.0 && active.columns.valid)
+        s += deep(i) ? ", deep" : ", not deep";
+    }
+    return s + ")";
+  };
+  double best = 0.0;
+  std::string what;
+  if (nl.valid && nl.row_start.size() == n + 1) {
+    const bool img = periodic.on && nl.pair_image.size() == nl.nbr.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
+        const std::uint32_t j = nl.nbr[q];
+        if (j >= n) continue;
+        const int k = img ? nl.pair_image[q] : 0;
+        const Vec3 xj = k ? periodic.rot(k, p.x[j]) : p.x[j];
+        const double ov = p.radius[i] + p.radius[j] - norm(p.x[i] - xj);
+        const double ratio = ov / std::min(p.radius[i], p.radius[j]);
+        if (ratio > best) {
+          best = ratio;
+          what = who(i) + " and " + who(j) + (k ? " (its periodic image " + std::to_string(k) + ")" : "") +
+                 ", overlap " + mm(ov) + " mm";
+        }
+      }
+  }
+  detail::WallHit hits[detail::kMaxHitsPerWall];
+  for (const detail::WallRuntime& wr : walls) {
+    if (!wr.enabled) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 xb = wr.identity ? p.x[i] : wr.rot_t * (p.x[i] - wr.pose.shift);
+      const int nh = detail::wall_hits(wr.spec.shape, wr.accel.get(), xb, p.radius[i], hits);
+      for (int h = 0; h < nh; ++h)
+        if (hits[h].overlap / p.radius[i] > best) {
+          best = hits[h].overlap / p.radius[i];
+          what = who(i) + " and wall '" + wr.spec.name + "', overlap " + mm(hits[h].overlap) + " mm";
+        }
+    }
+  }
+  return what.empty() ? std::string() : "largest: " + fmt(best) + " between " + what;
 }
 
 bool Simulation::Impl::health_check() {
@@ -48,7 +103,8 @@ bool Simulation::Impl::health_check() {
   summary.max_overlap_ratio = std::max(summary.max_overlap_ratio, last.max_overlap);
   if (last.max_overlap > hs.max_overlap_ratio) {
     fail(RunStatus::kDiverged, "overlap " + fmt(last.max_overlap) + " of the radius above the limit " +
-                                   fmt(hs.max_overlap_ratio) + " (time step too large or impact too fast)");
+                                   fmt(hs.max_overlap_ratio) + " (time step too large or impact too fast; " +
+                                   describe_max_overlap() + ")");
     return false;
   }
   if (hs.check_energy) {

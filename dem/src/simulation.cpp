@@ -68,10 +68,12 @@ void Simulation::Impl::init() {
   if (settings.active_set.enabled) {
     const ActiveSetSettings& a = settings.active_set;
     if (!(a.every_steps >= 1 && a.rest_speed_m_per_s >= 0.0 && a.rest_time_s >= 0.0 &&
-          a.wake_speed_m_per_s >= a.rest_speed_m_per_s && a.wake_force_ratio > 0.0 && a.wake_depth_m >= 0.0))
+          a.wake_speed_m_per_s >= a.rest_speed_m_per_s && a.wake_force_ratio > 0.0 && a.wake_depth_m >= 0.0 &&
+          a.wake_overlap_ratio > 0.0))
       throw core::InputError(
           "simulation: active set needs every_steps >= 1, rest speed and time >= 0, a wake "
-          "speed at least the rest speed, a wake force ratio > 0 and a wake depth >= 0");
+          "speed at least the rest speed, a wake force ratio > 0, a wake depth >= 0 and a wake overlap "
+          "ratio > 0");
     active.on = true;
   }
   detail::emplace_law(law, settings.model);

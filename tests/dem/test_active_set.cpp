@@ -11,8 +11,10 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <string>
 
 #include "dem_test_util.hpp"
+#include "stockline/dem/contact_law.hpp"
 #include "stockline/dem/simulation.hpp"
 
 using namespace stockline::dem;
@@ -349,6 +351,74 @@ TEST(DemActiveSet, NothingFrozenComputesWhatTheEngineComputesWithoutIt) {
     ASSERT_TRUE(a.x[i] == b.x[i] && a.v[i] == b.v[i] && a.w[i] == b.w[i] && a.id[i] == b.id[i]) << i;
 }
 
+// A frozen particle is a rigid obstacle: a heavy particle that hits a small frozen one compresses the
+// contact as the Hertz impact with the heavy particle's mass (the pair's reduced mass is the small one's
+// when both move). Elastic (e = 1), no gravity, speed and force wakes out of reach (so that only the overlap
+// rule can wake), and the health limit raised so that the run without the rule goes on: without it the
+// small particle stays frozen and the largest overlap is the analytic one against a fixed sphere (0.37 of
+// the small radius at 1 m/s); with the rule (0.1) it wakes once the overlap passes 0.1 of its radius, and
+// the overlap stops near the energy balance of a free pair that starts there (0.11).
+TEST(DemActiveSet, OverlapRuleWakesASmallFrozenParticleUnderAHeavyOne) {
+  omp_set_num_threads(1);
+  constexpr double kSmall = 0.0006, kHeavy = 0.003, kV = 1.0;
+  const Material m{"m", 5e6, 0.22, 1000};
+  const double y = PairTable::combine(m, m, {}).y_star;
+  const double r_eff = kSmall * kHeavy / (kSmall + kHeavy);
+  const double m_small = test::sphere_mass(kSmall, 1000), m_heavy = test::sphere_mass(kHeavy, 1000);
+  const double rigid = test::hertz_max_overlap(m_heavy, r_eff, y, kV);
+  const double tc = test::hertz_contact_time(m_small, r_eff, y, kV);  // the shortest contact here
+  const double tc_rigid = test::hertz_contact_time(m_heavy, r_eff, y, kV);
+  auto run = [&](double ratio, std::int64_t* wakes, double health = 0.9, std::string* message = nullptr) {
+    SimulationSettings s = test::quiet_settings(ContactModel::kHertz, tc / 200.0);
+    s.health.max_overlap_ratio = health;
+    s.health.every_steps = 1;
+    s.gravity = {0, 0, -1e-9};  // the force wake's threshold is a multiple of the heaviest weight
+    s.active_set.enabled = true;
+    s.active_set.rest_time_s = 1e-12;  // freezes at the first check once at rest
+    s.active_set.every_steps = 1;
+    s.active_set.wake_speed_m_per_s = 100.0;
+    s.active_set.wake_force_ratio = 1e30;
+    s.active_set.wake_overlap_ratio = ratio;
+    Simulation sim(s);
+    const MaterialId a = sim.add_material(m);
+    sim.set_interaction(a, a, {1.0, 0.0, 0.0, 0.0});
+    sim.add_particle({{0, 0, 0}, {}, {}, kSmall, a});
+    sim.add_particle({{0, 0, kSmall + kHeavy + 0.004}, {0, 0, -kV}, {}, kHeavy, a});
+    sim.step();
+    sim.step();
+    EXPECT_EQ(sim.frozen_count(), 1u);  // the small one, before the heavy one is near
+    double worst = 0.0;
+    while (sim.time() < 0.004 / kV + 2 * tc_rigid && sim.summary().ok()) {
+      sim.step();
+      worst = std::max(worst, sim.max_overlap_ratio());
+    }
+    if (message)
+      *message = sim.summary().message;
+    else
+      EXPECT_TRUE(sim.summary().ok()) << sim.summary().message;
+    *wakes = sim.wake_events();
+    return worst * kSmall;  // m
+  };
+  std::int64_t wakes_off = -1, wakes_on = -1;
+  const double off = run(10.0, &wakes_off), on = run(0.1, &wakes_on);
+  EXPECT_EQ(wakes_off, 0);
+  EXPECT_NEAR(off / rigid, 1.0, 0.005) << "rigid-obstacle overlap " << off << " m against Hertz " << rigid;
+  EXPECT_GT(off, 0.3 * kSmall);
+  EXPECT_EQ(wakes_on, 1);
+  // Free pair from 0.1 r_small at about the impact speed: d^2.5 = (0.1 r)^2.5 + d_free^2.5.
+  const double free = test::hertz_max_overlap(m_small * m_heavy / (m_small + m_heavy), r_eff, y, kV);
+  const double expect = std::pow(std::pow(0.1 * kSmall, 2.5) + std::pow(free, 2.5), 0.4);
+  EXPECT_NEAR(on / expect, 1.0, 0.02) << on << " m against " << expect << " m";
+  EXPECT_LT(on, 0.15 * kSmall);
+  // Without the rule and at the default health limit the run fails, and says between what.
+  std::string msg;
+  run(10.0, &wakes_off, 0.3, &msg);
+  EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("id 0 (r = 0.6 mm at (0, 0, "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("mm, 0 m/s, frozen)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("id 1 (r = 3 mm at (0, 0, "), std::string::npos) << msg;
+}
+
 TEST(DemActiveSet, BadSettingsAreRefused) {
   SimulationSettings s = settings(true);
   s.active_set.wake_speed_m_per_s = 0.001;  // below the rest speed
@@ -356,4 +426,10 @@ TEST(DemActiveSet, BadSettingsAreRefused) {
   const Scene sc = build(sim);
   sim.fill_region(BoxRegion{{-0.005, -0.005, 0.003}, {0.005, 0.005, 0.01}}, bed_sizes(), sc.coke, 5, 1);
   EXPECT_THROW(sim.initialise(), std::exception);
+  SimulationSettings t = settings(true);
+  t.active_set.wake_overlap_ratio = 0.0;
+  Simulation sim2(t);
+  const Scene sc2 = build(sim2);
+  sim2.fill_region(BoxRegion{{-0.005, -0.005, 0.003}, {0.005, 0.005, 0.01}}, bed_sizes(), sc2.coke, 5, 1);
+  EXPECT_THROW(sim2.initialise(), std::exception);
 }

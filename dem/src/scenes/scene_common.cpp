@@ -81,6 +81,10 @@ RunControl parse_run_control(core::Section& s) {
                   "a frozen particle deeper than this below the free surface (the top of the particles "
                   "slower than the wake speed) is not woken by its neighbours' speed or force (mm; 0: "
                   "no depth limit)");
+  r.active_wake_overlap_ratio =
+      a.number_or("wake_overlap_ratio", r.active_wake_overlap_ratio, Range::positive(),
+                  "a frozen particle that an active one overlaps by more than this fraction of the smaller "
+                  "radius wakes, at any depth (1)");
   if (r.active_wake_speed_m_per_s < r.active_rest_speed_m_per_s)
     a.fail("wake_speed_mm_per_s", "must be at least rest_speed_mm_per_s (" +
                                       std::to_string(1e3 * r.active_rest_speed_m_per_s) + " mm/s)");

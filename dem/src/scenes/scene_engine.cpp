@@ -31,6 +31,7 @@ SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, s
   s.active_set.wake_force_ratio = r.active_wake_force_ratio;
   s.active_set.every_steps = r.active_every_steps;
   s.active_set.wake_depth_m = r.active_wake_depth_m;
+  s.active_set.wake_overlap_ratio = r.active_wake_overlap_ratio;
   s.seed = seed;
   return s;
 }

@@ -121,6 +121,10 @@ struct ActiveSetSettings {
   // wake speed, lowest of its own and the 8 neighbouring columns) is not woken by partners' speed or force
   // (a moving wall still wakes it), m; 0: no depth limit.
   double wake_depth_m = 0.0;
+  // A frozen particle that an active partner overlaps by more than this fraction of the smaller radius wakes
+  // at any depth (checked at every step; a frozen particle is a rigid obstacle, which holds while its
+  // contacts stay near the overlap of a static load), 1.
+  double wake_overlap_ratio = 0.1;
 };
 
 struct SimulationSettings {

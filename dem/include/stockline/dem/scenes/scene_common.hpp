@@ -41,6 +41,7 @@ struct RunControl {
   double active_wake_force_ratio = 50.0;     // active_set.wake_force_ratio
   int active_every_steps = 20;               // active_set.every_steps
   double active_wake_depth_m = 0.0;          // active_set.wake_depth_mm (0: no depth limit)
+  double active_wake_overlap_ratio = 0.1;    // active_set.wake_overlap_ratio
   // Any snapshot requested (stage snapshots or a time series).
   bool wants_snapshots() const { return snapshots > 0 || snapshot_every_steps > 0 || snapshot_every_s > 0; }
   double max_particles = 2e6;  // max_particles: refuse a config whose estimated particle count is above
