@@ -213,6 +213,36 @@ TEST(DemStability, NonFinitePositionFailsTheRunWithTheParticle) {
   }
 }
 
+// An overlap failure names its contact: a fast particle into a plane (the largest overlap) beside a pair
+// moving apart gives the particle's id, radius and position and the wall's name; a pair
+// that collides gives both particles.
+TEST(DemStability, OverlapFailureNamesTheContact) {
+  auto fail = [](bool wall) {
+    SimulationSettings s;
+    s.gravity = {0, 0, 0};
+    s.health.every_steps = 1;
+    s.health.max_overlap_ratio = 0.02;
+    Simulation sim(s);
+    const MaterialId a = sim.add_material({"m", 5e6, 0.22, 1000});
+    sim.add_particle({{0.02, 0, 1.1e-3}, {0, 0, wall ? 0.1 : -1.0}, {}, 1e-3, a});
+    sim.add_particle({{0.02, 0, -1.1e-3}, {0, 0, wall ? -0.1 : 1.0}, {}, 1e-3, a});
+    if (wall) {
+      sim.add_wall({PlaneWall{{0, 0, -0.01}, {0, 0, 1}}, Motion::fixed(), a, "test floor"});
+      sim.add_particle({{0, 0, -0.01 + 2.05e-3}, {0, 0, -2.0}, {}, 2e-3, a});
+    }
+    const RunSummary r = sim.run(0.01);
+    EXPECT_EQ(r.status, RunStatus::kDiverged) << r.message;
+    return r.message;
+  };
+  const std::string w = fail(true), p = fail(false);
+  EXPECT_NE(w.find("particle id 2 (r = 2 mm at (0, 0, "), std::string::npos) << w;
+  EXPECT_NE(w.find("and wall 'test floor'"), std::string::npos) << w;
+  EXPECT_NE(p.find("between particle id "), std::string::npos) << p;
+  EXPECT_NE(p.find("(r = 1 mm at (20, 0, "), std::string::npos) << p;
+  EXPECT_EQ(p.find("wall"), std::string::npos) << p;
+  EXPECT_EQ(p.find("frozen"), std::string::npos) << p;  // no active set: nothing said about it
+}
+
 // A sphere resting on a mesh at a shared edge or vertex feels the same force as on a plane (one contact,
 // no double counting); rolling across a tessellated flat mesh shows no bumps.
 TEST(DemStability, MeshEdgesAndVertices) {
