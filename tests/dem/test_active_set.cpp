@@ -12,6 +12,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "dem_test_util.hpp"
 #include "stockline/dem/contact_law.hpp"
@@ -293,11 +294,18 @@ TEST(DemActiveSet, DepthRuleWakesOnlyTheTopLayers) {
   EXPECT_EQ(sim.wake_events(), wakes0);
 }
 
-// With and without the depth rule (its column tops are kept between uses: a restart computes them afresh).
+// With and without the depth rule (its column tops are kept between uses: a restart computes them afresh),
+// and with an overlap rule low enough (0.01 of the radius) that its scan wakes particles of the bed.
 TEST(DemActiveSet, CheckpointRestartWithFrozenSetContinuesBitwise) {
   omp_set_num_threads(1);
-  for (const double depth : {0.0, 0.004}) {
-    SCOPED_TRACE(depth);
+  std::int64_t wakes_default = -1;
+  for (const auto& [depth, overlap] : {std::pair{0.0, 0.1}, std::pair{0.004, 0.1}, std::pair{0.0, 0.01}}) {
+    SCOPED_TRACE(std::to_string(depth) + " " + std::to_string(overlap));
+    auto settings = [&](bool active, double d) {
+      SimulationSettings st = ::settings(active, d);
+      st.active_set.wake_overlap_ratio = overlap;
+      return st;
+    };
     const fs::path file =
         fs::temp_directory_path() / ("stockline_active_ckpt_" + std::to_string(getpid()) + ".h5");
     Simulation full(settings(true, depth));
@@ -307,6 +315,10 @@ TEST(DemActiveSet, CheckpointRestartWithFrozenSetContinuesBitwise) {
     restore(first, true);
     first.run(t0 + 0.02);  // the ball in the bed: some particles woken, most frozen
     ASSERT_GT(first.wake_events(), 0);
+    if (depth == 0.0 && overlap == 0.1) wakes_default = first.wake_events();
+    if (overlap == 0.01) {
+      ASSERT_GT(first.wake_events(), wakes_default);  // the overlap rule woke more
+    }
     ASSERT_GT(first.frozen_count(), 0u);
     ASSERT_LT(first.frozen_count(), first.particles().size());
     first.write_checkpoint(file);
