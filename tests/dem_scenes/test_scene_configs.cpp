@@ -92,6 +92,16 @@ TEST(SceneConfig, BadChargingInputIsRefused) {
           {"material.mass_percent"});
 }
 
+// The health check's overlap limit is a [run] key (0.3 unless set; the paper cases set 0.5, docs/scenes.md).
+TEST(SceneConfig, OverlapLimitIsARunKey) {
+  EXPECT_NEAR(parse("kind = \"charging\"\n", charging).run.max_overlap_ratio, 0.3, 1e-15);
+  EXPECT_NEAR(parse("kind = \"charging\"\n[run]\nmax_overlap_ratio = 0.5\n", charging).run.max_overlap_ratio,
+              0.5, 1e-15);
+  refused("kind = \"charging\"\n[run]\nmax_overlap_ratio = 0\n", charging,
+          {"run.max_overlap_ratio", "[0.01, 1"});
+  refused("kind = \"repose\"\n[run]\nmax_overlap_ratio = 1.5\n", repose, {"run.max_overlap_ratio"});
+}
+
 // Release regions that would start particles inside a wall (found otherwise only as a diverged run, exit 3)
 // are refused when the config is read, naming the key to change.
 TEST(SceneConfig, ReleaseRegionsMustClearTheWalls) {

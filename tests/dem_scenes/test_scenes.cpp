@@ -352,6 +352,17 @@ TEST(Scenes, BadSceneInputIsRefusedWithFileAndKey) {
   EXPECT_FALSE(fs::exists(d / "x.h5"));
 }
 
+// The [run] overlap limit reaches the engine: at 0.01 the tiny charging run fails as diverged (exit 3),
+// naming the contact (a particle on the bed floor); at the default it runs.
+TEST(Scenes, OverlapLimitReachesTheEngine) {
+  const fs::path d = scratch("overlap");
+  auto r = run_stockline("simulate " + kData + "tiny-charging.toml --threads 1 -q --out " +
+                         (d / "c.h5").string() + " --set run.max_overlap_ratio=0.01");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("above the limit 0.01"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("and wall 'bed floor'"), std::string::npos) << r.output;
+}
+
 // The source at the chute tip releases the stream with the closed-form exit velocity; the DEM stream's
 // landing maximum on the capture plane must sit at the closed-form free-fall landing radius within 2 %
 // (the stream's release region and speed spread widen it, but do not shift it).

@@ -37,6 +37,9 @@ RunControl parse_run_control(core::Section& s) {
   r.max_time_s = s.number_or("max_time_s", r.max_time_s, Range::positive(),
                              "simulated-time limit; beyond it the run ends with status timeout (s)");
   r.max_wall_s = s.number_or("max_wall_s", 0.0, Range::non_negative(), "wall-clock limit (s, 0: none)");
+  r.max_overlap_ratio =
+      s.number_or("max_overlap_ratio", r.max_overlap_ratio, Range::closed(0.01, 1.0),
+                  "a contact overlap above this fraction of the smaller radius ends the run as diverged (1)");
   r.snapshots = static_cast<int>(
       s.integer_or("snapshots", 0, 0, 1000,
                    "particle snapshots (XDMF + HDF5 for ParaView) at the end of each stage (each circle of a "

@@ -23,6 +23,7 @@ SimulationSettings make_settings(const MaterialConfig& m, const RunControl& r, s
   s.dt_fraction = r.dt_fraction;
   s.force_dt = r.force_dt;
   s.v_max_m_per_s = r.v_max_m_per_s;
+  s.health.max_overlap_ratio = r.max_overlap_ratio;
   s.r_min_m = m.min_radius();
   s.active_set.enabled = r.active_set;
   s.active_set.rest_speed_m_per_s = r.active_rest_speed_m_per_s;

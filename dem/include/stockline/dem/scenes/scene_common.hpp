@@ -23,13 +23,14 @@ struct RunControl {
   bool force_dt = false;       // force_dt: accept a dt above the stable bound
   double v_max_m_per_s = 3.0;  // v_max_m_per_s: impact speed for the Hertz collision time, m/s
   double settle_ke_per_mass =
-      1e-5;                      // settle_ke_J_per_kg: "settled" when translational KE / mass < this, J/kg
-  double settle_check_s = 0.01;  // settle_check_s: interval between settling checks, s
-  double min_settle_s = 0.05;    // min_settle_s: settle at least this long after insertion ends, s
-  double max_time_s = 60.0;      // max_time_s: simulated-time limit of the scene (status kTimeout), s
-  double max_wall_s = 0.0;       // max_wall_s: wall-clock limit (0: none), s
-  int snapshots = 0;             // snapshots: particle snapshots for ParaView (0: none; else at the end
-                                 // of each stage), written as XDMF + HDF5 beside the result
+      1e-5;                        // settle_ke_J_per_kg: "settled" when translational KE / mass < this, J/kg
+  double settle_check_s = 0.01;    // settle_check_s: interval between settling checks, s
+  double min_settle_s = 0.05;      // min_settle_s: settle at least this long after insertion ends, s
+  double max_time_s = 60.0;        // max_time_s: simulated-time limit of the scene (status kTimeout), s
+  double max_wall_s = 0.0;         // max_wall_s: wall-clock limit (0: none), s
+  double max_overlap_ratio = 0.3;  // max_overlap_ratio: health limit, overlap / smaller radius (Diverged), 1
+  int snapshots = 0;               // snapshots: particle snapshots for ParaView (0: none; else at the end
+                                   // of each stage), written as XDMF + HDF5 beside the result
   std::int64_t snapshot_every_steps = 0;  // snapshot_every_steps: also a snapshot every N steps (0: none)
   double snapshot_every_s = 0.0;  // snapshot_every_s: also a snapshot every T s of simulated time (0: none)
   // [run.active_set]: the engine's active set (SimulationSettings::active_set, docs/dem-engine.md), off
