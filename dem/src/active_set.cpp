@@ -167,7 +167,7 @@ void Simulation::Impl::update_active_set() {
   const double tick = as.every_steps * dt;
   const double rest2 = as.rest_speed_m_per_s * as.rest_speed_m_per_s;
   const double fast2 = as.wake_speed_m_per_s * as.wake_speed_m_per_s;
-  std::vector<std::uint8_t> moving(n, 0), wake(n, 0);
+  std::vector<std::uint8_t> moving(n, 0), to_wake(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (frozen(p, i)) continue;
     const double r = p.radius[i];
@@ -189,7 +189,7 @@ void Simulation::Impl::update_active_set() {
       const bool fi = frozen(p, i), fj = frozen(p, j);
       if (fi != fj) {
         const std::size_t a = fi ? j : i, f = fi ? i : j;
-        if (norm2(p.v[a]) > fast2 && !(depth && deep(f))) wake[f] = 1;
+        if (norm2(p.v[a]) > fast2 && !(depth && deep(f))) to_wake[f] = 1;
       } else if (!fi) {
         if (moving[j]) active.rest_s[i] = 0.0;
         if (moving[i]) active.rest_s[j] = 0.0;
@@ -200,20 +200,16 @@ void Simulation::Impl::update_active_set() {
   for (const detail::WallRuntime& wr : walls) {
     if (!wr.enabled || !wr.moving) continue;
     for (std::size_t i = 0; i < n; ++i) {
-      if (!frozen(p, i) || wake[i]) continue;
+      if (!frozen(p, i) || to_wake[i]) continue;
       const Vec3 xb = wr.identity ? p.x[i] : wr.rot_t * (p.x[i] - wr.pose.shift);
-      if (detail::wall_hits(wr.spec.shape, wr.accel.get(), xb, p.radius[i], hits) > 0) wake[i] = 1;
+      if (detail::wall_hits(wr.spec.shape, wr.accel.get(), xb, p.radius[i], hits) > 0) to_wake[i] = 1;
     }
   }
   bool changed = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (frozen(p, i)) {
-      if (!wake[i]) continue;
-      p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
-      active.rest_s[i] = 0.0;
-      --active.frozen;
-      ++active.wakes;
-      active.end = std::max(active.end, i + 1);
+      if (!to_wake[i]) continue;
+      wake(i);
       changed = true;
     } else if (active.rest_s[i] >= as.rest_time_s && !(p.flags[i] & ParticleStore::kRemove)) {
       p.flags[i] |= ParticleStore::kFrozen;
@@ -246,14 +242,18 @@ void Simulation::Impl::apply_wakes() {
     if (i >= n || !active.wake_mark[i]) continue;
     active.wake_mark[i] = 0;
     if (!frozen(p, i) || (depth && deep(i))) continue;
-    p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
-    if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
-    --active.frozen;
-    ++active.wakes;
-    active.end = std::max(active.end, i + 1);
-    nl.needs_rebuild = true;
-    health.input_since_check = true;
+    wake(i);
   }
+}
+
+void Simulation::Impl::wake(std::size_t i) {
+  p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
+  if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
+  --active.frozen;
+  ++active.wakes;
+  active.end = std::max(active.end, i + 1);
+  nl.needs_rebuild = true;
+  health.input_since_check = true;
 }
 
 // A frozen particle stands in for a rigid obstacle, which holds while its contacts keep about the overlap of
@@ -265,31 +265,17 @@ void Simulation::Impl::apply_wakes() {
 // Cold path: called after a force pass whose largest overlap (any contact) exceeds the ratio; a serial scan
 // of the listed pairs, waking in index order (deterministic).
 void Simulation::Impl::wake_overlapped() {
-  const std::size_t n = p.size();
-  if (active.frozen == 0 || !nl.valid || nl.row_start.size() != n + 1) return;
+  if (active.frozen == 0) return;
   const double lim = settings.active_set.wake_overlap_ratio;
-  const bool img = periodic.on && nl.pair_image.size() == nl.nbr.size();
   std::vector<std::size_t> woken;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
-      const std::uint32_t j = nl.nbr[q];
-      if (j >= n || frozen(p, i) == frozen(p, j)) continue;
-      const int k = img ? nl.pair_image[q] : 0;
-      const Vec3 xj = k ? periodic.rot(k, p.x[j]) : p.x[j];
-      const double ri = p.radius[i], rj = p.radius[j];
-      if (ri + rj - norm(p.x[i] - xj) > lim * std::min(ri, rj)) woken.push_back(frozen(p, i) ? i : j);
-    }
+  for_each_listed_pair([&](std::size_t i, std::size_t j, const Vec3& xj, int) {
+    if (frozen(p, i) == frozen(p, j)) return;
+    const double ri = p.radius[i], rj = p.radius[j];
+    if (ri + rj - norm(p.x[i] - xj) > lim * std::min(ri, rj)) woken.push_back(frozen(p, i) ? i : j);
+  });
   std::sort(woken.begin(), woken.end());
-  for (const std::size_t i : woken) {
-    if (!frozen(p, i)) continue;  // listed twice
-    p.flags[i] &= static_cast<std::uint8_t>(~ParticleStore::kFrozen);
-    if (i < active.rest_s.size()) active.rest_s[i] = 0.0;
-    --active.frozen;
-    ++active.wakes;
-    active.end = std::max(active.end, i + 1);
-    nl.needs_rebuild = true;
-    health.input_since_check = true;
-  }
+  for (const std::size_t i : woken)
+    if (frozen(p, i)) wake(i);  // a particle listed twice wakes once
 }
 
 }  // namespace stockline::dem

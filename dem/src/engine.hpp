@@ -339,6 +339,23 @@ struct Simulation::Impl {
   void set_wake_force();           // at a rebuild: the pass-2 threshold from the heaviest particle
   bool prepare_depth();            // the depth rule's surface now (false without a depth limit)
   bool deep(std::size_t i) const;  // after prepare_depth: frozen particle i lies too deep to wake
+  void wake(std::size_t i);        // frozen particle i moves from the next step on (the list is rebuilt)
+  // Every listed pair at the current positions, f(i, j, xj, k): xj is j's position, or that of its periodic
+  // image k that i touches. Cold paths (the overlap diagnostics and the overlap wake); nothing when the list
+  // does not belong to the particles.
+  template <class F>
+  void for_each_listed_pair(F&& f) const {
+    const std::size_t n = p.size();
+    if (!nl.valid || nl.row_start.size() != n + 1) return;
+    const bool img = periodic.on && nl.pair_image.size() == nl.nbr.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
+        const std::uint32_t j = nl.nbr[q];
+        if (j >= n) continue;
+        const int k = img ? nl.pair_image[q] : 0;
+        f(i, std::size_t{j}, k ? periodic.rot(k, p.x[j]) : p.x[j], k);
+      }
+  }
   // Loops over particles that may move run over [0, moving_end()): every particle from there on is frozen.
   std::size_t moving_end() const {
     return active.on && p.size() == active.end_of_size ? active.end : p.size();

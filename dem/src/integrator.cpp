@@ -50,23 +50,15 @@ std::string Simulation::Impl::describe_max_overlap() const {
   };
   double best = 0.0;
   std::string what;
-  if (nl.valid && nl.row_start.size() == n + 1) {
-    const bool img = periodic.on && nl.pair_image.size() == nl.nbr.size();
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t q = nl.row_start[i]; q < nl.row_start[i + 1]; ++q) {
-        const std::uint32_t j = nl.nbr[q];
-        if (j >= n) continue;
-        const int k = img ? nl.pair_image[q] : 0;
-        const Vec3 xj = k ? periodic.rot(k, p.x[j]) : p.x[j];
-        const double ov = p.radius[i] + p.radius[j] - norm(p.x[i] - xj);
-        const double ratio = ov / std::min(p.radius[i], p.radius[j]);
-        if (ratio > best) {
-          best = ratio;
-          what = who(i) + " and " + who(j) + (k ? " (its periodic image " + std::to_string(k) + ")" : "") +
-                 ", overlap " + mm(ov) + " mm";
-        }
-      }
-  }
+  for_each_listed_pair([&](std::size_t i, std::size_t j, const Vec3& xj, int k) {
+    const double ov = p.radius[i] + p.radius[j] - norm(p.x[i] - xj);
+    const double ratio = ov / std::min(p.radius[i], p.radius[j]);
+    if (ratio > best) {
+      best = ratio;
+      what = who(i) + " and " + who(j) + (k ? " (its periodic image " + std::to_string(k) + ")" : "") +
+             ", overlap " + mm(ov) + " mm";
+    }
+  });
   detail::WallHit hits[detail::kMaxHitsPerWall];
   for (const detail::WallRuntime& wr : walls) {
     if (!wr.enabled) continue;
